@@ -1,0 +1,120 @@
+"""Numba presets in one place, and the on-disk cache location.
+
+Import this module (never ``numba`` directly) from kernel modules. On first
+import it decides where Numba caches compiled kernels, *before* Numba itself is
+imported, because Numba reads ``NUMBA_CACHE_DIR`` once:
+
+* a ``NUMBA_CACHE_DIR`` set by the user is respected;
+* otherwise the cache lives in the user cache directory, in a folder keyed by
+  fractscape's version and a hash of the kernel sources. Numba's own cache
+  notices edits of the decorated function's file only, not of helpers it calls
+  from other files, so any kernel edit must move to a fresh folder;
+* if nothing is writable, kernels compile without caching and a one-line notice
+  goes to stderr (Numba would otherwise raise at import).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+from ._version import __version__
+
+_PACKAGE = Path(__file__).resolve().parent
+_KERNEL_SOURCES = ("kernels", "_rng.py", "_jit.py", "_version.py")
+
+
+def kernel_source_hash() -> str:
+    """sha256 (first 16 hex digits) over every file that kernels are compiled from."""
+    digest = hashlib.sha256()
+    for name in _KERNEL_SOURCES:
+        path = _PACKAGE / name
+        files = sorted(path.rglob("*.py")) if path.is_dir() else [path]
+        for file in files:
+            if file.exists():
+                digest.update(file.relative_to(_PACKAGE).as_posix().encode())
+                digest.update(file.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def _writable(directory: Path) -> bool:
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=directory, prefix=".probe-"):
+            pass
+        return True
+    except OSError:
+        return False
+
+
+def configure_cache() -> tuple[str | None, str]:
+    """Choose the cache directory; return ``(directory or None, how it was chosen)``."""
+    user = os.environ.get("NUMBA_CACHE_DIR")
+    if user:
+        return user, "NUMBA_CACHE_DIR"
+    from platformdirs import user_cache_dir
+
+    candidates = [Path(user_cache_dir("fractscape")), Path(tempfile.gettempdir()) / "fractscape-cache"]
+    key = f"numba-{__version__}-{kernel_source_hash()}"
+    for base in candidates:
+        directory = base / key
+        if _writable(directory):
+            os.environ["NUMBA_CACHE_DIR"] = str(directory)
+            return str(directory), "fractscape default"
+    return None, "none writable"
+
+
+CACHE_DIR, CACHE_ORIGIN = configure_cache()
+CACHE = CACHE_DIR is not None
+if not CACHE:
+    sys.stderr.write("fractscape: no writable cache directory; kernels compile on every run "
+                     "(set NUMBA_CACHE_DIR to a writable folder to cache them)\n")
+
+import numba  # noqa: E402  (must follow the cache configuration above)
+
+
+def kernel(*, parallel: bool = False):
+    """Decorator for a kernel: ``njit`` with caching and no fastmath.
+
+    fastmath is never used: it changes escape counts and breaks ``isnan``, and
+    kernel results are compared and hashed.
+    """
+    return numba.njit(cache=CACHE, parallel=parallel, fastmath=False, error_model="numpy")
+
+
+def helper():
+    """Decorator for a small function called from kernels (and from tests)."""
+    return numba.njit(cache=CACHE, fastmath=False)
+
+
+def max_threads() -> int:
+    """Most threads Numba can use in this process (fixed by NUMBA_NUM_THREADS at import)."""
+    return int(numba.config.NUMBA_NUM_THREADS)
+
+
+def set_threads(n: int | None) -> int:
+    """Use ``n`` threads for parallel kernels (None: all). Returns the number in use."""
+    limit = max_threads()
+    if n is None:
+        n = limit
+    if not 1 <= n <= limit:
+        from .errors import UsageError
+
+        raise UsageError(f"--threads must be between 1 and {limit} on this machine "
+                         f"(NUMBA_NUM_THREADS), got {n}")
+    numba.set_num_threads(n)
+    return n
+
+
+def get_threads() -> int:
+    return int(numba.get_num_threads())
+
+
+def threading_layer() -> str:
+    try:
+        return str(numba.threading_layer())
+    except ValueError:  # no parallel kernel has run yet
+        return "not yet chosen"

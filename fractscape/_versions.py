@@ -1,0 +1,29 @@
+"""Versions of Python and the libraries that shape fractscape's outputs."""
+
+from __future__ import annotations
+
+import platform
+import sys
+from importlib import metadata
+
+from ._version import __version__
+
+DEPENDENCIES = ("numpy", "numba", "llvmlite", "OpenEXR", "matplotlib", "Pillow", "PyYAML", "click",
+                "platformdirs")
+
+
+def versions() -> dict[str, str]:
+    """``{"fractscape": …, "python": …, "numpy": …, …}``; "not installed" where missing."""
+    out = {"fractscape": __version__, "python": platform.python_version()}
+    for name in DEPENDENCIES:
+        try:
+            out[name.lower()] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name.lower()] = "not installed"
+    return out
+
+
+def show_versions() -> str:
+    lines = [f"{k:<13}{v}" for k, v in versions().items()]
+    lines.append(f"{'platform':<13}{platform.platform()} ({sys.platform})")
+    return "\n".join(lines)

@@ -1,0 +1,1 @@
+"""Metrics built on kernel outputs (plain NumPy, serial, deterministic)."""

@@ -1,0 +1,83 @@
+"""``fractscape generate``: project file in, landscape files out."""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import click
+
+from ..config import load_project
+from .options import (echo_err, force_option, handle_errors, print_warnings, quiet_option,
+                      set_option, threads_option)
+
+
+class _ClickProgress:
+    """Stage progress on stderr: a bar on a terminal, one line per step otherwise."""
+
+    def __init__(self, quiet: bool):
+        self.quiet = quiet
+        self.tty = sys.stderr.isatty()
+        self.bar = None
+
+    def start(self, step: str, index: int, total: int) -> None:
+        if self.quiet:
+            return
+        if self.tty:
+            if self.bar is None:
+                self.bar = click.progressbar(length=total, label=step, file=sys.stderr, show_pos=True)
+                self.bar.__enter__()
+            self.bar.label = f"{step:<22}"
+            self.bar.render_progress()
+
+    def done(self, step: str, seconds: float) -> None:
+        if self.quiet:
+            return
+        if self.bar is not None:
+            self.bar.update(1)
+        else:
+            echo_err(f"  {step:<24} {seconds:8.3f} s")
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.__exit__(None, None, None)
+            self.bar = None
+
+
+def _summary(result, seconds: float) -> str:
+    m = result.report["metrics"]["terrain"]
+    h, s = m["height_m"], m["slope_deg"]
+    lines = [f"wrote {result.out_dir}/ in {seconds:.2f} s:"]
+    for rec in result.outputs + [{"path": "report.json", "bytes": None}]:
+        size = "" if rec["bytes"] is None else f"{rec['bytes'] / 1024:9.1f} KiB"
+        lines.append(f"  {rec['path']:<16}{size}")
+    g = result.report["grid"]
+    lines.append(f"  terrain {g['columns']} × {g['rows']} cells · elevation {h['min']:.2f}–{h['max']:.2f} m"
+                 f" · slope p50 {s['p50']:.1f}°, p95 {s['p95']:.1f}°, max {s['max']:.1f}°"
+                 f" · {100 * s['share_under_8']:.1f} % under 8°")
+    return "\n".join(lines)
+
+
+@click.command("generate")
+@click.argument("project_file", type=click.Path(dir_okay=False))
+@click.option("--output", "-o", "out_dir", required=True, type=click.Path(file_okay=False),
+              help="Output directory (created if needed).")
+@set_option
+@threads_option
+@force_option
+@quiet_option
+@handle_errors
+def generate_command(project_file, out_dir, overrides, threads, force, quiet) -> None:
+    """Generate the landscape of PROJECT_FILE into the --output directory."""
+    started = time.perf_counter()
+    project = load_project(project_file, overrides)
+    print_warnings(project.warnings)
+    from ..pipeline import generate  # imports Numba: only now that the input is valid
+
+    progress = _ClickProgress(quiet)
+    try:
+        result = generate(project, out_dir, threads=threads, force=force, progress=progress)
+    finally:
+        progress.close()
+    if not quiet:
+        click.echo(_summary(result, time.perf_counter() - started))

@@ -1,0 +1,27 @@
+"""``fractscape init``: write a commented starter project."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from ..errors import UsageError
+from .options import force_option, handle_errors
+
+STARTER = Path(__file__).resolve().parent.parent / "data" / "starter.yaml"
+
+
+@click.command("init")
+@click.argument("path", default="project.yaml", type=click.Path(dir_okay=False))
+@click.option("--name", default="My residential site", show_default=True, help="Project name.")
+@force_option
+@handle_errors
+def init_command(path, name, force) -> None:
+    """Write a commented starter project file to PATH (default project.yaml)."""
+    target = Path(path)
+    if target.exists() and not force:
+        raise UsageError(f"{target} exists; pass --force to overwrite it")
+    text = STARTER.read_text(encoding="utf-8").replace("My residential site", name.replace('"', "'"))
+    target.write_text(text, encoding="utf-8")
+    click.echo(f"wrote {target}; next: fractscape generate {target} -o out/")

@@ -1,0 +1,92 @@
+"""Declarative fields for the project-file model.
+
+Each dataclass field of the model carries a :class:`Spec` in its metadata: its
+kind, default, hard limits (an error outside them), recommended range (a
+warning outside it, with its source) and documentation. The validator, the
+JSON Schema and the config reference in docs/ are all generated from these
+specs, so the documented defaults cannot drift from the code.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+
+
+class _Required:
+    """Sentinel default of a field that the project file must give."""
+
+    def __repr__(self) -> str:
+        return "REQUIRED"
+
+
+REQUIRED = _Required()
+
+
+@dataclass(frozen=True)
+class Spec:
+    kind: str                         # "int" | "float" | "bool" | "str" | "choice" | "vec2" | "section"
+    doc: str
+    default: Any = REQUIRED
+    unit: str = ""
+    minimum: float | None = None      # inclusive
+    maximum: float | None = None      # inclusive
+    exclusive_minimum: float | None = None
+    exclusive_maximum: float | None = None
+    recommended: tuple | None = None  # (low, high), inclusive; outside -> warning
+    source: str = ""                  # where the recommended range comes from
+    choices: tuple = ()
+    section: type | None = None       # the dataclass of a nested section
+
+    @property
+    def required(self) -> bool:
+        return self.default is REQUIRED and self.kind != "section"
+
+    def describe_expected(self) -> str:
+        """Human phrase for what the field accepts, e.g. 'an integer ≥ 1'."""
+        base = {
+            "int": "an integer",
+            "float": "a number",
+            "bool": "true or false",
+            "str": "a string",
+            "vec2": "a list of two numbers",
+            "section": "a mapping",
+        }.get(self.kind)
+        if self.kind == "choice":
+            return "one of " + ", ".join(repr(c) for c in self.choices)
+        bounds = []
+        if self.minimum is not None:
+            bounds.append(f"≥ {format_number(self.minimum)}")
+        if self.exclusive_minimum is not None:
+            bounds.append(f"> {format_number(self.exclusive_minimum)}")
+        if self.maximum is not None:
+            bounds.append(f"≤ {format_number(self.maximum)}")
+        if self.exclusive_maximum is not None:
+            bounds.append(f"< {format_number(self.exclusive_maximum)}")
+        return base + (" " + " and ".join(bounds) if bounds else "")
+
+
+def format_number(value) -> str:
+    """Integers as written (seed limits), other numbers in short ``g`` form."""
+    return str(value) if isinstance(value, int) else f"{value:g}"
+
+
+def option(kind: str, doc: str, default: Any = REQUIRED, **kw) -> Any:
+    """A leaf field of the model (see :class:`Spec` for the keywords)."""
+    spec = Spec(kind=kind, doc=doc, default=default, **kw)
+    if default is REQUIRED:
+        return dataclasses.field(metadata={"spec": spec})  # no default: the file must give it
+    return dataclasses.field(default=default, metadata={"spec": spec})
+
+
+def section(cls: type, doc: str) -> Any:
+    """A nested section; omitted in the file means all its defaults."""
+    spec = Spec(kind="section", doc=doc, section=cls)
+    return dataclasses.field(default_factory=cls, metadata={"spec": spec})
+
+
+def specs(cls: type) -> dict[str, Spec]:
+    """The fields of a model dataclass, in declaration order."""
+    return {f.name: f.metadata["spec"] for f in dataclasses.fields(cls)}

@@ -1,0 +1,158 @@
+"""The project-file model: one frozen dataclass per section.
+
+Every field is declared once, with its kind, default, limits, recommended range
+and documentation (:mod:`fractscape.config.fields`). ``docs/config-reference.md``
+and ``fractscape/data/project.schema.json`` are generated from these classes
+(``python -m fractscape.config.export``); a test fails if either drifts.
+
+Later stages add their sections (``vegetation``, ``water``, ``zones``) here as
+new optional fields; existing files stay valid.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from .fields import option, section
+
+MAX_GRID_CELLS = 64_000_000  # 8000 x 8000; the resources issue replaces this with a memory estimate
+
+
+@dataclass(frozen=True)
+class SiteConfig:
+    """The site: a rectangle in metres, x east and y north from its south-west corner."""
+
+    width_m: float = option(
+        "float", "Site extent along x (east), in metres.", unit="m",
+        exclusive_minimum=0.0, recommended=(10.0, 2000.0),
+        source="residential sites; the paper's projects are 8,200–22,400 m² (Table 2)")
+    depth_m: float = option(
+        "float", "Site extent along y (north), in metres.", unit="m",
+        exclusive_minimum=0.0, recommended=(10.0, 2000.0),
+        source="residential sites; the paper's projects are 8,200–22,400 m² (Table 2)")
+    cell_size_m: float = option(
+        "float", "Edge of one grid cell in metres; values sit at cell centres. "
+        "width_m and depth_m must be whole multiples of it.", default=0.5, unit="m",
+        exclusive_minimum=0.0, recommended=(0.1, 1.0),
+        source="paper II.B: 1 pixel = 1 m at 1:100")
+    origin_m: tuple = option(
+        "vec2", "World coordinates (easting, northing) of the site's south-west corner, "
+        "e.g. in a projected CRS. Recorded in EXR headers and the report; the site frame "
+        "itself always starts at (0, 0).", default=(0.0, 0.0), unit="m")
+    crs: str = option(
+        "str", "Coordinate reference system of origin_m (e.g. 'EPSG:4547'); recorded only.",
+        default="")
+
+    def check(self):
+        out = []
+        for key, extent in (("width_m", self.width_m), ("depth_m", self.depth_m)):
+            cells = extent / self.cell_size_m
+            if abs(cells - round(cells)) > 1e-6 * max(1.0, cells) or round(cells) < 2:
+                n = max(2, round(cells))
+                out.append(((key,), f"{extent:g} m is not a whole multiple (≥ 2) of "
+                             f"cell_size_m = {self.cell_size_m:g} m; try {n * self.cell_size_m:g}"))
+        if not out:
+            cells = self.columns * self.rows
+            if cells > MAX_GRID_CELLS:
+                out.append(((), f"grid of {self.rows} × {self.columns} = {cells:,} cells exceeds "
+                             f"{MAX_GRID_CELLS:,}; raise cell_size_m or split the site"))
+        return out
+
+    @property
+    def columns(self) -> int:
+        return int(round(self.width_m / self.cell_size_m))
+
+    @property
+    def rows(self) -> int:
+        return int(round(self.depth_m / self.cell_size_m))
+
+
+@dataclass(frozen=True)
+class WindowConfig:
+    """The window of the complex plane that the site maps onto (the paper's "scaling ratio")."""
+
+    centre: tuple = option(
+        "vec2", "Complex number (re, im) at the centre of the site. Re grows east, Im grows north.",
+        default=(-0.75, 0.0))
+    width: float = option(
+        "float", "Width of the window along the real axis; its height follows the grid's "
+        "aspect ratio (square pixels). Smaller is a deeper zoom.",
+        default=3.0, exclusive_minimum=0.0, maximum=100.0)
+
+
+@dataclass(frozen=True)
+class TerrainConfig:
+    """Terrain from Mandelbrot escape time (paper II.B, eq. (1)–(6))."""
+
+    method: str = option(
+        "choice", "Terrain method. Later releases add fbm, diamond_square and layered stacks.",
+        default="mandelbrot", choices=("mandelbrot",))
+    n_max: int = option(
+        "int", "Maximum iteration count N_max of eq. (1)–(4).", default=300,
+        minimum=1, maximum=100_000, recommended=(50, 500),
+        source="paper II.B (200–300 at 1920×1080) and III.B.1 (50–500 across scales)")
+    h_min_m: float = option(
+        "float", "Minimum elevation H_min of eq. (5), in metres.", default=0.0, unit="m",
+        minimum=-500.0, maximum=9000.0, recommended=(0.0, 0.5), source="paper eq. (5)")
+    h_max_m: float = option(
+        "float", "Maximum elevation H_max of eq. (5), in metres.", default=3.0, unit="m",
+        minimum=-500.0, maximum=9000.0, recommended=(2.0, 5.0),
+        source="paper eq. (5), residential landscape")
+    elevation_coefficient: float = option(
+        "float", "Relief multiplier k_e: H = H_min + k_e · (N/N_max) · (H_max − H_min). "
+        "1 is eq. (5) as written; the paper uses 0.4 for leisure zones.",
+        default=1.0, exclusive_minimum=0.0, maximum=1.0)
+    smooth: bool = option(
+        "bool", "Use the continuous (normalised) iteration count, so elevation has no "
+        "terraces. false gives the paper's integer N exactly (see docs/science.md).",
+        default=True)
+    bailout_radius: float = option(
+        "float", "Escape radius used when smooth is true (the integer count always uses "
+        "|z|² > 4 as eq. (4) says). Smooth counts are only continuous with a large radius.",
+        default=1024.0, minimum=2.0, maximum=1e100, recommended=(256.0, 1e6),
+        source="continuity of the normalised count (docs/science.md)")
+    invert: bool = option(
+        "bool", "Map N_max to H_min instead of H_max, so the set's interior becomes the "
+        "lowest ground instead of the highest plateau.", default=False)
+    window: WindowConfig = section(WindowConfig, "Window of the complex plane.")
+
+    def check(self):
+        out = []
+        if self.h_max_m <= self.h_min_m:
+            out.append((("h_max_m",), f"must be greater than h_min_m ({self.h_min_m:g} m), "
+                                      f"got {self.h_max_m:g} m"))
+        return out
+
+
+@dataclass(frozen=True)
+class OutputConfig:
+    """Which files to write and how."""
+
+    exr_compression: str = option(
+        "choice", "Lossless EXR compression. (Lossy DWAA and half floats are not offered: "
+        "they are off by metres on tall terrains.)", default="zip", choices=("zip", "piz", "none"))
+    preview: bool = option("bool", "Write preview.png (hillshade and slope classes).", default=True)
+
+
+@dataclass(frozen=True)
+class ProjectConfig:
+    """One residential site and the parameters of each generation stage."""
+
+    name: str = option("str", "Project name, used in titles and the report.")
+    seed: int = option(
+        "int", "Seed of every random choice; same inputs and seed give identical outputs.",
+        default=0, minimum=0, maximum=2**63 - 1)
+    site: SiteConfig = section(SiteConfig, "Site size and grid.")
+    terrain: TerrainConfig = section(TerrainConfig, "Terrain stage.")
+    output: OutputConfig = section(OutputConfig, "Output files.")
+
+    def check(self):
+        out = []
+        if not self.name.strip():
+            out.append((("name",), "must not be empty"))
+        return out
+
+
+def is_finite_number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)

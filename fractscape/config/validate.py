@@ -1,0 +1,150 @@
+"""Turn a parsed :class:`Document` into typed model objects, collecting every problem.
+
+Errors (wrong type, out of limits, unknown or missing keys, cross-field rules)
+are all gathered and raised together as one :class:`ConfigError`; values that
+are valid but outside their recommended range become warnings.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from typing import Any
+
+from ..errors import ConfigError, Problem
+from .fields import Spec, specs
+from .yaml_loader import Document, Path
+
+
+def _describe(value: Any) -> str:
+    if value is None:
+        return "nothing (null)"
+    if isinstance(value, bool):
+        return f"boolean {str(value).lower()}"
+    if isinstance(value, str):
+        return f"string {value!r}"
+    if isinstance(value, dict):
+        return "a mapping"
+    if isinstance(value, list):
+        return f"a list of {len(value)}"
+    return repr(value)
+
+
+class _Validator:
+    def __init__(self, doc: Document):
+        self.doc = doc
+        self.errors: list[Problem] = []
+        self.warnings: list[Problem] = []
+
+    def error(self, path: Path, message: str, *, at_key: bool = False) -> None:
+        self.errors.append(self.doc.problem(path, message, at_key=at_key))
+
+    def section(self, cls: type, data: Any, path: Path):
+        fields = specs(cls)
+        if data is None:
+            data = {}
+        if not isinstance(data, dict):
+            self.error(path, f"expected a mapping with keys {', '.join(fields)}, got {_describe(data)}")
+            return None
+        for key in data:
+            if key not in fields:
+                hint = difflib.get_close_matches(str(key), list(fields), n=1)
+                tip = f"; did you mean {hint[0]!r}?" if hint else f"; expected one of {', '.join(fields)}"
+                self.error(path + (key,), f"unknown key{tip}", at_key=True)
+        values = {}
+        ok = True
+        for name, spec in fields.items():
+            sub = path + (name,)
+            if spec.kind == "section":
+                value = self.section(spec.section, data.get(name), sub)
+            elif name not in data:
+                if spec.required:
+                    self.error(path, f"missing required key {name!r} ({spec.describe_expected()})")
+                    value = None
+                else:
+                    value = spec.default
+            else:
+                value = self.leaf(spec, data[name], sub)
+            ok = ok and value is not None
+            values[name] = value
+        if not ok:
+            return None
+        obj = cls(**values)
+        for subpath, message in getattr(obj, "check", lambda: [])():
+            self.error(path + tuple(subpath), message)
+        return obj
+
+    def leaf(self, spec: Spec, value: Any, path: Path):
+        expected = spec.describe_expected()
+        kind = spec.kind
+        if kind == "bool":
+            if isinstance(value, bool):
+                return value
+        elif kind == "str":
+            if isinstance(value, str):
+                return value
+        elif kind == "choice":
+            if isinstance(value, str) and value in spec.choices:
+                return value
+            if isinstance(value, str):
+                hint = difflib.get_close_matches(value, list(spec.choices), n=1)
+                if hint:
+                    self.error(path, f"expected {expected}, got {value!r}; did you mean {hint[0]!r}?")
+                    return None
+        elif kind == "vec2":
+            if (isinstance(value, list) and len(value) == 2
+                    and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)):
+                if not all(math.isfinite(v) for v in value):
+                    self.error(path, f"expected finite numbers, got {value!r}")
+                    return None
+                return (float(value[0]), float(value[1]))
+        elif kind in ("int", "float"):
+            number_ok = isinstance(value, int) if kind == "int" else isinstance(value, (int, float))
+            if number_ok and not isinstance(value, bool):
+                if isinstance(value, float) and not math.isfinite(value):
+                    self.error(path, f"expected {expected}, got {value!r} (not a finite number)")
+                    return None
+                return self.in_range(spec, int(value) if kind == "int" else float(value), path)
+            if kind == "int" and isinstance(value, float) and value.is_integer():
+                self.error(path, f"expected {expected}, got {value!r} (write {int(value)})")
+                return None
+        self.error(path, f"expected {expected}, got {_describe(value)}")
+        return None
+
+    def in_range(self, spec: Spec, value, path: Path):
+        bad = ((spec.minimum is not None and value < spec.minimum)
+               or (spec.maximum is not None and value > spec.maximum)
+               or (spec.exclusive_minimum is not None and value <= spec.exclusive_minimum)
+               or (spec.exclusive_maximum is not None and value >= spec.exclusive_maximum))
+        if bad:
+            unit = f" {spec.unit}" if spec.unit else ""
+            self.error(path, f"expected {spec.describe_expected()}, got {value:g}{unit}")
+            return None
+        if spec.recommended is not None:
+            low, high = spec.recommended
+            if not (low <= value <= high):
+                unit = f" {spec.unit}" if spec.unit else ""
+                self.warnings.append(self.doc.problem(
+                    path, f"{value:g}{unit} is outside the recommended range "
+                    f"{low:g}–{high:g}{unit} ({spec.source}); continuing"))
+        return value
+
+
+def build(cls: type, doc: Document):
+    """Validate ``doc`` against model class ``cls``.
+
+    Returns ``(config, warnings)``; raises :class:`ConfigError` with every
+    problem found.
+    """
+    validator = _Validator(doc)
+    if doc.data is None:
+        raise ConfigError([Problem("", f"the file is empty; expected a mapping with keys "
+                                       f"{', '.join(specs(cls))}", file=doc.file)])
+    if not isinstance(doc.data, dict):
+        raise ConfigError([doc.problem((), f"expected a mapping at the top level (keys "
+                                           f"{', '.join(specs(cls))}), got {_describe(doc.data)}")])
+    config = validator.section(cls, doc.data, ())
+    if validator.errors or config is None:
+        raise ConfigError(validator.errors or [Problem("", "invalid project", file=doc.file)])
+    return config, validator.warnings
+

@@ -1,0 +1,221 @@
+"""Safe YAML loading that keeps the place of every value.
+
+PyYAML's ``safe_load`` accepts duplicate keys silently (the last one wins) and
+builds alias bombs ("billion laughs") as shared references that explode only
+when the document is walked. This loader composes the node tree itself, so it
+
+* rejects duplicate keys, naming both lines;
+* caps the number of aliases and the number of nodes the document expands to;
+* refuses tags that would construct Python objects (only YAML's core tags);
+* reads ``1e3`` as a float (PyYAML follows YAML 1.1 and reads it as a string);
+* records the (line, column) of every key and value, so that validation errors
+  can name the place in the file.
+
+Paths are tuples of mapping keys (str) and sequence indices (int).
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from typing import Any
+
+import yaml
+
+from ..errors import ConfigError, Problem
+
+Path = tuple  # tuple[str | int, ...]
+
+MAX_ALIASES = 100
+MAX_NODES = 100_000
+
+_CORE_TAGS = {
+    "tag:yaml.org,2002:map",
+    "tag:yaml.org,2002:seq",
+    "tag:yaml.org,2002:str",
+    "tag:yaml.org,2002:int",
+    "tag:yaml.org,2002:float",
+    "tag:yaml.org,2002:bool",
+    "tag:yaml.org,2002:null",
+}
+
+
+def format_path(path: Path) -> str:
+    """``("terrain", "window", "centre", 0)`` -> ``"terrain.window.centre[0]"``."""
+    out = ""
+    for part in path:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        else:
+            out += f".{part}" if out else str(part)
+    return out
+
+
+@dataclass
+class Document:
+    """A loaded YAML document: plain Python data plus where each piece came from."""
+
+    data: Any
+    file: str
+    positions: dict = field(default_factory=dict)       # path -> (line, col) of the value
+    key_positions: dict = field(default_factory=dict)   # path -> (line, col) of the key
+    sources: dict = field(default_factory=dict)         # path -> "--set" for overrides
+
+    def problem(self, path: Path, message: str, *, at_key: bool = False) -> Problem:
+        """A Problem located at ``path``, or at its nearest located ancestor."""
+        probe = tuple(path)
+        while True:
+            if probe in self.sources:
+                return Problem(format_path(path), message, file=self.file, source=self.sources[probe])
+            table = self.key_positions if at_key and probe in self.key_positions else self.positions
+            if probe in table:
+                line, col = table[probe]
+                return Problem(format_path(path), message, file=self.file, line=line, column=col)
+            if not probe:
+                return Problem(format_path(path), message, file=self.file)
+            probe = probe[:-1]
+
+
+class _Limit(Exception):
+    pass
+
+
+class _Loader(yaml.SafeLoader):
+    """SafeLoader that counts aliases while composing."""
+
+    def __init__(self, stream):
+        super().__init__(stream)
+        self.alias_count = 0
+
+    def compose_node(self, parent, index):
+        if self.check_event(yaml.AliasEvent):
+            self.alias_count += 1
+            if self.alias_count > MAX_ALIASES:
+                mark = self.peek_event().start_mark
+                raise _Limit(
+                    f"{mark.line + 1}:{mark.column + 1}: more than {MAX_ALIASES} aliases; "
+                    "a project file needs none (refusing a possible alias bomb)"
+                )
+        return super().compose_node(parent, index)
+
+
+# YAML 1.2 floats such as 1e3 or 2E-4 (no dot) are strings under PyYAML's 1.1 rules.
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"),
+)
+
+
+def _pos(node) -> tuple[int, int]:
+    return node.start_mark.line + 1, node.start_mark.column + 1
+
+
+class _Builder:
+    def __init__(self, loader: _Loader, doc: Document):
+        self.loader = loader
+        self.doc = doc
+        self.nodes = 0
+        self.problems: list[Problem] = []
+
+    def build(self, node, path: Path) -> Any:
+        self.nodes += 1
+        if self.nodes > MAX_NODES:
+            raise _Limit(
+                f"the document expands to more than {MAX_NODES} nodes "
+                "(aliases referring to aliases?); refusing to walk it"
+            )
+        self.doc.positions[path] = _pos(node)
+        if node.tag not in _CORE_TAGS:
+            self.problems.append(self.doc.problem(
+                path, f"YAML tag {node.tag!r} is not allowed (only plain values, lists and mappings)"))
+            return None
+        if isinstance(node, yaml.MappingNode):
+            out: dict = {}
+            seen: dict = {}
+            for key_node, value_node in node.value:
+                if not isinstance(key_node, yaml.ScalarNode):
+                    self.problems.append(self.doc.problem(path, "mapping keys must be plain strings"))
+                    continue
+                key = key_node.value
+                kpath = path + (key,)
+                if key in seen:
+                    line, col = _pos(key_node)
+                    self.problems.append(Problem(
+                        format_path(kpath),
+                        f"duplicate key (first defined on line {seen[key]})",
+                        file=self.doc.file, line=line, column=col))
+                    continue
+                seen[key] = _pos(key_node)[0]
+                self.doc.key_positions[kpath] = _pos(key_node)
+                out[key] = self.build(value_node, kpath)
+            return out
+        if isinstance(node, yaml.SequenceNode):
+            return [self.build(item, path + (i,)) for i, item in enumerate(node.value)]
+        try:
+            return self.loader.construct_object(node, deep=True)
+        except yaml.YAMLError as exc:  # e.g. an invalid timestamp
+            self.problems.append(self.doc.problem(path, f"cannot read value: {exc}"))
+            return None
+
+
+def _decode(raw: bytes, file: str) -> str:
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        before = raw[: exc.start]
+        line = before.count(b"\n") + 1
+        col = exc.start - (before.rfind(b"\n") + 1) + 1
+        raise ConfigError([Problem(
+            "", f"file is not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset {exc.start})",
+            file=file, line=line, column=col)]) from None
+
+
+def parse_document(raw: bytes | str, file: str = "<string>") -> Document:
+    """Parse one YAML document into a :class:`Document`.
+
+    Raises :class:`ConfigError` for non-UTF-8 bytes, syntax errors, several
+    documents in one file, duplicate keys, forbidden tags and alias bombs.
+    An empty document gives ``data=None``.
+    """
+    text = _decode(raw, file) if isinstance(raw, bytes) else raw
+    doc = Document(data=None, file=file)
+    loader = _Loader(text)
+    try:
+        try:
+            root = loader.get_single_node()
+        except yaml.composer.ComposerError as exc:
+            if "expected a single document" in str(exc):
+                mark = exc.problem_mark
+                raise ConfigError([Problem(
+                    "", "the file holds more than one YAML document; a project file is one mapping",
+                    file=file, line=mark.line + 1 if mark else None)]) from None
+            raise
+        if root is None:
+            return doc
+        builder = _Builder(loader, doc)
+        doc.data = builder.build(root, ())
+        if builder.problems:
+            raise ConfigError(builder.problems)
+        return doc
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        what = exc.problem or str(exc)
+        if exc.context:
+            what = f"{exc.context}, {what}"
+        raise ConfigError([Problem(
+            "", f"YAML syntax error: {what}", file=file,
+            line=mark.line + 1 if mark else None,
+            column=mark.column + 1 if mark else None)]) from None
+    except _Limit as exc:
+        raise ConfigError([Problem("", str(exc), file=file)]) from None
+    except yaml.YAMLError as exc:
+        raise ConfigError([Problem("", f"YAML error: {exc}", file=file)]) from None
+    finally:
+        loader.dispose()
+
+
+def parse_scalar_text(text: str) -> Any:
+    """Parse the value part of ``--set key=value`` with the same YAML rules."""
+    doc = parse_document(text, file="--set")
+    return doc.data

@@ -1,0 +1,25 @@
+# fractscape project file. Reference of every key: docs/config-reference.md
+# (or `fractscape schema` for the JSON Schema your editor can use).
+# Site frame: x east, y north, metres, origin at the site's south-west corner.
+name: "My residential site"
+seed: 1                     # same inputs and seed give identical outputs
+
+site:
+  width_m: 100.0            # extent along x (east)
+  depth_m: 80.0             # extent along y (north)
+  cell_size_m: 0.5          # grid cell edge; width and depth must be multiples of it
+
+terrain:
+  method: mandelbrot        # escape time mapped to elevation (paper eq. (1)-(5))
+  n_max: 250                # maximum iterations N_max (paper: 200-300 at 1920x1080)
+  h_min_m: 0.3              # lowest elevation H_min (paper: 0-0.5 m)
+  h_max_m: 3.0              # highest elevation H_max (paper: 2-5 m)
+  elevation_coefficient: 1.0  # relief multiplier; the paper uses 0.4 for leisure zones
+  smooth: true              # continuous iteration count: no terraces (false = paper's integer N)
+  window:                   # the part of the complex plane the site maps to
+    centre: [-0.75, 0.0]    # (re, im) at the site centre; re grows east, im grows north
+    width: 3.0              # along re; smaller zooms in
+
+output:
+  exr_compression: zip      # zip | piz | none (lossless only)
+  preview: true             # preview.png: hillshade and slope classes

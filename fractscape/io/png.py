@@ -1,0 +1,78 @@
+"""PNG previews: a hillshaded elevation map with a colour bar, and a class map
+with a legend, side by side, on axes in site metres (x east, y north)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+
+def _elevation_cmap():
+    from matplotlib import colormaps
+    from matplotlib.colors import LinearSegmentedColormap
+
+    # matplotlib's "terrain" without its blue (water) quarter: dry ground only.
+    terrain = colormaps["terrain"]
+    return LinearSegmentedColormap.from_list("fractscape_ground", terrain(np.linspace(0.25, 0.95, 256)))
+
+
+def write_preview(path: str | Path, *, height: np.ndarray, classes: np.ndarray,
+                  class_labels: list[str], class_colours: list[str], cell_size_m: float,
+                  title: str, subtitle: str = "", vertical_exaggeration: float = 2.0) -> None:
+    """Write a two-panel preview PNG.
+
+    Parameters
+    ----------
+    height : ndarray (rows, cols), metres, row 0 north
+    classes : ndarray (rows, cols) of int, index into ``class_labels``
+    class_labels, class_colours : one per class; the legend shows each class's share
+    cell_size_m : float
+        Cell edge in metres (sets the axes and the hillshade's true gradients).
+    """
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import LightSource, ListedColormap, Normalize
+    from matplotlib.patches import Patch
+
+    rows, cols = height.shape
+    width_m, depth_m = cols * cell_size_m, rows * cell_size_m
+    extent = (0.0, width_m, 0.0, depth_m)
+    panel_w = 5.2
+    panel_h = max(2.5, min(8.0, panel_w * depth_m / width_m))
+    fig, (ax_h, ax_c) = plt.subplots(1, 2, figsize=(2 * panel_w + 2.6, panel_h + 1.4),
+                                     layout="constrained", dpi=150)
+    fig.suptitle(title + (f"\n{subtitle}" if subtitle else ""), fontsize=11)
+
+    cmap = _elevation_cmap()
+    lo, hi = float(height.min()), float(height.max())
+    if hi - lo < 1e-9:
+        hi = lo + 1.0
+    norm = Normalize(vmin=lo, vmax=hi)
+    shade = LightSource(azdeg=315, altdeg=45).shade(
+        height, cmap=cmap, norm=norm, vert_exag=vertical_exaggeration,
+        dx=cell_size_m, dy=cell_size_m, blend_mode="soft")
+    ax_h.imshow(shade, extent=extent, origin="upper", interpolation="nearest")
+    bar = fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax_h, shrink=0.85)
+    bar.set_label("elevation (m)")
+    ax_h.set_title(f"Elevation, hillshade ×{vertical_exaggeration:g}", fontsize=10)
+
+    n = len(class_labels)
+    ax_c.imshow(classes, extent=extent, origin="upper", interpolation="nearest",
+                cmap=ListedColormap(class_colours), vmin=-0.5, vmax=n - 0.5)
+    counts = np.bincount(classes.ravel().astype(np.int64), minlength=n)
+    handles = [Patch(facecolor=class_colours[i], edgecolor="0.3",
+                     label=f"{class_labels[i]}: {100.0 * counts[i] / classes.size:.1f} %")
+               for i in range(n)]
+    ax_c.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8,
+                frameon=False, title="slope class (share of site)", title_fontsize=8)
+    ax_c.set_title("Slope classes, eq. (6)", fontsize=10)
+
+    for ax in (ax_h, ax_c):
+        ax.set_xlabel("x east (m)")
+        ax.set_ylabel("y north (m)")
+        ax.set_aspect("equal")
+    fig.savefig(str(path), format="png", metadata={"Software": None})
+    plt.close(fig)

@@ -1,0 +1,194 @@
+"""Mandelbrot escape time on the site grid (paper II.B, eq. (1)–(4)).
+
+The public entry point is :func:`escape_time`; ``_escape_time_kernel`` is the
+private parallel kernel behind it.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import prange
+
+from .._jit import helper, kernel
+
+
+@helper()
+def pixel_to_complex(row, col, rows, cols, centre_re, centre_im, width):
+    """Complex coordinate of the centre of grid cell (row, col).
+
+    The window of the complex plane has its centre at ``centre_re + i·centre_im``
+    and spans ``width`` along the real axis; pixels are square, so its height is
+    ``width · rows / cols``. The real axis grows east (with ``col``) and the
+    imaginary axis grows north (against ``row``; row 0 is the north edge)::
+
+        step = width / cols
+        re   = centre_re + (col + 0.5 − cols / 2) · step
+        im   = centre_im + (rows / 2 − row − 0.5) · step
+
+    This one function is used by the kernel, the naive test twin and every
+    baseline, so their counts can be compared exactly.
+    """
+    step = width / cols
+    re = centre_re + (col + 0.5 - cols * 0.5) * step
+    im = centre_im + (rows * 0.5 - row - 0.5) * step
+    return re, im
+
+
+@helper()
+def in_cardioid_or_bulb(x, y):
+    """True when c = x + iy lies in the main cardioid or the period-2 bulb.
+
+    Such points are inside the Mandelbrot set, so iterating them would cost
+    N_max steps for a known answer. Cardioid: with q = (x − 1/4)² + y²,
+    q·(q + x − 1/4) ≤ y²/4. Bulb: (x + 1)² + y² ≤ 1/16.
+    """
+    xq = x - 0.25
+    q = xq * xq + y * y
+    if q * (q + xq) <= 0.25 * y * y:
+        return True
+    xb = x + 1.0
+    return xb * xb + y * y <= 0.0625
+
+
+@helper()
+def escape_count(x, y, n_max, bailout_sq, smooth):
+    """Escape count of c = x + iy, eq. (1)–(4), z_0 = 0.
+
+    Iterates z_{n+1} = z_n² + c (eq. (2), (3)) and stops at the first n ≥ 1
+    with |z_n|² > ``bailout_sq`` (eq. (4): 4), or at n = N_max; points that
+    never escape get N_max. With ``smooth`` the count is the normalised
+    (continuous) one, ν = n + 1 − log₂(log₂|z_n|), clipped to [0, N_max].
+    """
+    if in_cardioid_or_bulb(x, y):
+        return float(n_max)
+    zr = 0.0
+    zi = 0.0
+    n = 0
+    while n < n_max:
+        zr_new = zr * zr - zi * zi + x      # eq. (2)
+        zi = 2.0 * zr * zi + y              # eq. (3)
+        zr = zr_new
+        n += 1
+        mag_sq = zr * zr + zi * zi          # eq. (4)
+        if mag_sq > bailout_sq:
+            if smooth:
+                nu = n + 1.0 - math.log2(0.5 * math.log2(mag_sq))
+                return min(max(nu, 0.0), float(n_max))
+            return float(n)
+    return float(n_max)
+
+
+@kernel(parallel=True)
+def _escape_time_kernel(out, row_order, row0, col0, rows_total, cols_total,
+                        centre_re, centre_im, width, n_max, bailout_sq, smooth):
+    cols = out.shape[1]
+    for k in prange(row_order.size):
+        r = row_order[k]
+        for c in range(cols):
+            x, y = pixel_to_complex(row0 + r, col0 + c, rows_total, cols_total,
+                                    centre_re, centre_im, width)
+            out[r, c] = escape_count(x, y, n_max, bailout_sq, smooth)
+
+
+def interleaved_row_order(rows: int) -> np.ndarray:
+    """A permutation of ``range(rows)`` that spreads any contiguous block evenly.
+
+    Numba's default threading layers hand each thread one contiguous block of
+    ``prange`` iterations. Mandelbrot rows differ in cost by orders of
+    magnitude (rows through the set's boundary cost up to N_max per pixel,
+    rows far outside a few), so contiguous row blocks leave threads idle. The
+    kernel therefore walks rows in the order k ↦ (k · g) mod rows with g the
+    integer nearest rows/φ (φ the golden ratio) that is coprime with rows: a
+    Weyl sequence, so every block of k samples the whole image. The result does
+    not depend on the order; see bench/row_balance.py for the measurement.
+    """
+    if rows <= 2:
+        return np.arange(rows, dtype=np.int64)
+    g = max(1, int(round(rows / 1.618033988749895)))
+    while math.gcd(g, rows) != 1:
+        g += 1
+    return (np.arange(rows, dtype=np.int64) * g) % rows
+
+
+def escape_time(shape: tuple[int, int], *, centre: tuple[float, float], width: float,
+                n_max: int, smooth: bool = True, bailout_radius: float = 1024.0,
+                tile: tuple[int, int, int, int] | None = None,
+                row_order: str = "interleaved") -> np.ndarray:
+    """Escape counts N of every cell of a grid, eq. (1)–(4) of the paper.
+
+    Parameters
+    ----------
+    shape : (rows, cols)
+        Size of the whole site grid; row 0 is the north edge.
+    centre, width
+        Window of the complex plane (see :func:`pixel_to_complex`).
+    n_max : int
+        N_max ≥ 1.
+    smooth : bool
+        Continuous count ν with escape radius ``bailout_radius`` (no terraces)
+        instead of the integer count with |z|² > 4.
+    bailout_radius : float
+        Escape radius for smooth counts (≥ 2; hundreds or more for continuity).
+    tile : (row0, col0, rows, cols), optional
+        Compute only this block of the grid; the result equals the same block
+        of the whole grid bit for bit, so a large site can be split.
+    row_order : {"interleaved", "contiguous"}
+        Row schedule across threads (``contiguous`` only for benchmarks).
+
+    Returns
+    -------
+    counts : ndarray of float64, shape (rows, cols) or the tile's shape
+        N in [0, N_max]; points inside the set (or not escaped by N_max) get N_max.
+
+    Examples
+    --------
+    >>> counts = escape_time((3, 4), centre=(-0.75, 0.0), width=3.0, n_max=50, smooth=False)
+    >>> counts.shape, float(counts.max()) <= 50
+    ((3, 4), True)
+    """
+    rows_total, cols_total = (int(v) for v in shape)
+    if rows_total < 1 or cols_total < 1:
+        raise ValueError(f"shape must be positive, got {shape}")
+    if not (isinstance(n_max, (int, np.integer)) and n_max >= 1):
+        raise ValueError(f"n_max must be an integer ≥ 1, got {n_max!r}")
+    if not (width > 0 and math.isfinite(width)):
+        raise ValueError(f"width must be a positive finite number, got {width!r}")
+    radius = float(bailout_radius) if smooth else 2.0
+    if radius < 2.0:
+        raise ValueError(f"bailout_radius must be ≥ 2, got {bailout_radius!r}")
+    row0, col0, rows, cols = tile if tile is not None else (0, 0, rows_total, cols_total)
+    if not (0 <= row0 and 0 <= col0 and rows >= 1 and cols >= 1
+            and row0 + rows <= rows_total and col0 + cols <= cols_total):
+        raise ValueError(f"tile {tile} does not fit in grid {shape}")
+    if row_order == "interleaved":
+        order = interleaved_row_order(rows)
+    elif row_order == "contiguous":
+        order = np.arange(rows, dtype=np.int64)
+    else:
+        raise ValueError(f"row_order must be 'interleaved' or 'contiguous', got {row_order!r}")
+    out = np.empty((rows, cols), dtype=np.float64)
+    _escape_time_kernel(out, order, int(row0), int(col0), rows_total, cols_total,
+                        float(centre[0]), float(centre[1]), float(width), int(n_max),
+                        radius * radius, bool(smooth))
+    return out
+
+
+def elevation_from_counts(counts: np.ndarray, *, n_max: int, h_min: float, h_max: float,
+                          coefficient: float = 1.0, invert: bool = False) -> np.ndarray:
+    """Elevation in metres from escape counts, eq. (5) of the paper.
+
+    H = H_min + k_e · (N / N_max) · (H_max − H_min), with the relief multiplier
+    k_e ∈ (0, 1] (1 is eq. (5) as written). With ``invert`` N is replaced by
+    N_max − N, so the set's interior becomes the lowest ground. Since
+    0 ≤ N ≤ N_max, H_min ≤ H ≤ H_max always holds.
+    """
+    if not 0.0 < coefficient <= 1.0:
+        raise ValueError(f"coefficient must be in (0, 1], got {coefficient!r}")
+    if not h_max > h_min:
+        raise ValueError(f"h_max must exceed h_min, got {h_min!r}, {h_max!r}")
+    fraction = np.clip(counts / float(n_max), 0.0, 1.0)
+    if invert:
+        fraction = 1.0 - fraction
+    return h_min + coefficient * fraction * (h_max - h_min)
