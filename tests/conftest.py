@@ -1,0 +1,41 @@
+import os
+import shutil
+import textwrap
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+CONFIGS = sorted((ROOT / "configs").glob("*.yaml"))
+IN_CI = os.environ.get("CI", "").lower() == "true"
+
+MINIMAL = textwrap.dedent("""\
+    name: test site
+    seed: 7
+    site:
+      width_m: 20
+      depth_m: 15
+      cell_size_m: 0.5
+    terrain:
+      n_max: 60
+    """)
+
+
+@pytest.fixture
+def write_project(tmp_path):
+    """Write YAML text to a file in tmp_path and return its path."""
+    def _write(text: str = MINIMAL, name: str = "project.yaml") -> Path:
+        path = tmp_path / name
+        path.write_text(textwrap.dedent(text), encoding="utf-8")
+        return path
+    return _write
+
+
+def require_tool(name: str) -> str:
+    """Path of an external tool; skip without it, but fail in CI (CI=true)."""
+    found = shutil.which(name)
+    if found:
+        return found
+    if IN_CI:
+        pytest.fail(f"{name} is required in CI but is not installed")
+    pytest.skip(f"{name} not installed")
