@@ -50,21 +50,38 @@ def _writable(directory: Path) -> bool:
         return False
 
 
+def cache_key() -> str:
+    """Folder name for this version and these kernel sources."""
+    return f"numba-{__version__}-{kernel_source_hash()}"
+
+
+def default_cache_bases() -> list[Path]:
+    """Where the cache may live, in order of preference."""
+    from platformdirs import user_cache_dir
+
+    return [Path(user_cache_dir("fractscape")), Path(tempfile.gettempdir()) / "fractscape-cache"]
+
+
+def choose_cache_dir(bases) -> Path | None:
+    """The first ``base / cache_key()`` that can be created and written, else None."""
+    key = cache_key()
+    for base in bases:
+        directory = Path(base) / key
+        if _writable(directory):
+            return directory
+    return None
+
+
 def configure_cache() -> tuple[str | None, str]:
-    """Choose the cache directory; return ``(directory or None, how it was chosen)``."""
+    """Set ``NUMBA_CACHE_DIR`` unless the user did; return ``(directory or None, origin)``."""
     user = os.environ.get("NUMBA_CACHE_DIR")
     if user:
         return user, "NUMBA_CACHE_DIR"
-    from platformdirs import user_cache_dir
-
-    candidates = [Path(user_cache_dir("fractscape")), Path(tempfile.gettempdir()) / "fractscape-cache"]
-    key = f"numba-{__version__}-{kernel_source_hash()}"
-    for base in candidates:
-        directory = base / key
-        if _writable(directory):
-            os.environ["NUMBA_CACHE_DIR"] = str(directory)
-            return str(directory), "fractscape default"
-    return None, "none writable"
+    directory = choose_cache_dir(default_cache_bases())
+    if directory is None:
+        return None, "none writable"
+    os.environ["NUMBA_CACHE_DIR"] = str(directory)
+    return str(directory), "fractscape default"
 
 
 CACHE_DIR, CACHE_ORIGIN = configure_cache()

@@ -1,0 +1,137 @@
+"""End to end: project file in, files that real readers open out."""
+
+import hashlib
+import json
+
+import jsonschema
+import numpy as np
+import OpenEXR
+import pytest
+from click.testing import CliRunner
+from PIL import Image
+
+from fractscape import pipeline
+from fractscape.cli import main
+from fractscape.io.exr import read_exr
+from fractscape.io.report import schema_path
+from tests.conftest import CONFIGS, MINIMAL, ROOT
+
+REPORT_SCHEMA = json.loads(schema_path().read_text())
+
+
+def generate(project, out, *extra):
+    result = CliRunner().invoke(main, ["generate", str(project), "-o", str(out), *map(str, extra)],
+                                catch_exceptions=False)
+    return result
+
+
+def sha256(path):
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def check_report(out):
+    report = json.loads((out / "report.json").read_text())
+    jsonschema.validate(report, REPORT_SCHEMA, cls=jsonschema.Draft202012Validator,
+                        format_checker=jsonschema.FormatChecker())
+    for record in report["outputs"]:
+        path = out / record["path"]
+        assert path.stat().st_size == record["bytes"] and sha256(path) == record["sha256"]
+    return report
+
+
+@pytest.mark.slow
+def test_community_a_end_to_end(tmp_path):
+    out = tmp_path / "a"
+    result = generate(ROOT / "configs" / "community_a.yaml", out, "-q")
+    assert result.exit_code == 0, result.output
+    assert sorted(p.name for p in out.iterdir()) == ["height_y.exr", "preview.png", "report.json", "terrain.exr"]
+    report = check_report(out)
+
+    # the EXR, read back with the OpenEXR bindings themselves
+    with OpenEXR.File(str(out / "terrain.exr")) as exr:
+        header = dict(exr.header())
+        channels = {name: np.array(ch.pixels) for name, ch in exr.channels().items()}
+    assert set(channels) == {"height", "slope"}
+    assert channels["height"].shape == (164, 200) and channels["height"].dtype == np.float32
+    assert header["fractscape.cell_size_m"] == "0.5"
+    assert header["fractscape.seed"] == "20240101"
+    assert header["fractscape.width_m"] == "100.0" and header["fractscape.depth_m"] == "82.0"
+    assert header["fractscape.origin_m"] == "0.0 0.0"
+    assert header["fractscape.units"] == "height=m;slope=deg"
+    assert header["fractscape.version"] == report["fractscape_version"]
+    assert header["compression"] == OpenEXR.ZIP_COMPRESSION
+    t = report["parameters"]["terrain"]
+    assert t["h_min_m"] <= channels["height"].min() and channels["height"].max() <= t["h_max_m"]
+    m = report["metrics"]["terrain"]
+    assert channels["height"].max() == pytest.approx(m["height_m"]["max"])
+    assert float(channels["slope"].max()) == pytest.approx(m["slope_deg"]["max"], rel=1e-6)
+
+    y_only, _ = read_exr(out / "height_y.exr")
+    assert list(y_only) == ["Y"] and np.array_equal(y_only["Y"], channels["height"])
+
+    with Image.open(out / "preview.png") as png:
+        assert png.format == "PNG" and png.width >= 1200 and png.height >= 400
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("config", CONFIGS, ids=lambda p: p.stem)
+def test_every_shipped_config_generates(tmp_path, config):
+    out = tmp_path / config.stem
+    result = generate(config, out, "-q")
+    assert result.exit_code == 0, result.output
+    report = check_report(out)
+    assert report["warnings"] == []
+    site = report["parameters"]["site"]
+    assert report["grid"]["rows"] * report["grid"]["columns"] * 0.25 == site["width_m"] * site["depth_m"]
+
+
+def test_outputs_are_identical_for_one_and_two_threads(tmp_path, write_project):
+    project = write_project()
+    digests = []
+    for threads in (1, 2):
+        out = tmp_path / f"t{threads}"
+        assert generate(project, out, "-q", "--threads", threads).exit_code == 0
+        report = json.loads((out / "report.json").read_text())
+        assert report["run"]["threads"] == threads
+        digests.append({p.name: sha256(p) for p in out.iterdir() if p.name != "report.json"})
+    assert digests[0] == digests[1] and len(digests[0]) == 3
+
+
+def test_overrides_are_recorded_in_the_report(tmp_path, write_project):
+    out = tmp_path / "o"
+    assert generate(write_project(), out, "-q", "--set", "terrain.n_max=75").exit_code == 0
+    report = check_report(out)
+    assert report["overrides"] == [{"key": "terrain.n_max", "value": 75}]
+    assert report["parameters"]["terrain"]["n_max"] == 75
+
+
+def test_existing_outputs_need_force(tmp_path, write_project):
+    project, out = write_project(), tmp_path / "o"
+    assert generate(project, out, "-q").exit_code == 0
+    before = sha256(out / "terrain.exr")
+    again = generate(project, out, "-q", "--set", "terrain.n_max=90")
+    assert again.exit_code == 2 and "pass --force" in again.output
+    assert sha256(out / "terrain.exr") == before
+    assert generate(project, out, "-q", "--force", "--set", "terrain.n_max=90").exit_code == 0
+    assert sha256(out / "terrain.exr") != before
+
+
+def test_a_failing_run_leaves_nothing_behind(tmp_path, write_project, monkeypatch):
+    def broken(ctx, path):
+        path.write_bytes(b"half a png")
+        raise RuntimeError("disk full")
+    outputs = tuple(o if o.name != "preview.png" else pipeline.Output(o.name, o.role, o.description, broken)
+                    for o in pipeline.OUTPUTS)
+    monkeypatch.setattr(pipeline, "OUTPUTS", outputs)
+    out = tmp_path / "o"
+    with pytest.raises(RuntimeError):
+        generate(write_project(), out, "-q")
+    assert list(tmp_path.iterdir()) == [tmp_path / "project.yaml"]   # no out/, no staging folder
+
+
+def test_progress_and_summary(tmp_path, write_project):
+    result = generate(write_project(), tmp_path / "o")
+    assert result.exit_code == 0
+    assert "terrain" in result.output and "wrote" in result.output and "under 8°" in result.output
+    quiet = generate(write_project(), tmp_path / "q", "-q")
+    assert quiet.output == ""

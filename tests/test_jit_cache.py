@@ -1,0 +1,59 @@
+"""Kernel cache: keyed by version and kernel sources, never a reason to crash."""
+
+import os
+import subprocess
+import sys
+import textwrap
+
+from fractscape import _jit
+
+RUN_KERNEL = textwrap.dedent("""
+    import sys
+    from fractscape import _jit
+    from fractscape.kernels.escape_time import _escape_time_kernel, escape_time
+    counts = escape_time((8, 8), centre=(-0.75, 0.0), width=3.0, n_max=50)
+    print(_jit.CACHE_DIR)
+    print(len(_escape_time_kernel.stats.cache_hits))
+    print(float(counts.sum()))
+""")
+
+
+def _run(code, env_updates):
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    env.update(env_updates)
+    return subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                          timeout=300)
+
+
+def test_cache_key_follows_version_and_sources():
+    key = _jit.cache_key()
+    assert key.startswith(f"numba-{_jit.__version__}-") and len(key.split("-")[-1]) == 16
+
+
+def test_unwritable_bases_are_skipped(tmp_path):
+    assert _jit.choose_cache_dir(["/dev/null/cannot"]) is None
+    assert _jit.choose_cache_dir(["/dev/null/cannot", tmp_path]) == tmp_path / _jit.cache_key()
+
+
+def test_default_cache_is_used_and_hit_on_the_second_run(tmp_path):
+    env = {"XDG_CACHE_HOME": str(tmp_path)}
+    first = _run(RUN_KERNEL, env)
+    assert first.returncode == 0, first.stderr
+    cache_dir, hits, total = first.stdout.split()
+    assert cache_dir.startswith(str(tmp_path)) and _jit.cache_key() in cache_dir
+    second = _run(RUN_KERNEL, env)
+    assert second.returncode == 0, second.stderr
+    assert second.stdout.split()[1] != "0"          # loaded from the cache, not compiled
+    assert second.stdout.split()[2] == total
+
+
+def test_no_writable_cache_falls_back_with_a_notice():
+    code = textwrap.dedent("""
+        import platformdirs, tempfile
+        platformdirs.user_cache_dir = lambda *a, **k: "/dev/null/user-cache"
+        tempfile.gettempdir = lambda: "/dev/null/tmp"
+    """) + RUN_KERNEL
+    result = _run(code, {})
+    assert result.returncode == 0, result.stderr
+    assert "no writable cache directory" in result.stderr
+    assert result.stdout.split()[0] == "None"
