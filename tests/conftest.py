@@ -1,5 +1,3 @@
-import os
-import shutil
 import textwrap
 from pathlib import Path
 
@@ -7,7 +5,6 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 CONFIGS = sorted((ROOT / "configs").glob("*.yaml"))
-IN_CI = os.environ.get("CI", "").lower() == "true"
 
 MINIMAL = textwrap.dedent("""\
     name: test site
@@ -31,11 +28,3 @@ def write_project(tmp_path):
     return _write
 
 
-def require_tool(name: str) -> str:
-    """Path of an external tool; skip without it, but fail in CI (CI=true)."""
-    found = shutil.which(name)
-    if found:
-        return found
-    if IN_CI:
-        pytest.fail(f"{name} is required in CI but is not installed")
-    pytest.skip(f"{name} not installed")

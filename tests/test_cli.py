@@ -37,7 +37,7 @@ def test_help_and_validate_do_not_import_numba(write_project):
 def test_validate_ok(write_project):
     result = invoke("validate", write_project())
     assert result.exit_code == 0
-    assert "ok (20 × 15 m, grid 30 × 40 cells of 0.5 m, 0 warning(s))" in result.output
+    assert "ok (20 × 15 m, grid 30 × 40 cells (rows × columns) of 0.5 m, 0 warning(s))" in result.output
 
 
 @pytest.mark.parametrize("edit, key", [

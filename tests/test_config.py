@@ -143,3 +143,13 @@ def test_bad_override_is_named_as_such():
     assert problems(MINIMAL, ["terrain.nmax=3"]) == [
         "p.yaml (--set): terrain.nmax: unknown key; did you mean 'n_max'?"]
     assert problems(MINIMAL, ["n_max"]) == ["p.yaml (--set): --set expects key.path=value, got 'n_max'"]
+
+
+def test_cross_field_rules_run_even_when_another_key_is_wrong_and_lines_are_in_order():
+    lines = problems(MINIMAL.replace("n_max: 60", "n_max: lots\n  h_min_m: 5\n  h_max_m: 1")
+                     .replace("seed: 7", "seed: -1"))
+    assert lines == [
+        "p.yaml:2:7: seed: expected an integer ≥ 0 and ≤ 9223372036854775807, got -1",
+        "p.yaml:8:10: terrain.n_max: expected an integer ≥ 1 and ≤ 100000, got string 'lots'",
+        "p.yaml:10:12: terrain.h_max_m: must be greater than h_min_m (5 m), got 1 m",
+    ]

@@ -48,11 +48,11 @@ def _summary(result, seconds: float) -> str:
     m = result.report["metrics"]["terrain"]
     h, s = m["height_m"], m["slope_deg"]
     lines = [f"wrote {result.out_dir}/ in {seconds:.2f} s:"]
-    for rec in result.outputs + [{"path": "report.json", "bytes": None}]:
-        size = "" if rec["bytes"] is None else f"{rec['bytes'] / 1024:9.1f} KiB"
-        lines.append(f"  {rec['path']:<16}{size}")
+    report_bytes = (result.out_dir / "report.json").stat().st_size
+    for name, size in [(r["path"], r["bytes"]) for r in result.outputs] + [("report.json", report_bytes)]:
+        lines.append(f"  {name:<16}{size / 1024:9.1f} KiB")
     g = result.report["grid"]
-    lines.append(f"  terrain {g['columns']} × {g['rows']} cells · elevation {h['min']:.2f}–{h['max']:.2f} m"
+    lines.append(f"  terrain {g['rows']} × {g['columns']} cells (rows × columns) · elevation {h['min']:.2f}–{h['max']:.2f} m"
                  f" · slope p50 {s['p50']:.1f}°, p95 {s['p95']:.1f}°, max {s['max']:.1f}°"
                  f" · {100 * s['share_under_8']:.1f} % under 8°")
     return "\n".join(lines)

@@ -28,5 +28,5 @@ def validate_command(files, overrides) -> None:
         print_warnings(project.warnings)
         site = project.config.site
         click.echo(f"{file}: ok ({site.width_m:g} × {site.depth_m:g} m, grid {site.rows} × "
-                   f"{site.columns} cells of {site.cell_size_m:g} m, {len(project.warnings)} warning(s))")
+                   f"{site.columns} cells (rows × columns) of {site.cell_size_m:g} m, {len(project.warnings)} warning(s))")
     sys.exit(2 if failed else 0)

@@ -87,6 +87,25 @@ def section(cls: type, doc: str) -> Any:
     return dataclasses.field(default_factory=cls, metadata={"spec": spec})
 
 
+def rule(*fields: str):
+    """Mark a function of a model class as a cross-field rule over ``fields``.
+
+    The validator calls it with a namespace of the section's values once all of
+    ``fields`` are valid (so a rule still runs when an unrelated key is wrong);
+    it returns ``[(sub_path, message), ...]``.
+    """
+    def mark(func):
+        func.rule_fields = fields
+        return staticmethod(func)
+    return mark
+
+
+def rules(cls: type):
+    """The cross-field rules of a model class, in declaration order."""
+    return [member.__func__ for member in vars(cls).values()
+            if isinstance(member, staticmethod) and hasattr(member.__func__, "rule_fields")]
+
+
 def specs(cls: type) -> dict[str, Spec]:
     """The fields of a model dataclass, in declaration order."""
     return {f.name: f.metadata["spec"] for f in dataclasses.fields(cls)}

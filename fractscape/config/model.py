@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .fields import option, section
+from .fields import option, rule, section
 
 MAX_GRID_CELLS = 64_000_000  # 8000 x 8000; the resources issue replaces this with a memory estimate
 
@@ -44,19 +44,20 @@ class SiteConfig:
         "str", "Coordinate reference system of origin_m (e.g. 'EPSG:4547'); recorded only.",
         default="")
 
-    def check(self):
+    @rule("width_m", "depth_m", "cell_size_m")
+    def _whole_cells(v):
         out = []
-        for key, extent in (("width_m", self.width_m), ("depth_m", self.depth_m)):
-            cells = extent / self.cell_size_m
+        counts = []
+        for key, extent in (("width_m", v.width_m), ("depth_m", v.depth_m)):
+            cells = extent / v.cell_size_m
+            counts.append(round(cells))
             if abs(cells - round(cells)) > 1e-6 * max(1.0, cells) or round(cells) < 2:
                 n = max(2, round(cells))
                 out.append(((key,), f"{extent:g} m is not a whole multiple (≥ 2) of "
-                             f"cell_size_m = {self.cell_size_m:g} m; try {n * self.cell_size_m:g}"))
-        if not out:
-            cells = self.columns * self.rows
-            if cells > MAX_GRID_CELLS:
-                out.append(((), f"grid of {self.rows} × {self.columns} = {cells:,} cells exceeds "
-                             f"{MAX_GRID_CELLS:,}; raise cell_size_m or split the site"))
+                             f"cell_size_m = {v.cell_size_m:g} m; try {n * v.cell_size_m:g}"))
+        if not out and counts[0] * counts[1] > MAX_GRID_CELLS:
+            out.append(((), f"grid of {counts[0]} × {counts[1]} = {counts[0] * counts[1]:,} cells "
+                         f"exceeds {MAX_GRID_CELLS:,}; raise cell_size_m or split the site"))
         return out
 
     @property
@@ -117,12 +118,11 @@ class TerrainConfig:
         "lowest ground instead of the highest plateau.", default=False)
     window: WindowConfig = section(WindowConfig, "Window of the complex plane.")
 
-    def check(self):
-        out = []
-        if self.h_max_m <= self.h_min_m:
-            out.append((("h_max_m",), f"must be greater than h_min_m ({self.h_min_m:g} m), "
-                                      f"got {self.h_max_m:g} m"))
-        return out
+    @rule("h_min_m", "h_max_m")
+    def _h_order(v):
+        if v.h_max_m <= v.h_min_m:
+            return [(("h_max_m",), f"must be greater than h_min_m ({v.h_min_m:g} m), got {v.h_max_m:g} m")]
+        return []
 
 
 @dataclass(frozen=True)
@@ -147,11 +147,9 @@ class ProjectConfig:
     terrain: TerrainConfig = section(TerrainConfig, "Terrain stage.")
     output: OutputConfig = section(OutputConfig, "Output files.")
 
-    def check(self):
-        out = []
-        if not self.name.strip():
-            out.append((("name",), "must not be empty"))
-        return out
+    @rule("name")
+    def _name_not_blank(v):
+        return [(("name",), "must not be empty")] if not v.name.strip() else []
 
 
 def is_finite_number(value) -> bool:

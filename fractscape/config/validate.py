@@ -12,7 +12,9 @@ import math
 from typing import Any
 
 from ..errors import ConfigError, Problem
-from .fields import Spec, specs
+from types import SimpleNamespace
+
+from .fields import Spec, rules, specs
 from .yaml_loader import Document, Path
 
 
@@ -67,12 +69,12 @@ class _Validator:
                 value = self.leaf(spec, data[name], sub)
             ok = ok and value is not None
             values[name] = value
-        if not ok:
-            return None
-        obj = cls(**values)
-        for subpath, message in getattr(obj, "check", lambda: [])():
-            self.error(path + tuple(subpath), message)
-        return obj
+        for check in rules(cls):
+            if all(values[f] is not None for f in check.rule_fields):
+                for subpath, message in check(SimpleNamespace(**values)):
+                    self.error(path + tuple(subpath), message)
+                    ok = False
+        return cls(**values) if ok else None
 
     def leaf(self, spec: Spec, value: Any, path: Path):
         expected = spec.describe_expected()
@@ -145,6 +147,7 @@ def build(cls: type, doc: Document):
                                            f"{', '.join(specs(cls))}), got {_describe(doc.data)}")])
     config = validator.section(cls, doc.data, ())
     if validator.errors or config is None:
-        raise ConfigError(validator.errors or [Problem("", "invalid project", file=doc.file)])
+        problems = validator.errors or [Problem("", "invalid project", file=doc.file)]
+        raise ConfigError(sorted(problems, key=lambda p: (p.line or 0, p.column or 0)))
     return config, validator.warnings
 
