@@ -66,6 +66,8 @@ def main() -> None:
     parser.add_argument("--size", default="1920x1080")
     parser.add_argument("--n-max", type=int, default=300)
     args = parser.parse_args()
+    if not 1 <= args.threads <= _jit.max_threads():
+        parser.error(f"--threads must be between 1 and {_jit.max_threads()} (NUMBA_NUM_THREADS)")
     cols, rows = (int(v) for v in args.size.lower().split("x"))
     shape = (rows, cols)
     row_cost = work_per_row(shape, ASYMMETRIC, args.n_max)

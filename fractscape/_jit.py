@@ -84,6 +84,7 @@ def configure_cache() -> tuple[str | None, str]:
     return str(directory), "fractscape default"
 
 
+_NUMBA_ALREADY_IMPORTED = "numba" in sys.modules
 CACHE_DIR, CACHE_ORIGIN = configure_cache()
 CACHE = CACHE_DIR is not None
 if not CACHE:
@@ -91,6 +92,10 @@ if not CACHE:
                      "(set NUMBA_CACHE_DIR to a writable folder to cache them)\n")
 
 import numba  # noqa: E402  (must follow the cache configuration above)
+
+if _NUMBA_ALREADY_IMPORTED and CACHE_DIR and CACHE_ORIGIN != "NUMBA_CACHE_DIR":
+    # Numba read its environment before we set it; its cache locator reads this at compile time.
+    numba.config.CACHE_DIR = CACHE_DIR
 
 
 def kernel(*, parallel: bool = False):

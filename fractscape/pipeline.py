@@ -43,6 +43,7 @@ class Context:
 
     project: LoadedProject
     grid: SiteGrid
+    threads: int = 1
     grids: dict[str, np.ndarray] = field(default_factory=dict)     # float64, (rows, cols)
     units: dict[str, str] = field(default_factory=dict)            # grid name -> unit
     metrics: dict[str, dict] = field(default_factory=dict)
@@ -74,14 +75,14 @@ def _exr_attributes(ctx: Context) -> dict[str, str]:
 
 def _write_terrain_exr(ctx: Context, path: Path) -> None:
     write_exr(path, {name: ctx.grids[name] for name in ctx.units}, attributes=_exr_attributes(ctx),
-              compression=ctx.config.output.exr_compression)
+              compression=ctx.config.output.exr_compression, threads=ctx.threads)
 
 
 def _write_height_y_exr(ctx: Context, path: Path) -> None:
     attrs = _exr_attributes(ctx)
     attrs["fractscape.units"] = "Y=m (height)"
     write_exr(path, {"Y": ctx.grids["height"]}, attributes=attrs,
-              compression=ctx.config.output.exr_compression)
+              compression=ctx.config.output.exr_compression, threads=ctx.threads)
 
 
 def _write_preview(ctx: Context, path: Path) -> None:
@@ -150,9 +151,9 @@ def generate(project: LoadedProject, out_dir: str | Path, *, threads: int | None
     config = project.config
     threads_used = _jit.set_threads(threads)
     outputs = planned_outputs(config)
-    staged = StagedOutput(out_dir, [o.name for o in outputs] + [REPORT_NAME], force=force)
+    staged = StagedOutput(out_dir, [o.name for o in outputs], report=REPORT_NAME, force=force)
     started = time.perf_counter()
-    ctx = Context(project=project, grid=SiteGrid.from_site(config.site))
+    ctx = Context(project=project, grid=SiteGrid.from_site(config.site), threads=threads_used)
     stages = [s for s in STAGES if s.enabled(config)]
     total = len(stages) + len(outputs) + 1
     step = 0

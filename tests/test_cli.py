@@ -104,3 +104,12 @@ def test_threads_beyond_the_limit_are_refused(write_project, tmp_path):
     result = invoke("generate", write_project(), "-o", tmp_path / "out", "--threads", "999")
     assert result.exit_code == 2 and "--threads must be between 1 and" in result.output
     assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("name", ['C:\\new site', 'a\\x', 'say "hi"', "two\nlines", "Ünïcödé 小区"])
+def test_init_keeps_any_project_name_intact(tmp_path, name):
+    target = tmp_path / "p.yaml"
+    assert invoke("init", target, "--name", name).exit_code == 0
+    assert yaml.safe_load(target.read_text())["name"] == name
+    assert invoke("validate", target).exit_code == 0
+    assert [p.name for p in tmp_path.iterdir()] == ["p.yaml"]      # no temporary file left

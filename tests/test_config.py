@@ -153,3 +153,32 @@ def test_cross_field_rules_run_even_when_another_key_is_wrong_and_lines_are_in_o
         "p.yaml:8:10: terrain.n_max: expected an integer ≥ 1 and ≤ 100000, got string 'lots'",
         "p.yaml:10:12: terrain.h_max_m: must be greater than h_min_m (5 m), got 1 m",
     ]
+
+
+@pytest.mark.parametrize("text, expect", [
+    ("site: {width_m: 1" + "0" * 330 + ", depth_m: 10}",
+     "p.yaml:2:17: site.width_m: expected a number > 0, got an integer of 331 digits"),
+    ("site: {width_m: 1e300, depth_m: 10, cell_size_m: 1e-300}",
+     "p.yaml:2:17: site.width_m: 1e+300 m in cells of 1e-300 m is more than 64,000,000 cells"),
+    ("site: {width_m: 10, depth_m: 10}\nterrain: &t\n  window: *t",
+     "p.yaml:3:10: an alias refers to a collection that contains it"),
+    ("site: {width_m: 10, depth_m: 10}\nterrain: {window: {centre: [0, foo]}}",
+     "p.yaml:3:32: terrain.window.centre[1]: expected a number, got string 'foo'"),
+    ("site: {width_m: 10, depth_m: 10}\nterrain: {h_min_m: 4}",   # h_max_m is the default 3
+     "p.yaml:3:20: terrain.h_max_m: must be greater than h_min_m (4 m), got 3 m"),
+    ("seed: 99999999999999999999999\nsite: {width_m: 10, depth_m: 10}",
+     "p.yaml:2:7: seed: expected an integer ≥ 0 and ≤ 9223372036854775807, got 99999999999999999999999"),
+])
+def test_hostile_values_give_one_clean_line(text, expect):
+    lines = problems("name: x\n" + text + "\n")
+    assert lines[0].startswith(expect), lines
+
+
+def test_errors_in_overridden_sections_are_blamed_on_the_override():
+    assert problems(MINIMAL, ["terrain.window={centre: [1, 2, 3]}"]) == [
+        "p.yaml (--set): terrain.window.centre: expected a list of two numbers, got a list of 3"]
+
+
+def test_integers_are_printed_as_written():
+    (line,) = problems(MINIMAL.replace("n_max: 60", "n_max: 1234567"))
+    assert line.endswith("got 1234567")

@@ -2,6 +2,12 @@
 
 import hashlib
 import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
 
 import jsonschema
 import numpy as np
@@ -116,22 +122,80 @@ def test_existing_outputs_need_force(tmp_path, write_project):
     assert sha256(out / "terrain.exr") != before
 
 
-def test_a_failing_run_leaves_nothing_behind(tmp_path, write_project, monkeypatch):
+def _break_preview(monkeypatch):
     def broken(ctx, path):
         path.write_bytes(b"half a png")
         raise RuntimeError("disk full")
     outputs = tuple(o if o.name != "preview.png" else pipeline.Output(o.name, o.role, o.description, broken)
                     for o in pipeline.OUTPUTS)
     monkeypatch.setattr(pipeline, "OUTPUTS", outputs)
-    out = tmp_path / "o"
-    with pytest.raises(RuntimeError):
-        generate(write_project(), out, "-q")
+
+
+def test_a_failing_run_leaves_nothing_behind(tmp_path, write_project, monkeypatch):
+    _break_preview(monkeypatch)
+    result = generate(write_project(), tmp_path / "o", "-q")
+    assert result.exit_code == 1
+    assert "internal error: RuntimeError: disk full (no output was changed" in result.output
     assert list(tmp_path.iterdir()) == [tmp_path / "project.yaml"]   # no out/, no staging folder
+
+
+def test_a_failing_forced_run_keeps_the_previous_outputs(tmp_path, write_project, monkeypatch):
+    project, out = write_project(), tmp_path / "o"
+    assert generate(project, out, "-q").exit_code == 0
+    before = {p.name: sha256(p) for p in out.iterdir()}
+    _break_preview(monkeypatch)
+    assert generate(project, out, "-q", "--force", "--set", "terrain.n_max=90").exit_code == 1
+    assert {p.name: sha256(p) for p in out.iterdir()} == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["o", "project.yaml"]
+
+
+def test_forced_run_removes_outputs_it_no_longer_writes(tmp_path, write_project):
+    project, out = write_project(), tmp_path / "o"
+    (tmp_path / "o").mkdir()
+    (out / "notes.txt").write_text("mine")            # not fractscape's: must survive
+    assert generate(project, out, "-q").exit_code == 0
+    assert (out / "preview.png").exists()
+    assert generate(project, out, "-q", "--force", "--set", "output.preview=false").exit_code == 0
+    assert sorted(p.name for p in out.iterdir()) == ["height_y.exr", "notes.txt", "report.json", "terrain.exr"]
+    check_report(out)
+
+
+def test_staging_folders_of_dead_runs_are_removed(tmp_path, write_project):
+    dead = tmp_path / ".o.partial-999999999-abcd"      # no such pid
+    dead.mkdir()
+    (dead / "terrain.exr").write_bytes(b"partial")
+    alive = tmp_path / f".o.partial-{os.getpid()}-efgh"  # a live process: left alone
+    alive.mkdir()
+    assert generate(write_project(), tmp_path / "o", "-q").exit_code == 0
+    assert not dead.exists() and alive.exists()
+
+
+@pytest.mark.slow
+def test_sigterm_leaves_no_output(tmp_path, write_project):
+    project = write_project(MINIMAL.replace("width_m: 20", "width_m: 1000").replace("depth_m: 15", "depth_m: 800")
+                            .replace("n_max: 60", "n_max: 5000"))
+    process = subprocess.Popen([sys.executable, "-m", "fractscape", "generate", str(project), "-o",
+                                str(tmp_path / "o"), "-q"], stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while not list(tmp_path.glob(".o.partial-*")):
+        assert process.poll() is None, process.stderr.read()
+        assert time.monotonic() < deadline
+        time.sleep(0.01)
+    process.send_signal(signal.SIGTERM)
+    _, err = process.communicate(timeout=120)
+    assert process.returncode == 143, err
+    assert "terminated; no output was changed" in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["project.yaml"]
 
 
 def test_progress_and_summary(tmp_path, write_project):
     result = generate(write_project(), tmp_path / "o")
     assert result.exit_code == 0
-    assert "terrain" in result.output and "wrote" in result.output and "under 8°" in result.output
+    lines = result.output.splitlines()
+    for step in ("terrain", "write terrain.exr", "write height_y.exr", "write preview.png", "write report.json"):
+        assert any(re.fullmatch(rf"  {re.escape(step)} +\d+\.\d{{3}} s", line) for line in lines), step
+    assert any(line.startswith("wrote ") for line in lines)
+    assert any(re.fullmatch(r"  report\.json +\d+\.\d KiB", line) for line in lines)
+    assert "30 × 40 cells (rows × columns)" in result.output and "under 8°" in result.output
     quiet = generate(write_project(), tmp_path / "q", "-q")
     assert quiet.output == ""

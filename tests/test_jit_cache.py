@@ -57,3 +57,17 @@ def test_no_writable_cache_falls_back_with_a_notice():
     assert result.returncode == 0, result.stderr
     assert "no writable cache directory" in result.stderr
     assert result.stdout.split()[0] == "None"
+
+
+def test_cache_key_changes_when_any_kernel_source_changes(tmp_path, monkeypatch):
+    import shutil
+    copy = tmp_path / "fractscape"
+    shutil.copytree(_jit._PACKAGE, copy, ignore=shutil.ignore_patterns("__pycache__"))
+    monkeypatch.setattr(_jit, "_PACKAGE", copy)
+    before = _jit.kernel_source_hash()
+    assert before == _jit.kernel_source_hash()
+    (copy / "cli" / "generate.py").write_text("# not a kernel source\n")
+    assert _jit.kernel_source_hash() == before
+    slope = copy / "kernels" / "slope.py"
+    slope.write_text(slope.read_text() + "\n# edited\n")
+    assert _jit.kernel_source_hash() != before

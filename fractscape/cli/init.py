@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import json
+import os
+import tempfile
 from pathlib import Path
 
 import click
@@ -22,6 +25,16 @@ def init_command(path, name, force) -> None:
     target = Path(path)
     if target.exists() and not force:
         raise UsageError(f"{target} exists; pass --force to overwrite it")
-    text = STARTER.read_text(encoding="utf-8").replace("My residential site", name.replace('"', "'"))
-    target.write_text(text, encoding="utf-8")
+    # a JSON string is a valid YAML double-quoted scalar: quotes, backslashes, newlines escaped
+    text = STARTER.read_text(encoding="utf-8").replace('"My residential site"', json.dumps(name))
+    directory = target.absolute().parent
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=directory)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, target)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
     click.echo(f"wrote {target}; next: fractscape generate {target} -o out/")

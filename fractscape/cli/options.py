@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import functools
+import os
+import signal
 import sys
 
 import click
@@ -28,11 +30,30 @@ def print_warnings(warnings) -> None:
         echo_err(warning.format(severity="warning"))
 
 
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, turned into an exception so that staged outputs are cleaned up."""
+
+
+def _on_sigterm(signum, frame):
+    raise _Terminated()
+
+
 def handle_errors(func):
-    """Turn fractscape errors into one line per problem and their exit code."""
+    """The error edge of a command.
+
+    fractscape errors become one line per problem and their exit code (2 for bad
+    input). Ctrl-C and SIGTERM unwind normally, so no half-written output stays,
+    and exit 130 / 143. Anything else is a bug: one line that says so, exit 1,
+    and the traceback when FRACTSCAPE_DEBUG=1.
+    """
 
     @functools.wraps(func)
     def wrapper(*args, **kwargs):
+        previous = None
+        try:
+            previous = signal.signal(signal.SIGTERM, _on_sigterm)
+        except ValueError:  # not the main thread (e.g. embedded); leave signals alone
+            pass
         try:
             return func(*args, **kwargs)
         except ConfigError as exc:
@@ -42,8 +63,20 @@ def handle_errors(func):
         except FractscapeError as exc:
             echo_err(f"fractscape: {exc}")
             sys.exit(exc.exit_code)
+        except _Terminated:
+            echo_err("fractscape: terminated; no output was changed")
+            sys.exit(143)
         except KeyboardInterrupt:
             echo_err("fractscape: interrupted; no output was changed")
             sys.exit(130)
+        except Exception as exc:
+            if os.environ.get("FRACTSCAPE_DEBUG"):
+                raise
+            echo_err(f"fractscape: internal error: {type(exc).__name__}: {exc} (no output was changed; "
+                     "please report it, with the traceback from FRACTSCAPE_DEBUG=1)")
+            sys.exit(1)
+        finally:
+            if previous is not None:
+                signal.signal(signal.SIGTERM, previous)
 
     return wrapper

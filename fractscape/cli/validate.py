@@ -8,12 +8,13 @@ import click
 
 from ..config import load_project
 from ..errors import ConfigError
-from .options import echo_err, print_warnings, set_option
+from .options import echo_err, handle_errors, print_warnings, set_option
 
 
 @click.command("validate")
 @click.argument("files", nargs=-1, required=True, type=click.Path(dir_okay=False))
 @set_option
+@handle_errors
 def validate_command(files, overrides) -> None:
     """Check project FILES; print every problem, one line each (exit code 2 if any)."""
     failed = False

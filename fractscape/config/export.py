@@ -62,6 +62,7 @@ def _section_schema(cls: type) -> dict:
         if spec.kind == "section":
             sub = _section_schema(spec.section)
             sub["description"] = spec.doc
+            sub["type"] = ["object", "null"]      # "terrain:" left empty means all defaults
             properties[name] = sub
             if any(s.required for s in specs(spec.section).values()):
                 required.append(name)

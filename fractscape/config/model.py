@@ -50,6 +50,9 @@ class SiteConfig:
         counts = []
         for key, extent in (("width_m", v.width_m), ("depth_m", v.depth_m)):
             cells = extent / v.cell_size_m
+            if not math.isfinite(cells) or cells > MAX_GRID_CELLS:
+                return [((key,), f"{extent:g} m in cells of {v.cell_size_m:g} m is more than "
+                                 f"{MAX_GRID_CELLS:,} cells; raise cell_size_m or split the site")]
             counts.append(round(cells))
             if abs(cells - round(cells)) > 1e-6 * max(1.0, cells) or round(cells) < 2:
                 n = max(2, round(cells))
@@ -111,7 +114,7 @@ class TerrainConfig:
     bailout_radius: float = option(
         "float", "Escape radius used when smooth is true (the integer count always uses "
         "|z|² > 4 as eq. (4) says). Smooth counts are only continuous with a large radius.",
-        default=1024.0, minimum=2.0, maximum=1e100, recommended=(256.0, 1e6),
+        default=1024.0, minimum=2.0, maximum=1e30, recommended=(256.0, 1e6),
         source="continuity of the normalised count (docs/science.md)")
     invert: bool = option(
         "bool", "Map N_max to H_min instead of H_max, so the set's interior becomes the "

@@ -7,15 +7,15 @@ are valid but outside their recommended range become warnings.
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import math
+from types import SimpleNamespace
 from typing import Any
 
 from ..errors import ConfigError, Problem
-from types import SimpleNamespace
-
-from .fields import Spec, rules, specs
-from .yaml_loader import Document, Path
+from .fields import Spec, format_number, rules, specs
+from .yaml_loader import Document, Path, format_path
 
 
 def _describe(value: Any) -> str:
@@ -72,7 +72,12 @@ class _Validator:
         for check in rules(cls):
             if all(values[f] is not None for f in check.rule_fields):
                 for subpath, message in check(SimpleNamespace(**values)):
-                    self.error(path + tuple(subpath), message)
+                    target = path + tuple(subpath)
+                    if target not in self.doc.positions:   # e.g. a default: point at a key that is there
+                        given = [path + (f,) for f in check.rule_fields if path + (f,) in self.doc.positions]
+                        target = given[0] if given else target
+                    located = self.doc.problem(target, message)
+                    self.errors.append(dataclasses.replace(located, path=format_path(path + tuple(subpath))))
                     ok = False
         return cls(**values) if ok else None
 
@@ -94,19 +99,26 @@ class _Validator:
                     self.error(path, f"expected {expected}, got {value!r}; did you mean {hint[0]!r}?")
                     return None
         elif kind == "vec2":
-            if (isinstance(value, list) and len(value) == 2
-                    and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)):
-                if not all(math.isfinite(v) for v in value):
-                    self.error(path, f"expected finite numbers, got {value!r}")
-                    return None
-                return (float(value[0]), float(value[1]))
+            if isinstance(value, list) and len(value) == 2:
+                numbers = []
+                for i, item in enumerate(value):
+                    number = self.leaf(Spec(kind="float", doc=""), item, path + (i,))
+                    if number is None:
+                        return None
+                    numbers.append(number)
+                return tuple(numbers)
         elif kind in ("int", "float"):
             number_ok = isinstance(value, int) if kind == "int" else isinstance(value, (int, float))
             if number_ok and not isinstance(value, bool):
                 if isinstance(value, float) and not math.isfinite(value):
                     self.error(path, f"expected {expected}, got {value!r} (not a finite number)")
                     return None
-                return self.in_range(spec, int(value) if kind == "int" else float(value), path)
+                try:
+                    number = int(value) if kind == "int" else float(value)
+                except OverflowError:
+                    self.error(path, f"expected {expected}, got an integer of {len(str(value))} digits")
+                    return None
+                return self.in_range(spec, number, path)
             if kind == "int" and isinstance(value, float) and value.is_integer():
                 self.error(path, f"expected {expected}, got {value!r} (write {int(value)})")
                 return None
@@ -120,14 +132,14 @@ class _Validator:
                or (spec.exclusive_maximum is not None and value >= spec.exclusive_maximum))
         if bad:
             unit = f" {spec.unit}" if spec.unit else ""
-            self.error(path, f"expected {spec.describe_expected()}, got {value:g}{unit}")
+            self.error(path, f"expected {spec.describe_expected()}, got {format_number(value)}{unit}")
             return None
         if spec.recommended is not None:
             low, high = spec.recommended
             if not (low <= value <= high):
                 unit = f" {spec.unit}" if spec.unit else ""
                 self.warnings.append(self.doc.problem(
-                    path, f"{value:g}{unit} is outside the recommended range "
+                    path, f"{format_number(value)}{unit} is outside the recommended range "
                     f"{low:g}–{high:g}{unit} ({spec.source}); continuing"))
         return value
 

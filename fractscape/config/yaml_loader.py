@@ -64,9 +64,10 @@ class Document:
     def problem(self, path: Path, message: str, *, at_key: bool = False) -> Problem:
         """A Problem located at ``path``, or at its nearest located ancestor."""
         probe = tuple(path)
+        for cut in range(len(probe), 0, -1):   # a value set (or inside a section set) by --set
+            if probe[:cut] in self.sources:
+                return Problem(format_path(path), message, file=self.file, source=self.sources[probe[:cut]])
         while True:
-            if probe in self.sources:
-                return Problem(format_path(path), message, file=self.file, source=self.sources[probe])
             table = self.key_positions if at_key and probe in self.key_positions else self.positions
             if probe in table:
                 line, col = table[probe]
@@ -77,7 +78,10 @@ class Document:
 
 
 class _Limit(Exception):
-    pass
+    def __init__(self, message: str, mark=None):
+        super().__init__(message)
+        self.line = mark.line + 1 if mark is not None else None
+        self.column = mark.column + 1 if mark is not None else None
 
 
 class _Loader(yaml.SafeLoader):
@@ -91,11 +95,8 @@ class _Loader(yaml.SafeLoader):
         if self.check_event(yaml.AliasEvent):
             self.alias_count += 1
             if self.alias_count > MAX_ALIASES:
-                mark = self.peek_event().start_mark
-                raise _Limit(
-                    f"{mark.line + 1}:{mark.column + 1}: more than {MAX_ALIASES} aliases; "
-                    "a project file needs none (refusing a possible alias bomb)"
-                )
+                raise _Limit(f"more than {MAX_ALIASES} aliases; a project file needs none "
+                             "(refusing a possible alias bomb)", self.peek_event().start_mark)
         return super().compose_node(parent, index)
 
 
@@ -117,6 +118,7 @@ class _Builder:
         self.doc = doc
         self.nodes = 0
         self.problems: list[Problem] = []
+        self.open: set[int] = set()   # ids of the collections being built (cycle check)
 
     def build(self, node, path: Path) -> Any:
         self.nodes += 1
@@ -130,6 +132,22 @@ class _Builder:
             self.problems.append(self.doc.problem(
                 path, f"YAML tag {node.tag!r} is not allowed (only plain values, lists and mappings)"))
             return None
+        if isinstance(node, (yaml.MappingNode, yaml.SequenceNode)):
+            if id(node) in self.open:
+                raise _Limit("an alias refers to a collection that contains it (a recursive "
+                             "document); a project file cannot be recursive", node.start_mark)
+            self.open.add(id(node))
+            try:
+                return self.build_collection(node, path)
+            finally:
+                self.open.discard(id(node))
+        try:
+            return self.loader.construct_object(node, deep=True)
+        except yaml.YAMLError as exc:  # e.g. an invalid timestamp
+            self.problems.append(self.doc.problem(path, f"cannot read value: {exc}"))
+            return None
+
+    def build_collection(self, node, path: Path) -> Any:
         if isinstance(node, yaml.MappingNode):
             out: dict = {}
             seen: dict = {}
@@ -150,13 +168,7 @@ class _Builder:
                 self.doc.key_positions[kpath] = _pos(key_node)
                 out[key] = self.build(value_node, kpath)
             return out
-        if isinstance(node, yaml.SequenceNode):
-            return [self.build(item, path + (i,)) for i, item in enumerate(node.value)]
-        try:
-            return self.loader.construct_object(node, deep=True)
-        except yaml.YAMLError as exc:  # e.g. an invalid timestamp
-            self.problems.append(self.doc.problem(path, f"cannot read value: {exc}"))
-            return None
+        return [self.build(item, path + (i,)) for i, item in enumerate(node.value)]
 
 
 def _decode(raw: bytes, file: str) -> str:
@@ -208,7 +220,7 @@ def parse_document(raw: bytes | str, file: str = "<string>") -> Document:
             line=mark.line + 1 if mark else None,
             column=mark.column + 1 if mark else None)]) from None
     except _Limit as exc:
-        raise ConfigError([Problem("", str(exc), file=file)]) from None
+        raise ConfigError([Problem("", str(exc), file=file, line=exc.line, column=exc.column)]) from None
     except yaml.YAMLError as exc:
         raise ConfigError([Problem("", f"YAML error: {exc}", file=file)]) from None
     finally:

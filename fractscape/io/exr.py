@@ -30,7 +30,8 @@ def _compression(name: str):
 
 
 def write_exr(path: str | Path, channels: dict[str, np.ndarray], *,
-              attributes: dict[str, str] | None = None, compression: str = "zip") -> None:
+              attributes: dict[str, str] | None = None, compression: str = "zip",
+              threads: int | None = None) -> None:
     """Write a scanline EXR with one FLOAT channel per entry of ``channels``.
 
     Parameters
@@ -40,6 +41,8 @@ def write_exr(path: str | Path, channels: dict[str, np.ndarray], *,
     attributes : dict name -> str
         Extra header attributes; values must be strings (see module notes).
     compression : {"zip", "piz", "none"}
+    threads : int, optional
+        Threads the library may compress with (default: all cores).
     """
     import OpenEXR
 
@@ -56,7 +59,7 @@ def write_exr(path: str | Path, channels: dict[str, np.ndarray], *,
             raise TypeError(f"EXR attribute {key!r} must be a string (the bindings narrow numbers)")
         header[key] = value
     data = {name: np.ascontiguousarray(array, dtype=np.float32) for name, array in channels.items()}
-    OpenEXR.set_global_thread_count(max(1, os.cpu_count() or 1))
+    OpenEXR.set_global_thread_count(max(1, threads or os.cpu_count() or 1))
     with OpenEXR.File(header, data) as exr:
         exr.write(str(path))
 

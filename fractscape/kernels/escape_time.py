@@ -182,13 +182,13 @@ def elevation_from_counts(counts: np.ndarray, *, n_max: int, h_min: float, h_max
     H = H_min + k_e · (N / N_max) · (H_max − H_min), with the relief multiplier
     k_e ∈ (0, 1] (1 is eq. (5) as written). With ``invert`` N is replaced by
     N_max − N, so the set's interior becomes the lowest ground. Since
-    0 ≤ N ≤ N_max, H_min ≤ H ≤ H_max always holds.
+    0 ≤ N ≤ N_max (as :func:`escape_time` guarantees), H_min ≤ H ≤ H_max.
     """
     if not 0.0 < coefficient <= 1.0:
         raise ValueError(f"coefficient must be in (0, 1], got {coefficient!r}")
     if not h_max > h_min:
         raise ValueError(f"h_max must exceed h_min, got {h_min!r}, {h_max!r}")
-    fraction = np.clip(counts / float(n_max), 0.0, 1.0)
+    fraction = np.asarray(counts, dtype=np.float64) / float(n_max)
     if invert:
         fraction = 1.0 - fraction
     return h_min + coefficient * fraction * (h_max - h_min)
