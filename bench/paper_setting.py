@@ -1,0 +1,68 @@
+"""Terrain kernels at the paper's setting: 1920×1080 cells, N_max = 300 (Table 3).
+
+    python bench/paper_setting.py [--repeats 11]
+
+Times escape time (integer and smooth counts), eq. (5) and eq. (6) slope on
+one thread and on all threads, in the same run, and prints medians. The paper
+reports 1.2 s single-threaded and 0.72–0.78 s with OpenMP on a 12-core
+i7-12700K; it does not give its window of the complex plane, so the whole set
+(centre −0.75, width 3) is used here. `fractscape bench` (a later issue)
+replaces this script.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+from fractscape import _jit
+from fractscape.kernels.escape_time import elevation_from_counts, escape_time
+from fractscape.kernels.slope import slope_deg
+
+SHAPE = (1080, 1920)
+WINDOW = dict(centre=(-0.75, 0.0), width=3.0)
+N_MAX = 300
+
+
+def median_s(fn, repeats):
+    fn()  # compile / warm up
+    samples = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        samples.append(time.perf_counter() - t0)
+    return statistics.median(samples)
+
+
+def terrain(smooth):
+    counts = escape_time(SHAPE, n_max=N_MAX, smooth=smooth, **WINDOW)
+    height = elevation_from_counts(counts, n_max=N_MAX, h_min=0.3, h_max=3.0)
+    return slope_deg(height, 0.5)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--repeats", type=int, default=11)
+    args = parser.parse_args()
+    cases = {
+        "escape time, integer N": lambda: escape_time(SHAPE, n_max=N_MAX, smooth=False, **WINDOW),
+        "escape time, smooth": lambda: escape_time(SHAPE, n_max=N_MAX, smooth=True, **WINDOW),
+        "slope eq. (6)": (lambda h=terrain(True): slope_deg(h, 0.5)),
+        "terrain (smooth + eq. (5) + eq. (6))": lambda: terrain(True),
+    }
+    threads = sorted({1, _jit.max_threads()})
+    print(f"{SHAPE[1]}×{SHAPE[0]}, N_max {N_MAX}, window {WINDOW}; median of {args.repeats} (ms)")
+    print(f"{'case':<40}" + "".join(f"{f'{n} thr':>10}" for n in threads) + f"{'ratio':>8}")
+    for name, fn in cases.items():
+        times = []
+        for n in threads:
+            _jit.set_threads(n)
+            times.append(median_s(fn, args.repeats))
+        ratio = times[0] / times[-1]
+        print(f"{name:<40}" + "".join(f"{t * 1e3:10.1f}" for t in times) + f"{ratio:8.2f}")
+    print(f"threading layer: {_jit.threading_layer()}")
+
+
+if __name__ == "__main__":
+    main()
