@@ -13,8 +13,8 @@ replaces this script.
 from __future__ import annotations
 
 import argparse
-import statistics
-import time
+
+from _timing import median_s
 
 from fractscape import _jit
 from fractscape.kernels.escape_time import elevation_from_counts, escape_time
@@ -25,14 +25,6 @@ WINDOW = dict(centre=(-0.75, 0.0), width=3.0)
 N_MAX = 300
 
 
-def median_s(fn, repeats):
-    fn()  # compile / warm up
-    samples = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        samples.append(time.perf_counter() - t0)
-    return statistics.median(samples)
 
 
 def terrain(smooth):

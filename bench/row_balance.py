@@ -17,10 +17,10 @@ wall time, with the speed-up over one thread.
 from __future__ import annotations
 
 import argparse
-import statistics
-import time
 
 import numpy as np
+
+from _timing import median_s
 
 from fractscape import _jit
 from fractscape.kernels.escape_time import escape_time, interleaved_row_order, pixel_to_complex
@@ -49,14 +49,6 @@ def block_shares(order, row_cost, threads):
     return work / work.sum()
 
 
-def median_time(fn, repeats):
-    fn()
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
 
 
 def main() -> None:
@@ -77,12 +69,12 @@ def main() -> None:
     orders = {"contiguous": np.arange(rows), "interleaved": interleaved_row_order(rows)}
 
     _jit.set_threads(1)
-    base = median_time(lambda: escape_time(shape, n_max=args.n_max, smooth=True, **ASYMMETRIC), args.repeats)
+    base = median_s(lambda: escape_time(shape, n_max=args.n_max, smooth=True, **ASYMMETRIC), args.repeats)
     print(f"1 thread: {base * 1e3:.1f} ms (median of {args.repeats})")
     _jit.set_threads(args.threads)
     for name, order in orders.items():
         shares = block_shares(order, row_cost, args.threads)
-        t = median_time(lambda: escape_time(shape, n_max=args.n_max, smooth=True, row_order=name, **ASYMMETRIC),
+        t = median_s(lambda: escape_time(shape, n_max=args.n_max, smooth=True, row_order=name, **ASYMMETRIC),
                         args.repeats)
         print(f"{name:>11}, {args.threads} threads: work per thread "
               f"{' / '.join(f'{100 * s:.1f} %' for s in shares)}; {t * 1e3:.1f} ms, "

@@ -6,7 +6,7 @@ Public API (importing this package does not import Numba)::
     project = load_project("configs/community_a.yaml", overrides=["terrain.n_max=250"])
     result = generate(project, "out/a", threads=2)
 
-Kernels live in :mod:`fractscape.kernels` (``escape_time``, ``slope_deg``).
+Kernels: :func:`fractscape.kernels.escape_time.escape_time`, :func:`fractscape.kernels.slope.slope_deg`.
 """
 
 from ._version import __version__

@@ -1,0 +1,25 @@
+"""The bench scripts run (on a tiny grid), so they cannot rot unnoticed."""
+
+import subprocess
+import sys
+
+import pytest
+
+from tests.conftest import ROOT
+
+
+@pytest.mark.parametrize("script, args", [
+    ("row_balance.py", ["--size", "64x36", "--repeats", "1", "--threads", "1"]),
+    ("paper_setting.py", ["--repeats", "1"]),
+])
+def test_bench_script_runs(script, args):
+    result = subprocess.run([sys.executable, str(ROOT / "bench" / script), *args], capture_output=True,
+                            text=True, timeout=300, cwd=ROOT)
+    assert result.returncode == 0, result.stderr
+    assert "threading layer" in result.stdout or "layer" in result.stdout
+
+
+def test_row_balance_refuses_impossible_thread_counts():
+    result = subprocess.run([sys.executable, str(ROOT / "bench" / "row_balance.py"), "--threads", "999"],
+                            capture_output=True, text=True, timeout=300, cwd=ROOT)
+    assert result.returncode == 2 and "--threads must be between" in result.stderr
