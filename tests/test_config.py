@@ -81,7 +81,7 @@ def test_missing_required_keys():
 
 def test_choice_with_suggestion():
     (line,) = problems(MINIMAL + "  method: mandelbrott\n")
-    assert line.endswith("terrain.method: expected one of 'mandelbrot', got 'mandelbrott'; did you mean 'mandelbrot'?")
+    assert line.endswith("terrain.method: expected one of 'mandelbrot', 'layered', got 'mandelbrott'; did you mean 'mandelbrot'?")
 
 
 def test_recommended_range_gives_a_warning_not_an_error():

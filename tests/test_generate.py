@@ -57,13 +57,13 @@ def test_community_a_end_to_end(tmp_path):
     with OpenEXR.File(str(out / "terrain.exr")) as exr:
         header = dict(exr.header())
         channels = {name: np.array(ch.pixels) for name, ch in exr.channels().items()}
-    assert set(channels) == {"height", "slope"}
+    assert set(channels) == {"height", "slope", "dimension"}
     assert channels["height"].shape == (164, 200) and channels["height"].dtype == np.float32
     assert header["fractscape.cell_size_m"] == "0.5"
     assert header["fractscape.seed"] == "20240101"
     assert header["fractscape.width_m"] == "100.0" and header["fractscape.depth_m"] == "82.0"
     assert header["fractscape.origin_m"] == "0.0 0.0"
-    assert header["fractscape.units"] == "height=m;slope=deg"
+    assert header["fractscape.units"] == "height=m;slope=deg;dimension=1"
     assert header["fractscape.version"] == report["fractscape_version"]
     assert header["compression"] == OpenEXR.ZIP_COMPRESSION
     t = report["parameters"]["terrain"]

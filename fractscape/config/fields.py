@@ -14,7 +14,6 @@ from dataclasses import dataclass
 from typing import Any
 
 
-
 class _Required:
     """Sentinel default of a field that the project file must give."""
 
@@ -27,7 +26,7 @@ REQUIRED = _Required()
 
 @dataclass(frozen=True)
 class Spec:
-    kind: str                         # "int" | "float" | "bool" | "str" | "choice" | "vec2" | "section"
+    kind: str                         # "int" "float" "bool" "str" "choice" "vec2" "points" "section" "list"
     doc: str
     default: Any = REQUIRED
     unit: str = ""
@@ -38,11 +37,13 @@ class Spec:
     recommended: tuple | None = None  # (low, high), inclusive; outside -> warning
     source: str = ""                  # where the recommended range comes from
     choices: tuple = ()
-    section: type | None = None       # the dataclass of a nested section
+    section: type | None = None       # the dataclass of a nested section, or of a list's items
+    nullable: bool = False            # null is allowed (and means "derive it", see the doc)
+    max_items: int | None = None      # for "list" and "points"
 
     @property
     def required(self) -> bool:
-        return self.default is REQUIRED and self.kind != "section"
+        return self.default is REQUIRED and self.kind not in ("section", "list")
 
     def describe_expected(self) -> str:
         """Human phrase for what the field accepts, e.g. 'an integer ≥ 1'."""
@@ -52,7 +53,9 @@ class Spec:
             "bool": "true or false",
             "str": "a string",
             "vec2": "a list of two numbers",
+            "points": "a list of at least 3 [x, y] points",
             "section": "a mapping",
+            "list": "a list of mappings",
         }.get(self.kind)
         if self.kind == "choice":
             return "one of " + ", ".join(repr(c) for c in self.choices)
@@ -65,7 +68,8 @@ class Spec:
             bounds.append(f"≤ {format_number(self.maximum)}")
         if self.exclusive_maximum is not None:
             bounds.append(f"< {format_number(self.exclusive_maximum)}")
-        return base + (" " + " and ".join(bounds) if bounds else "")
+        text = base + (" " + " and ".join(bounds) if bounds else "")
+        return text + (" or null" if self.nullable else "")
 
 
 def format_number(value) -> str:
@@ -104,6 +108,18 @@ def rules(cls: type):
     """The cross-field rules of a model class, in declaration order."""
     return [member.__func__ for member in vars(cls).values()
             if isinstance(member, staticmethod) and hasattr(member.__func__, "rule_fields")]
+
+
+def optional_section(cls: type, doc: str) -> Any:
+    """A nested section that is absent (null) unless the file gives it."""
+    spec = Spec(kind="section", doc=doc, section=cls, default=None, nullable=True)
+    return dataclasses.field(default=None, metadata={"spec": spec})
+
+
+def section_list(cls: type, doc: str, *, max_items: int = 64) -> Any:
+    """A list of sections of class ``cls`` (default: empty)."""
+    spec = Spec(kind="list", doc=doc, section=cls, default=(), max_items=max_items)
+    return dataclasses.field(default=(), metadata={"spec": spec})
 
 
 def specs(cls: type) -> dict[str, Spec]:

@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .fields import option, rule, section
+from .fields import option, optional_section, rule, section, section_list
 
 MAX_GRID_CELLS = 64_000_000  # 8000 x 8000; the resources issue replaces this with a memory estimate
 
@@ -85,13 +85,114 @@ class WindowConfig:
         default=3.0, exclusive_minimum=0.0, maximum=100.0)
 
 
+#: The paper's three scales (III.B.1) as presets: drawing scale, feature wavelength and
+#: the Mandelbrot iteration count that goes with it (mid-range of the paper's ranges).
+#: 1:100 is "1 pixel = 1 m" (II.B); a feature spans about ten pixels at its scale.
+SCALE_PRESETS = {
+    "macro": {"drawing_scale": "1:1000", "wavelength_m": 100.0, "n_max": 75, "n_max_range": (50, 100)},
+    "meso": {"drawing_scale": "1:100", "wavelength_m": 10.0, "n_max": 150, "n_max_range": (100, 200)},
+    "micro": {"drawing_scale": "1:10", "wavelength_m": 1.0, "n_max": 350, "n_max_range": (200, 500)},
+}
+
+
 @dataclass(frozen=True)
-class TerrainConfig:
-    """Terrain from Mandelbrot escape time (paper II.B, eq. (1)–(6))."""
+class MaskConfig:
+    """Where a layer applies: inside a polygon of the site frame, with a soft edge."""
+
+    polygon: tuple = option(
+        "points", "Polygon vertices [x, y] in site metres (x east, y north from the south-west "
+        "corner); closed automatically.", unit="m", max_items=10_000)
+    feather_m: float = option(
+        "float", "Width of the soft edge outside the polygon over which the layer fades to zero.",
+        default=0.0, unit="m", minimum=0.0, maximum=10_000.0)
+    invert: bool = option("bool", "Apply the layer outside the polygon instead.", default=False)
+
+
+@dataclass(frozen=True)
+class LayerConfig:
+    """One layer of a terrain stack (paper III.B.1): a method, a scale and a weight.
+
+    Fields of the other methods are ignored (FastNoiseLite's flat record).
+    """
 
     method: str = option(
-        "choice", "Terrain method. Later releases add fbm, diamond_square and layered stacks.",
-        default="mandelbrot", choices=("mandelbrot",))
+        "choice", "Generator of this layer.", choices=("mandelbrot", "perlin", "simplex", "diamond_square"))
+    scale: str = option(
+        "choice", "The paper's scale (III.B.1) as a preset: macro (1:1000, wavelength 100 m, "
+        "N_max 75), meso (1:100, 10 m, N_max 150), micro (1:10, 1 m, N_max 350). Give "
+        "wavelength_m (and for Mandelbrot n_max) to override.",
+        default=None, nullable=True, choices=("macro", "meso", "micro"))
+    wavelength_m: float = option(
+        "float", "Feature size λ of the layer in metres: the first octave's lattice cell (noise), "
+        "the coarse square (diamond-square), the amplitude reference (all). Null: from scale.",
+        default=None, nullable=True, unit="m", exclusive_minimum=0.0, maximum=1e6)
+    weight: float = option(
+        "float", "Multiplier on the amplitude (λ/λ₀)^H that the terrain's dimension gives the layer.",
+        default=1.0, minimum=0.0, maximum=1000.0)
+    fractal: str = option(
+        "choice", "Octave sum of perlin/simplex layers (thesis 3.1.1).", default="fbm",
+        choices=("fbm", "ridged", "billow", "none"))
+    octaves: int = option(
+        "int", "Octaves of perlin/simplex layers. Null: as many as fit above two cells "
+        "(finest wavelength λ/lacunarity^(octaves−1) ≥ 2 · cell_size_m), at most 8.",
+        default=None, nullable=True, minimum=1, maximum=16)
+    lacunarity: float = option(
+        "float", "Frequency ratio between octaves.", default=2.0, exclusive_minimum=1.0, maximum=8.0,
+        recommended=(1.5, 3.0), source="thesis 3.1.1 (2) and common practice")
+    gain: float = option(
+        "float", "Amplitude ratio between octaves. Null: lacunarity^(−H) with H = 2 − dimension, "
+        "so the octaves follow the same spectrum as the layers.",
+        default=0.5, nullable=True, exclusive_minimum=0.0, exclusive_maximum=1.0)
+    roughness: float = option(
+        "float", "Diamond-square displacement multiplier per level (thesis: 0.6). Null: 2^(−H) "
+        "with H = 2 − dimension.", default=None, nullable=True,
+        exclusive_minimum=0.0, exclusive_maximum=1.0)
+    n_max: int = option(
+        "int", "Mandelbrot N_max. Null: from scale, else terrain.n_max.", default=None,
+        nullable=True, minimum=1, maximum=100_000, recommended=(50, 500),
+        source="paper III.B.1 (50–500 across scales)")
+    window: WindowConfig = optional_section(
+        WindowConfig, "Mandelbrot window; null: terrain.window.")
+    invert: bool = option(
+        "bool", "Mandelbrot: the set's interior low instead of high; noise: upside down.",
+        default=False)
+    mask: MaskConfig = optional_section(MaskConfig, "Limit the layer to a polygon; null: everywhere.")
+
+    @rule("method", "scale", "wavelength_m")
+    def _wavelength_known(v):
+        if v.scale is None and v.wavelength_m is None and v.method != "mandelbrot":
+            return [(("wavelength_m",), f"a {v.method} layer needs wavelength_m or scale")]
+        return []
+
+
+@dataclass(frozen=True)
+class PostConfig:
+    """A post-processing operation on the finished terrain (thesis 2.3, "potential correction")."""
+
+    op: str = option(
+        "choice", "thermal: slope-limited relaxation that moves material downhill until no slope "
+        "exceeds talus_deg; terrace: flat treads of step_m with risers.", choices=("thermal", "terrace"))
+    talus_deg: float = option(
+        "float", "thermal: the steepest slope (eq. (6)) left after relaxation.", default=30.0,
+        unit="deg", exclusive_minimum=0.0, exclusive_maximum=90.0)
+    iterations: int = option(
+        "int", "thermal: most relaxation sweeps (stops earlier once no slope exceeds talus_deg).",
+        default=500, minimum=1, maximum=100_000)
+    step_m: float = option(
+        "float", "terrace: height of one step.", default=0.5, unit="m", exclusive_minimum=0.0, maximum=1000.0)
+    riser: float = option(
+        "float", "terrace: share of each step taken by the riser (1: no terracing, small: sharp steps).",
+        default=0.2, exclusive_minimum=0.0, maximum=1.0)
+
+
+@dataclass(frozen=True)
+class TerrainConfig:
+    """Terrain: Mandelbrot escape time (paper II.B, eq. (1)–(6)) or a stack of fractal layers (III.B.1)."""
+
+    method: str = option(
+        "choice", "mandelbrot: the paper's model with the keys below; layered: the stack in "
+        "layers (each Mandelbrot layer takes its unset keys from this section).",
+        default="mandelbrot", choices=("mandelbrot", "layered"))
     n_max: int = option(
         "int", "Maximum iteration count N_max of eq. (1)–(4).", default=300,
         minimum=1, maximum=100_000, recommended=(50, 500),
@@ -104,8 +205,8 @@ class TerrainConfig:
         minimum=-500.0, maximum=9000.0, recommended=(2.0, 5.0),
         source="paper eq. (5), residential landscape")
     elevation_coefficient: float = option(
-        "float", "Relief multiplier k_e: H = H_min + k_e · (N/N_max) · (H_max − H_min). "
-        "1 is eq. (5) as written; the paper uses 0.4 for leisure zones.",
+        "float", "Relief multiplier k_e: H = H_min + k_e · F · (H_max − H_min) with F = N/N_max "
+        "(or the layer blend). 1 is eq. (5) as written; the paper uses 0.4 for leisure zones.",
         default=1.0, exclusive_minimum=0.0, maximum=1.0)
     smooth: bool = option(
         "bool", "Use the continuous (normalised) iteration count, so elevation has no "
@@ -120,11 +221,25 @@ class TerrainConfig:
         "bool", "Map N_max to H_min instead of H_max, so the set's interior becomes the "
         "lowest ground instead of the highest plateau.", default=False)
     window: WindowConfig = section(WindowConfig, "Window of the complex plane.")
+    dimension: float = option(
+        "float", "Target profile dimension D of a layered terrain: layer i gets amplitude "
+        "(λᵢ/λ₀)^H · weight with H = 2 − D (docs/science.md).", default=1.5,
+        exclusive_minimum=1.0, exclusive_maximum=2.0, recommended=(1.2, 1.8), source="paper III.B.1")
+    layers: tuple = section_list(LayerConfig, "The layers of a layered terrain, largest scale first.")
+    post: tuple = section_list(PostConfig, "Operations applied in order to the finished terrain.")
 
     @rule("h_min_m", "h_max_m")
     def _h_order(v):
         if v.h_max_m <= v.h_min_m:
             return [(("h_max_m",), f"must be greater than h_min_m ({v.h_min_m:g} m), got {v.h_max_m:g} m")]
+        return []
+
+    @rule("method", "layers")
+    def _layers_match_method(v):
+        if v.method == "layered" and not v.layers:
+            return [(("layers",), "method: layered needs at least one layer")]
+        if v.method == "mandelbrot" and v.layers:
+            return [(("method",), "layers are given: set method: layered (or remove layers)")]
         return []
 
 

@@ -32,6 +32,11 @@ def _describe(value: Any) -> str:
     return repr(value)
 
 
+INVALID = object()   # a value that failed validation (its problem is already recorded)
+_NUMBER = Spec(kind="float", doc="")
+_POINT = Spec(kind="vec2", doc="")
+
+
 class _Validator:
     def __init__(self, doc: Document):
         self.doc = doc
@@ -47,30 +52,29 @@ class _Validator:
             data = {}
         if not isinstance(data, dict):
             self.error(path, f"expected a mapping with keys {', '.join(fields)}, got {_describe(data)}")
-            return None
+            return INVALID
         for key in data:
             if key not in fields:
                 hint = difflib.get_close_matches(str(key), list(fields), n=1)
                 tip = f"; did you mean {hint[0]!r}?" if hint else f"; expected one of {', '.join(fields)}"
                 self.error(path + (key,), f"unknown key{tip}", at_key=True)
         values = {}
-        ok = True
         for name, spec in fields.items():
             sub = path + (name,)
-            if spec.kind == "section":
-                value = self.section(spec.section, data.get(name), sub)
-            elif name not in data:
-                if spec.required:
+            if name not in data:
+                if spec.kind == "section" and not spec.nullable:
+                    value = self.section(spec.section, None, sub)
+                elif spec.required:
                     self.error(path, f"missing required key {name!r} ({spec.describe_expected()})")
-                    value = None
+                    value = INVALID
                 else:
                     value = spec.default
             else:
-                value = self.leaf(spec, data[name], sub)
-            ok = ok and value is not None
+                value = self.value(spec, data[name], sub)
             values[name] = value
+        ok = all(v is not INVALID for v in values.values())
         for check in rules(cls):
-            if all(values[f] is not None for f in check.rule_fields):
+            if all(values[f] is not INVALID for f in check.rule_fields):
                 for subpath, message in check(SimpleNamespace(**values)):
                     target = path + tuple(subpath)
                     if target not in self.doc.positions:   # e.g. a default: point at a key that is there
@@ -79,7 +83,35 @@ class _Validator:
                     located = self.doc.problem(target, message)
                     self.errors.append(dataclasses.replace(located, path=format_path(path + tuple(subpath))))
                     ok = False
-        return cls(**values) if ok else None
+        return cls(**values) if ok else INVALID
+
+    def value(self, spec: Spec, value: Any, path: Path):
+        """A given value of any kind (``INVALID`` after reporting a problem)."""
+        if value is None and spec.nullable:
+            return None
+        if spec.kind == "section":
+            return self.section(spec.section, value, path)
+        if spec.kind == "list":
+            if value is None:
+                return spec.default
+            if not isinstance(value, list):
+                self.error(path, f"expected {spec.describe_expected()}, got {_describe(value)}")
+                return INVALID
+            if spec.max_items is not None and len(value) > spec.max_items:
+                self.error(path, f"expected at most {spec.max_items} entries, got {len(value)}")
+                return INVALID
+            items = [self.section(spec.section, item, path + (i,)) for i, item in enumerate(value)]
+            return INVALID if any(item is INVALID for item in items) else tuple(items)
+        if spec.kind == "points":
+            if not isinstance(value, list) or len(value) < 3:
+                self.error(path, f"expected {spec.describe_expected()}, got {_describe(value)}")
+                return INVALID
+            if spec.max_items is not None and len(value) > spec.max_items:
+                self.error(path, f"expected at most {spec.max_items} points, got {len(value)}")
+                return INVALID
+            points = [self.leaf(_POINT, item, path + (i,)) for i, item in enumerate(value)]
+            return INVALID if any(p is INVALID for p in points) else tuple(points)
+        return self.leaf(spec, value, path)
 
     def leaf(self, spec: Spec, value: Any, path: Path):
         expected = spec.describe_expected()
@@ -97,33 +129,28 @@ class _Validator:
                 hint = difflib.get_close_matches(value, list(spec.choices), n=1)
                 if hint:
                     self.error(path, f"expected {expected}, got {value!r}; did you mean {hint[0]!r}?")
-                    return None
+                    return INVALID
         elif kind == "vec2":
             if isinstance(value, list) and len(value) == 2:
-                numbers = []
-                for i, item in enumerate(value):
-                    number = self.leaf(Spec(kind="float", doc=""), item, path + (i,))
-                    if number is None:
-                        return None
-                    numbers.append(number)
-                return tuple(numbers)
+                numbers = [self.leaf(_NUMBER, item, path + (i,)) for i, item in enumerate(value)]
+                return INVALID if any(n is INVALID for n in numbers) else tuple(numbers)
         elif kind in ("int", "float"):
             number_ok = isinstance(value, int) if kind == "int" else isinstance(value, (int, float))
             if number_ok and not isinstance(value, bool):
                 if isinstance(value, float) and not math.isfinite(value):
                     self.error(path, f"expected {expected}, got {value!r} (not a finite number)")
-                    return None
+                    return INVALID
                 try:
                     number = int(value) if kind == "int" else float(value)
                 except OverflowError:
                     self.error(path, f"expected {expected}, got an integer of {len(str(value))} digits")
-                    return None
+                    return INVALID
                 return self.in_range(spec, number, path)
             if kind == "int" and isinstance(value, float) and value.is_integer():
                 self.error(path, f"expected {expected}, got {value!r} (write {int(value)})")
-                return None
+                return INVALID
         self.error(path, f"expected {expected}, got {_describe(value)}")
-        return None
+        return INVALID
 
     def in_range(self, spec: Spec, value, path: Path):
         bad = ((spec.minimum is not None and value < spec.minimum)
@@ -133,7 +160,7 @@ class _Validator:
         if bad:
             unit = f" {spec.unit}" if spec.unit else ""
             self.error(path, f"expected {spec.describe_expected()}, got {format_number(value)}{unit}")
-            return None
+            return INVALID
         if spec.recommended is not None:
             low, high = spec.recommended
             if not (low <= value <= high):
@@ -158,7 +185,7 @@ def build(cls: type, doc: Document):
         raise ConfigError([doc.problem((), f"expected a mapping at the top level (keys "
                                            f"{', '.join(specs(cls))}), got {_describe(doc.data)}")])
     config = validator.section(cls, doc.data, ())
-    if validator.errors or config is None:
+    if validator.errors or config is INVALID:
         problems = validator.errors or [Problem("", "invalid project", file=doc.file)]
         raise ConfigError(sorted(problems, key=lambda p: (p.line or 0, p.column or 0)))
     return config, validator.warnings

@@ -1,43 +1,205 @@
-"""Terrain stage: Mandelbrot escape time → elevation (eq. (5)) → slope (eq. (6))."""
+"""Terrain stage: one Mandelbrot field (paper II.B) or a stack of fractal layers (III.B.1),
+mapped to elevation by eq. (5), post-processed, then measured (slope eq. (6), dimension).
+
+Every layer gives a field fᵢ ∈ [0, 1] (N/N_max for Mandelbrot, the normalised octave sum
+for noise, the normalised lattice for diamond-square). Layer i has amplitude
+aᵢ = (λᵢ/λ₀)^H · wᵢ, with λ₀ the largest wavelength, H = 2 − D from the target dimension
+D and wᵢ its weight; the blend F = Σ aᵢ·mᵢ·fᵢ / Σ aᵢ (mᵢ the layer's mask) stays in
+[0, 1], so eq. (5), H = H_min + k_e · F · (H_max − H_min), keeps H_min ≤ H ≤ H_max.
+A single Mandelbrot field is the one-layer case, F = N/N_max: eq. (5) exactly.
+"""
 
 from __future__ import annotations
 
+import math
+from dataclasses import dataclass
+
 import numpy as np
 
+from ..analysis.dimension import hurst_from_variogram, local_dimension_map
 from ..analysis.slope_stats import slope_statistics
-from ..kernels.escape_time import elevation_from_counts, escape_time
+from ..config.model import SCALE_PRESETS, LayerConfig
+from ..geometry import polygon_mask
+from ..kernels.diamond_square import diamond_square
+from ..kernels.escape_time import escape_time
+from ..kernels.noise import fractal_noise
+from ..kernels.relax import terrace, thermal_relax
 from ..kernels.slope import slope_deg
+
+MAX_AUTO_OCTAVES = 8
+
+
+@dataclass(frozen=True)
+class ResolvedLayer:
+    """A layer with every derived value filled in (recorded in the report)."""
+
+    index: int
+    method: str
+    scale: str | None
+    wavelength_m: float
+    weight: float
+    amplitude: float          # aᵢ = (λᵢ/λ₀)^H · wᵢ
+    octaves: int | None = None
+    lacunarity: float | None = None
+    gain: float | None = None
+    fractal: str | None = None
+    roughness: float | None = None
+    n_max: int | None = None
+    window: tuple | None = None  # (centre_re, centre_im, width)
+    invert: bool = False
+    masked: bool = False
+
+    def report(self, a_sum: float, relief_m: float) -> dict:
+        out = {k: v for k, v in self.__dict__.items() if v is not None}
+        if self.window is not None:
+            out["window"] = {"centre": [self.window[0], self.window[1]], "width": self.window[2]}
+        out["amplitude_share"] = self.amplitude / a_sum
+        out["amplitude_m"] = relief_m * self.amplitude / a_sum
+        return out
+
+
+def auto_octaves(wavelength_m: float, cell_size_m: float, lacunarity: float) -> int:
+    """As many octaves as have a wavelength of at least two cells (Nyquist), 1 … 8."""
+    if wavelength_m <= 2 * cell_size_m:
+        return 1
+    return max(1, min(MAX_AUTO_OCTAVES, int(math.floor(math.log(wavelength_m / (2 * cell_size_m), lacunarity))) + 1))
+
+
+def layers_of(terrain, grid) -> list[LayerConfig]:
+    """The layer records of a terrain section; ``method: mandelbrot`` is one Mandelbrot layer."""
+    if terrain.method == "layered":
+        return list(terrain.layers)
+    return [LayerConfig(method="mandelbrot", wavelength_m=grid.width_m, n_max=terrain.n_max,
+                        window=terrain.window, invert=terrain.invert)]
+
+
+def resolve_layers(terrain, grid) -> list[ResolvedLayer]:
+    """Fill in every derived value: wavelength, amplitude aᵢ, octaves, gain, roughness, N_max, window."""
+    hurst = 2.0 - terrain.dimension
+    raw = layers_of(terrain, grid)
+    wavelengths = []
+    for layer in raw:
+        if layer.wavelength_m is not None:
+            wavelengths.append(layer.wavelength_m)
+        elif layer.scale is not None:
+            wavelengths.append(SCALE_PRESETS[layer.scale]["wavelength_m"])
+        else:  # a Mandelbrot layer without either: the site's width
+            wavelengths.append(grid.width_m)
+    reference = max(wavelengths)
+    resolved = []
+    for index, (layer, wavelength) in enumerate(zip(raw, wavelengths)):
+        amplitude = (wavelength / reference) ** hurst * layer.weight
+        common = dict(index=index, method=layer.method, scale=layer.scale, wavelength_m=wavelength,
+                      weight=layer.weight, amplitude=amplitude, invert=layer.invert,
+                      masked=layer.mask is not None)
+        if layer.method == "mandelbrot":
+            n_max = layer.n_max or (SCALE_PRESETS[layer.scale]["n_max"] if layer.scale else terrain.n_max)
+            window = layer.window or terrain.window
+            resolved.append(ResolvedLayer(**common, n_max=n_max,
+                                          window=(window.centre[0], window.centre[1], window.width)))
+        elif layer.method in ("perlin", "simplex"):
+            octaves = layer.octaves or auto_octaves(wavelength, grid.cell_size_m, layer.lacunarity)
+            gain = layer.gain if layer.gain is not None else layer.lacunarity ** (-hurst)
+            resolved.append(ResolvedLayer(**common, octaves=octaves, lacunarity=layer.lacunarity,
+                                          gain=gain, fractal=layer.fractal))
+        else:
+            roughness = layer.roughness if layer.roughness is not None else 2.0 ** (-hurst)
+            resolved.append(ResolvedLayer(**common, roughness=roughness))
+    return resolved
+
+
+def layer_field(layer: ResolvedLayer, terrain, grid, seed: int) -> np.ndarray:
+    """fᵢ ∈ [0, 1] of one resolved layer on the whole grid, before ``invert``."""
+    if layer.method == "mandelbrot":
+        counts = escape_time(grid.shape, centre=layer.window[:2], width=layer.window[2], n_max=layer.n_max,
+                             smooth=terrain.smooth, bailout_radius=terrain.bailout_radius)
+        field = counts / float(layer.n_max)
+    elif layer.method in ("perlin", "simplex"):
+        field = fractal_noise(grid.shape, cell_size_m=grid.cell_size_m, wavelength_m=layer.wavelength_m,
+                              seed=seed, layer=layer.index, basis=layer.method, fractal=layer.fractal,
+                              octaves=layer.octaves, lacunarity=layer.lacunarity, gain=layer.gain)
+    else:
+        field = diamond_square(grid.shape, cell_size_m=grid.cell_size_m, wavelength_m=layer.wavelength_m,
+                               roughness=layer.roughness, seed=seed, layer=layer.index)
+    return field
+
+
+def apply_post(height: np.ndarray, post, *, base_m: float, cell_size_m: float) -> tuple[np.ndarray, list[dict]]:
+    """Apply the post operations in order; returns the height and one record per operation."""
+    records = []
+    for op in post:
+        if op.op == "thermal":
+            height, sweeps = thermal_relax(height, cell_size_m=cell_size_m, talus_deg=op.talus_deg,
+                                           iterations=op.iterations)
+            records.append({"op": "thermal", "talus_deg": op.talus_deg, "sweeps": sweeps,
+                            "max_slope_deg_after": float(slope_deg(height, cell_size_m).max())})
+        else:
+            height = terrace(height, base_m=base_m, step_m=op.step_m, riser=op.riser)
+            records.append({"op": "terrace", "step_m": op.step_m, "riser": op.riser})
+    return height, records
 
 
 class TerrainStage:
-    """Adds grids ``height`` (m) and ``slope`` (deg) and the ``terrain`` metrics."""
+    """Adds grids ``height`` (m), ``slope`` (deg) and ``dimension`` (local profile D),
+    and the ``terrain`` metrics."""
 
     name = "terrain"
     #: grids this stage adds, with their units (each becomes an EXR channel)
-    channels = {"height": "m", "slope": "deg"}
+    channels = {"height": "m", "slope": "deg", "dimension": "1"}
 
     def enabled(self, config) -> bool:
         return True
 
     def run(self, ctx) -> None:
         t = ctx.config.terrain
-        counts = escape_time(ctx.grid.shape, centre=t.window.centre, width=t.window.width,
-                             n_max=t.n_max, smooth=t.smooth, bailout_radius=t.bailout_radius)
-        height = elevation_from_counts(counts, n_max=t.n_max, h_min=t.h_min_m, h_max=t.h_max_m,
-                                       coefficient=t.elevation_coefficient, invert=t.invert)
-        slope = slope_deg(height, ctx.grid.cell_size_m)
+        grid = ctx.grid
+        layers = resolve_layers(t, grid)
+        a_sum = sum(layer.amplitude for layer in layers)
+        if a_sum <= 0:
+            raise ValueError("every layer has weight 0")  # prevented by validation of weights
+        blend = np.zeros(grid.shape)
+        inside_share = None
+        for layer, raw in zip(layers, layers_of(t, grid)):
+            field = layer_field(layer, t, grid, ctx.config.seed)
+            if layer.method == "mandelbrot" and inside_share is None:
+                inside_share = float(np.count_nonzero(field >= 1.0) / field.size)   # N = N_max
+            if layer.invert:
+                field = 1.0 - field
+            if raw.mask is not None:
+                field = field * polygon_mask(grid, raw.mask.polygon, feather_m=raw.mask.feather_m,
+                                             invert=raw.mask.invert)
+            blend += (layer.amplitude / a_sum) * field
+        relief_m = t.elevation_coefficient * (t.h_max_m - t.h_min_m)
+        height = t.h_min_m + relief_m * np.clip(blend, 0.0, 1.0)
+        height, post_records = apply_post(height, t.post, base_m=t.h_min_m, cell_size_m=grid.cell_size_m)
+        slope = slope_deg(height, grid.cell_size_m)
+        dimension_map = local_dimension_map(height)
+        global_d = hurst_from_variogram(height)
         ctx.grids["height"] = height
         ctx.grids["slope"] = slope
-        ctx.metrics["terrain"] = {
+        ctx.grids["dimension"] = dimension_map
+        metrics = {
+            "method": t.method,
             "height_m": {
                 "min": float(height.min()),
                 "max": float(height.max()),
                 "mean": float(height.mean()),
                 "range": float(height.max() - height.min()),
             },
-            "escape": {
-                "inside_share": float(np.count_nonzero(counts >= t.n_max) / counts.size),
-                "mean_count": float(counts.mean()),
-            },
             "slope_deg": slope_statistics(slope),
+            "dimension": {
+                "hurst": global_d.hurst,
+                "profile_d": global_d.profile_dimension,
+                "surface_d": global_d.surface_dimension,
+                "r2": global_d.r2,
+                "lags_m": [float(global_d.lags[0] * grid.cell_size_m), float(global_d.lags[-1] * grid.cell_size_m)],
+                "target_profile_d": t.dimension if t.method == "layered" else None,
+                "local_profile_d": {"min": float(dimension_map.min()), "mean": float(dimension_map.mean()),
+                                    "max": float(dimension_map.max())},
+            },
+            "layers": [layer.report(a_sum, relief_m) for layer in layers],
+            "post": post_records,
         }
+        if inside_share is not None:
+            metrics["escape"] = {"inside_share": inside_share}
+        ctx.metrics["terrain"] = metrics

@@ -1,0 +1,71 @@
+"""Counter-based random numbers: a value is a pure function of its key.
+
+Every random number fractscape draws is ``hash(seed, stream, i, j)`` for an
+integer key, never the next value of a shared sequential stream. Any cell,
+lattice point or octave can therefore be computed alone, by any thread, in any
+tile, on any machine, and give the same bits (DESIGN.md, "Determinism").
+
+The mixer is SplitMix64's finaliser (Steele, Lea & Flood, "Fast splittable
+pseudorandom number generators", OOPSLA 2014), applied once per key word.
+Keys are int64; negative values are offset into the unsigned range.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._jit import helper
+
+_GOLDEN = np.uint64(0x9E3779B97F4A7C15)
+_M1 = np.uint64(0xBF58476D1CE4E5B9)
+_M2 = np.uint64(0x94D049BB133111EB)
+_OFFSET = np.int64(1) << np.int64(62)
+_INV_2_53 = 1.0 / 9007199254740992.0
+
+
+@helper()
+def mix64(z):
+    """SplitMix64 finaliser: a bijection of uint64 with full avalanche."""
+    z = (z ^ (z >> np.uint64(30))) * _M1
+    z = (z ^ (z >> np.uint64(27))) * _M2
+    return z ^ (z >> np.uint64(31))
+
+
+@helper()
+def _word(value):
+    return np.uint64(np.int64(value) + _OFFSET)
+
+
+@helper()
+def hash4(seed, stream, i, j):
+    """uint64 hash of four int64 words (seed, stream, i, j)."""
+    h = mix64(_word(seed) + _GOLDEN)
+    h = mix64(h ^ (_word(stream) + _GOLDEN))
+    h = mix64(h ^ (_word(i) + _GOLDEN))
+    return mix64(h ^ (_word(j) + _GOLDEN))
+
+
+@helper()
+def uniform01(h):
+    """A double in [0, 1) from the top 53 bits of a hash."""
+    return np.float64(h >> np.uint64(11)) * _INV_2_53
+
+
+@helper()
+def gaussian(seed, stream, i, j):
+    """Standard normal N(0, 1) keyed by (seed, stream, i, j) (Box–Muller)."""
+    h1 = hash4(seed, stream, i, j)
+    h2 = mix64(h1 ^ _GOLDEN)
+    u1 = 1.0 - uniform01(h1)          # (0, 1]: log is finite
+    u2 = uniform01(h2)
+    return math.sqrt(-2.0 * math.log(u1)) * math.cos(2.0 * math.pi * u2)
+
+
+def derive_seed(seed: int, *words: int) -> int:
+    """A new int64 seed for a sub-stream (a layer, an octave), from Python."""
+    h = int(seed)
+    for w in words:
+        h = int(hash4(h, 0x5EED, int(w), 0)) & 0x7FFFFFFFFFFFFFFF
+    return h

@@ -1,0 +1,150 @@
+"""Fractal dimension estimators: box counting (paper eq. (13)) and variograms.
+
+Profile, surface and Hurst: for a fractional Brownian surface with Hurst
+exponent H ∈ (0, 1), a vertical profile through it has dimension D = 2 − H, the
+surface itself 3 − H, and a level set (a contour, a shoreline) 2 − H
+(Mandelbrot 1982; Voss 1988). The paper's "terrain fractal dimension" range
+1.2–1.8 (III.B.1, eq. (8-1)) is a profile dimension, so that is what the local
+map reports.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.ndimage import map_coordinates
+
+from ..kernels.box_counting import box_counts
+from ..kernels.variogram import local_variograms, variogram
+
+#: the paper's range of terrain dimensions (III.B.1, eq. (8-1))
+PAPER_DIMENSION_RANGE = (1.2, 1.8)
+
+
+@dataclass(frozen=True)
+class BoxCountingResult:
+    dimension: float
+    r2: float
+    sizes: np.ndarray     # box edges in cells
+    counts: np.ndarray    # N(δ)
+    mode: str
+
+
+@dataclass(frozen=True)
+class HurstEstimate:
+    hurst: float
+    r2: float
+    lags: np.ndarray      # cells
+    gamma: np.ndarray     # γ(r), height units²
+
+    @property
+    def profile_dimension(self) -> float:
+        return 2.0 - self.hurst
+
+    @property
+    def surface_dimension(self) -> float:
+        return 3.0 - self.hurst
+
+
+def _fit(x: np.ndarray, y: np.ndarray) -> tuple[float, float]:
+    """Least-squares slope of y on x and its R²."""
+    slope, intercept = np.polyfit(x, y, 1)
+    residual = y - (slope * x + intercept)
+    total = np.sum((y - y.mean()) ** 2)
+    r2 = 1.0 - float(np.sum(residual ** 2) / total) if total > 0 else 1.0
+    return float(slope), r2
+
+
+def porespy_sizes(shape, bins: int = 10) -> np.ndarray:
+    """Box edges porespy's ``metrics.boxcount`` uses: unique ints of logspace(1, log10(min(shape)), bins)."""
+    return np.unique(np.logspace(1, np.log10(min(shape)), bins).astype(int))
+
+
+def power_of_two_sizes(shape, smallest: int = 1, largest_fraction: float = 0.25) -> np.ndarray:
+    """1, 2, 4 … up to ``largest_fraction`` of the shorter side."""
+    top = max(smallest, int(min(shape) * largest_fraction))
+    sizes = [smallest]
+    while sizes[-1] * 2 <= top:
+        sizes.append(sizes[-1] * 2)
+    return np.array(sizes)
+
+
+def box_counting_dimension(mask: np.ndarray, *, mode: str = "occupied", sizes=None) -> BoxCountingResult:
+    """Box-counting dimension of a binary grid, eq. (13) of the paper.
+
+    Steps as the paper gives them: (1) count the boxes N(δ) of edge δ needed to
+    cover the set, (2) for several δ₁ > δ₂ > … > δ_m, (3) D is the slope of the
+    least-squares line of ln N(δ) on ln(1/δ).
+
+    Parameters
+    ----------
+    mask : ndarray of bool
+    mode : {"occupied", "boundary"}
+        See :mod:`fractscape.kernels.box_counting`.
+    sizes : box edges in cells; default powers of two up to a quarter of the shorter
+        side for ``occupied``, porespy's sizes for ``boundary``.
+
+    Examples
+    --------
+    >>> box_counting_dimension(np.ones((64, 64), bool)).dimension
+    2.0
+    """
+    if sizes is None:
+        sizes = power_of_two_sizes(mask.shape) if mode == "occupied" else porespy_sizes(mask.shape)
+    sizes = np.asarray(sizes, dtype=np.int64)
+    counts = box_counts(mask, sizes, mode=mode)
+    if np.any(counts == 0):
+        raise ValueError("some box size counts no box: the set is empty (or has no boundary)")
+    slope, r2 = _fit(np.log(1.0 / sizes), np.log(counts))
+    return BoxCountingResult(dimension=round(slope, 12), r2=r2, sizes=sizes, counts=counts, mode=mode)
+
+
+def hurst_from_variogram(height: np.ndarray, lags=None) -> HurstEstimate:
+    """Hurst exponent H from γ(r) ∝ r^(2H): half the slope of ln γ on ln r.
+
+    Default lags: 1, 2, 4 … up to an eighth of the shorter side (at least 2 lags).
+    A flat grid (γ = 0) has no roughness to measure and gets H = 1 (the smooth limit).
+    """
+    if lags is None:
+        lags = power_of_two_sizes(height.shape, 1, 0.125)
+        if lags.size < 2:
+            lags = np.array([1, 2])
+    lags = np.asarray(lags, dtype=np.int64)
+    gamma = variogram(height, lags)
+    if not np.all(gamma > 0):
+        return HurstEstimate(hurst=1.0, r2=1.0, lags=lags, gamma=gamma)
+    slope, r2 = _fit(np.log(lags.astype(float)), np.log(gamma))
+    return HurstEstimate(hurst=float(np.clip(slope / 2.0, 0.0, 1.0)), r2=r2, lags=lags, gamma=gamma)
+
+
+def local_dimension_map(height: np.ndarray, *, window: int = 32, stride: int = 8,
+                        clamp=PAPER_DIMENSION_RANGE) -> np.ndarray:
+    """Local profile dimension D = 2 − H per cell, for the vegetation stage's eq. (8-1).
+
+    H is fitted to the variogram at lags 1, 2, 4 … window/4 on windows of
+    ``window`` cells (≥ 32: box counting on a few metres is noise) every
+    ``stride`` cells, bilinearly interpolated between window centres, then
+    clamped to the paper's range (1.2–1.8). Flat windows read as the smooth limit
+    H = 1, i.e. the lower clamp.
+    """
+    if window < 32 and min(height.shape) >= 32:
+        raise ValueError("window must be at least 32 cells")
+    window = min(window, *height.shape)
+    lags = power_of_two_sizes((window, window), 1, 0.25)
+    if lags.size < 2:
+        lags = np.array([1, 2])
+    r_centres, c_centres, gamma = local_variograms(height, window, stride, lags)
+    logr = np.log(lags.astype(float))
+    x = logr - logr.mean()
+    positive = np.all(gamma > 0, axis=-1)
+    logg = np.log(np.where(gamma > 0, gamma, 1.0))
+    slope = (logg * x).sum(axis=-1) / (x * x).sum()
+    hurst = np.where(positive, np.clip(slope / 2.0, 0.0, 1.0), 1.0)
+    dim = 2.0 - hurst
+    rows, cols = height.shape
+    rr = np.interp(np.arange(rows), r_centres, np.arange(r_centres.size))
+    cc = np.interp(np.arange(cols), c_centres, np.arange(c_centres.size))
+    grid_r, grid_c = np.meshgrid(rr, cc, indexing="ij")
+    full = map_coordinates(dim, [grid_r, grid_c], order=1, mode="nearest")
+    return np.clip(full, clamp[0], clamp[1])

@@ -1,0 +1,156 @@
+"""Diamond-square midpoint displacement (thesis 3.1.2 and its appendix code).
+
+The lattice is a grid of coarse squares of edge λ (the layer's wavelength)
+covering the site, each refined L times until the lattice spacing λ/2^L is at
+most the cell size; so the lattice has (K·2^L + 1) points per side, the 2^n + 1
+of the classic method when K = 1. Every random offset is keyed by the lattice
+point's own (row, col) (``_rng.gaussian``), so the order in which points are
+visited, the thread count and the tile cannot change the result.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import prange
+
+from .._jit import kernel
+from .._rng import gaussian
+
+
+@kernel(parallel=True)
+def _corners(lattice, step, seed, stream):
+    for a in prange((lattice.shape[0] - 1) // step + 1):
+        i = a * step
+        for j in range(0, lattice.shape[1], step):
+            lattice[i, j] = gaussian(seed, stream, i, j)
+
+
+@kernel(parallel=True)
+def _diamond_step(lattice, step, amplitude, seed, stream):
+    half = step // 2
+    n_rows = (lattice.shape[0] - 1) // step
+    for a in prange(n_rows):
+        i = a * step + half
+        for j in range(half, lattice.shape[1] - 1, step):
+            mean = 0.25 * (lattice[i - half, j - half] + lattice[i - half, j + half]
+                           + lattice[i + half, j - half] + lattice[i + half, j + half])
+            lattice[i, j] = mean + amplitude * gaussian(seed, stream, i, j)
+
+
+@kernel(parallel=True)
+def _square_step(lattice, step, amplitude, seed, stream):
+    half = step // 2
+    rows, cols = lattice.shape
+    n_rows = (rows - 1) // half + 1
+    for a in prange(n_rows):
+        i = a * half
+        start = half if (i // half) % 2 == 0 else 0
+        for j in range(start, cols, step):
+            total = 0.0
+            count = 0
+            if i >= half:
+                total += lattice[i - half, j]
+                count += 1
+            if i + half < rows:
+                total += lattice[i + half, j]
+                count += 1
+            if j >= half:
+                total += lattice[i, j - half]
+                count += 1
+            if j + half < cols:
+                total += lattice[i, j + half]
+                count += 1
+            lattice[i, j] = total / count + amplitude * gaussian(seed, stream, i, j)
+
+
+@kernel(parallel=True)
+def _bilinear_sample(lattice, out, row0, col0, rows_total, cell, spacing, lo, inv_range):
+    """Sample the lattice (point (i, j) at x = j·s, y = depth − i·s) at cell centres, map to [0, 1]."""
+    depth = rows_total * cell
+    last_r = lattice.shape[0] - 1
+    last_c = lattice.shape[1] - 1
+    for r in prange(out.shape[0]):
+        y = depth - (row0 + r + 0.5) * cell
+        u = (depth - y) / spacing
+        i = min(int(math.floor(u)), last_r - 1)
+        fu = u - i
+        for c in range(out.shape[1]):
+            v = (col0 + c + 0.5) * cell / spacing
+            j = min(int(math.floor(v)), last_c - 1)
+            fv = v - j
+            top = lattice[i, j] + fv * (lattice[i, j + 1] - lattice[i, j])
+            bottom = lattice[i + 1, j] + fv * (lattice[i + 1, j + 1] - lattice[i + 1, j])
+            out[r, c] = (top + fu * (bottom - top) - lo) * inv_range
+
+
+def lattice_levels(extent_m: float, wavelength_m: float, cell_size_m: float) -> tuple[int, int]:
+    """(coarse squares K, refinement levels L) covering ``extent_m`` with spacing λ/2^L ≤ cell."""
+    squares = max(1, math.ceil(extent_m / wavelength_m - 1e-9))
+    levels = max(0, math.ceil(math.log2(wavelength_m / cell_size_m) - 1e-9))
+    return squares, levels
+
+
+def diamond_square_lattice(squares_rc: tuple[int, int], levels: int, *, roughness: float,
+                           seed: int, stream: int = 0) -> np.ndarray:
+    """The raw diamond-square lattice, shape (K_r·2^L + 1, K_c·2^L + 1).
+
+    Corners of the coarse squares are N(0, 1); at refinement level k = 1 … L the
+    new points are the mean of their 2–4 neighbours plus N(0, 1) · roughnessᵏ
+    (the thesis multiplies the displacement by ``roughness`` at every level;
+    roughness = 2^(−H) gives Hurst exponent H).
+    """
+    if not 0.0 < roughness < 1.0:
+        raise ValueError(f"roughness must be in (0, 1), got {roughness!r}")
+    if levels < 0 or min(squares_rc) < 1:
+        raise ValueError("need levels ≥ 0 and at least one square")
+    step = 1 << levels
+    lattice = np.zeros((squares_rc[0] * step + 1, squares_rc[1] * step + 1), dtype=np.float64)
+    _corners(lattice, step, seed, stream)
+    amplitude = 1.0
+    while step > 1:
+        amplitude *= roughness
+        _diamond_step(lattice, step, amplitude, seed, stream)
+        _square_step(lattice, step, amplitude, seed, stream)
+        step //= 2
+    return lattice
+
+
+def diamond_square(shape: tuple[int, int], *, cell_size_m: float, wavelength_m: float, roughness: float,
+                   seed: int, layer: int = 0, tile: tuple[int, int, int, int] | None = None) -> np.ndarray:
+    """Diamond-square terrain on the site grid, in [0, 1].
+
+    Parameters
+    ----------
+    shape : (rows, cols) of the whole site grid
+    cell_size_m : float
+    wavelength_m : float
+        Edge λ of the coarse squares: the size of the largest features.
+    roughness : float in (0, 1)
+        Displacement multiplier per refinement level (thesis default 0.6).
+    seed, layer
+        The lattice's random offsets are keyed by (seed, layer, row, col).
+    tile : optional (row0, col0, rows, cols)
+        Only this block (the lattice is built for the whole site, which is cheap,
+        so the block equals the same block of the whole grid bit for bit).
+
+    Returns
+    -------
+    ndarray float64 in [0, 1]: the lattice bilinearly sampled at the cell centres,
+    scaled by the lattice's own minimum and maximum.
+    """
+    rows_total, cols_total = (int(v) for v in shape)
+    if not (wavelength_m > 0 and cell_size_m > 0):
+        raise ValueError("wavelength_m and cell_size_m must be positive")
+    row0, col0, rows, cols = tile if tile is not None else (0, 0, rows_total, cols_total)
+    if not (0 <= row0 and 0 <= col0 and row0 + rows <= rows_total and col0 + cols <= cols_total):
+        raise ValueError(f"tile {tile} does not fit in grid {shape}")
+    k_r, levels = lattice_levels(rows_total * cell_size_m, wavelength_m, cell_size_m)
+    k_c, _ = lattice_levels(cols_total * cell_size_m, wavelength_m, cell_size_m)
+    lattice = diamond_square_lattice((k_r, k_c), levels, roughness=roughness, seed=seed, stream=layer)
+    lo, hi = float(lattice.min()), float(lattice.max())
+    out = np.empty((rows, cols), dtype=np.float64)
+    _bilinear_sample(lattice, out, int(row0), int(col0), rows_total, float(cell_size_m),
+                     wavelength_m / (1 << levels), lo, 1.0 / (hi - lo) if hi > lo else 0.0)
+    return out

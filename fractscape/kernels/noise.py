@@ -1,0 +1,205 @@
+"""Gradient noise and fractal sums of it (thesis 2.3 and 3.1.1).
+
+Perlin and simplex noise in 2-D with hashed gradients, summed over octaves as
+fBm, ridged or billow fractals. Noise is evaluated at the cell centres' site
+coordinates in metres divided by the layer's wavelength, so features keep their
+size in metres whatever the cell size, and any tile of the grid gives the same
+values as the whole grid.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import prange
+
+from .._jit import helper, kernel
+from .._rng import derive_seed, hash4
+
+BASES = ("perlin", "simplex")
+FRACTALS = ("fbm", "ridged", "billow", "none")
+
+_SQRT_HALF = math.sqrt(0.5)
+# Scales that map each basis onto [-1, 1] with unit-length gradients. Perlin's
+# extreme is √½ (the cell centre, all four gradients pointing at it). For simplex
+# with the (½ − r²)⁴ kernel the extreme was found numerically (dense scan and
+# Nelder–Mead over five seeds: 1/99.2043 to 15 digits); tests/test_noise.py
+# checks the range.
+_PERLIN_SCALE = math.sqrt(2.0)
+_SIMPLEX_SCALE = 99.204334582718712
+_F2 = 0.5 * (math.sqrt(3.0) - 1.0)
+_G2 = (3.0 - math.sqrt(3.0)) / 6.0
+
+
+@helper()
+def _gradient_dot(h, dx, dy):
+    """Dot product of (dx, dy) with one of 8 unit gradients picked by hash ``h``."""
+    k = h & np.uint64(7)
+    if k == 0:
+        return dx
+    if k == 1:
+        return -dx
+    if k == 2:
+        return dy
+    if k == 3:
+        return -dy
+    if k == 4:
+        return (dx + dy) * _SQRT_HALF
+    if k == 5:
+        return (dx - dy) * _SQRT_HALF
+    if k == 6:
+        return (-dx + dy) * _SQRT_HALF
+    return (-dx - dy) * _SQRT_HALF
+
+
+@helper()
+def _fade(t):
+    """Perlin's quintic fade 6t⁵ − 15t⁴ + 10t³ (C² continuous noise)."""
+    return t * t * t * (t * (t * 6.0 - 15.0) + 10.0)
+
+
+@helper()
+def perlin(x, y, seed):
+    """Perlin gradient noise at (x, y), in [-1, 1]; zero at every integer lattice point."""
+    fx0 = math.floor(x)
+    fy0 = math.floor(y)
+    ix = np.int64(fx0)
+    iy = np.int64(fy0)
+    dx = x - fx0
+    dy = y - fy0
+    n00 = _gradient_dot(hash4(seed, 1, ix, iy), dx, dy)
+    n10 = _gradient_dot(hash4(seed, 1, ix + 1, iy), dx - 1.0, dy)
+    n01 = _gradient_dot(hash4(seed, 1, ix, iy + 1), dx, dy - 1.0)
+    n11 = _gradient_dot(hash4(seed, 1, ix + 1, iy + 1), dx - 1.0, dy - 1.0)
+    u = _fade(dx)
+    v = _fade(dy)
+    nx0 = n00 + u * (n10 - n00)
+    nx1 = n01 + u * (n11 - n01)
+    return _PERLIN_SCALE * (nx0 + v * (nx1 - nx0))
+
+
+@helper()
+def _corner(seed, i, j, dx, dy):
+    t = 0.5 - dx * dx - dy * dy
+    if t <= 0.0:
+        return 0.0
+    t *= t
+    return t * t * _gradient_dot(hash4(seed, 2, i, j), dx, dy)
+
+
+@helper()
+def simplex(x, y, seed):
+    """2-D simplex noise at (x, y) (Perlin 2001, after Gustavson's reference), in [-1, 1]."""
+    s = (x + y) * _F2
+    fi = math.floor(x + s)
+    fj = math.floor(y + s)
+    t = (fi + fj) * _G2
+    x0 = x - (fi - t)
+    y0 = y - (fj - t)
+    i = np.int64(fi)
+    j = np.int64(fj)
+    if x0 > y0:
+        i1, j1 = 1, 0
+    else:
+        i1, j1 = 0, 1
+    x1 = x0 - i1 + _G2
+    y1 = y0 - j1 + _G2
+    x2 = x0 - 1.0 + 2.0 * _G2
+    y2 = y0 - 1.0 + 2.0 * _G2
+    n = _corner(seed, i, j, x0, y0) + _corner(seed, i + i1, j + j1, x1, y1) + _corner(seed, i + 1, j + 1, x2, y2)
+    return _SIMPLEX_SCALE * n
+
+
+@helper()
+def fractal_value(x, y, octave_seeds, lacunarity, gain, basis, fractal):
+    """Octave sum at (x, y), mapped to [0, 1].
+
+    fbm:    f = ½ + ½ · Σᵢ gainⁱ · n(lacⁱx, lacⁱy) / Σᵢ gainⁱ   (thesis 3.1.1)
+    ridged: f = Σᵢ gainⁱ · (1 − |nᵢ|)² / Σᵢ gainⁱ
+    billow: f = Σᵢ gainⁱ · |nᵢ| / Σᵢ gainⁱ
+    none:   f = ½ + ½ · n(x, y) (one octave)
+    """
+    total = 0.0
+    norm = 0.0
+    amp = 1.0
+    freq = 1.0
+    octaves = octave_seeds.size if fractal != 3 else 1
+    for o in range(octaves):
+        if basis == 0:
+            n = perlin(x * freq, y * freq, octave_seeds[o])
+        else:
+            n = simplex(x * freq, y * freq, octave_seeds[o])
+        if fractal == 1:
+            r = 1.0 - abs(n)
+            total += amp * r * r
+        elif fractal == 2:
+            total += amp * abs(n)
+        else:
+            total += amp * n
+        norm += amp
+        amp *= gain
+        freq *= lacunarity
+    value = total / norm
+    if fractal == 0 or fractal == 3:
+        value = 0.5 + 0.5 * value
+    return min(max(value, 0.0), 1.0)
+
+
+@kernel(parallel=True)
+def _fractal_noise_kernel(out, row0, col0, rows_total, cell, inv_wavelength, octave_seeds,
+                          lacunarity, gain, basis, fractal):
+    cols = out.shape[1]
+    depth = rows_total * cell
+    for r in prange(out.shape[0]):
+        y = (depth - (row0 + r + 0.5) * cell) * inv_wavelength
+        for c in range(cols):
+            x = (col0 + c + 0.5) * cell * inv_wavelength
+            out[r, c] = fractal_value(x, y, octave_seeds, lacunarity, gain, basis, fractal)
+
+
+def octave_seeds(seed: int, layer: int, octaves: int) -> np.ndarray:
+    """One int64 seed per octave, derived by hashing (seed, layer, octave)."""
+    return np.array([derive_seed(seed, layer, o) for o in range(octaves)], dtype=np.int64)
+
+
+def fractal_noise(shape: tuple[int, int], *, cell_size_m: float, wavelength_m: float, seed: int,
+                  layer: int = 0, basis: str = "perlin", fractal: str = "fbm", octaves: int = 6,
+                  lacunarity: float = 2.0, gain: float = 0.5,
+                  tile: tuple[int, int, int, int] | None = None) -> np.ndarray:
+    """Fractal gradient noise on the site grid, in [0, 1].
+
+    f(x, y) = Σ_{i<octaves} gainⁱ · Noise(lacunarityⁱ · x/λ, lacunarityⁱ · y/λ), normalised by
+    the amplitude sum Σ gainⁱ (thesis 3.1.1), with x, y the cell centres in metres
+    (docs/site-frame.md) and λ = ``wavelength_m`` the size of the first octave's lattice cell.
+
+    Parameters
+    ----------
+    shape : (rows, cols) of the whole site grid
+    basis : {"perlin", "simplex"}
+    fractal : {"fbm", "ridged", "billow", "none"}
+    octaves, lacunarity, gain
+        Octave count (≥ 1), frequency ratio (> 1) and amplitude ratio (> 0) between octaves.
+        With gain = lacunarity^(−H) the sum has Hurst exponent H (docs/science.md).
+    seed, layer
+        Octave i uses the seed hash(seed, layer, i); the same (seed, layer) gives the same field.
+    tile : (row0, col0, rows, cols), optional
+        Compute only this block; equal bit for bit to the same block of the whole grid.
+
+    Returns
+    -------
+    ndarray of float64, shape (rows, cols) or the tile's, values in [0, 1]
+    """
+    rows_total, cols_total = (int(v) for v in shape)
+    if basis not in BASES or fractal not in FRACTALS:
+        raise ValueError(f"basis must be one of {BASES} and fractal one of {FRACTALS}")
+    if not (octaves >= 1 and lacunarity > 1.0 and gain > 0.0 and wavelength_m > 0 and cell_size_m > 0):
+        raise ValueError("need octaves ≥ 1, lacunarity > 1, gain > 0, wavelength_m > 0, cell_size_m > 0")
+    row0, col0, rows, cols = tile if tile is not None else (0, 0, rows_total, cols_total)
+    if not (0 <= row0 and 0 <= col0 and row0 + rows <= rows_total and col0 + cols <= cols_total):
+        raise ValueError(f"tile {tile} does not fit in grid {shape}")
+    out = np.empty((rows, cols), dtype=np.float64)
+    _fractal_noise_kernel(out, int(row0), int(col0), rows_total, float(cell_size_m), 1.0 / float(wavelength_m),
+                          octave_seeds(seed, layer, int(octaves)), float(lacunarity), float(gain),
+                          BASES.index(basis), FRACTALS.index(fractal))
+    return out
