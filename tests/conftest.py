@@ -28,3 +28,14 @@ def write_project(tmp_path):
     return _write
 
 
+
+
+def with_threads(n, fn, *args, **kwargs):
+    """Call fn with Numba limited to n threads, then restore the previous count."""
+    from fractscape import _jit
+    used = _jit.get_threads()
+    try:
+        _jit.set_threads(min(n, _jit.max_threads()))
+        return fn(*args, **kwargs)
+    finally:
+        _jit.set_threads(used)

@@ -20,14 +20,13 @@ SCHEMA_FILE = PACKAGE / "data" / "project.schema.json"
 REFERENCE_FILE = PACKAGE.parent / "docs" / "config-reference.md"
 
 
-def config_to_dict(config) -> dict:
+def config_to_dict(config):
     """Every resolved value of a model object, defaults filled in, as plain data."""
-    out = {}
-    for f in dataclasses.fields(config):
-        value = getattr(config, f.name)
-        out[f.name] = config_to_dict(value) if dataclasses.is_dataclass(value) else (
-            list(value) if isinstance(value, tuple) else value)
-    return out
+    if dataclasses.is_dataclass(config):
+        return {f.name: config_to_dict(getattr(config, f.name)) for f in dataclasses.fields(config)}
+    if isinstance(config, (tuple, list)):
+        return [config_to_dict(v) for v in config]
+    return config
 
 
 def _leaf_schema(spec: Spec) -> dict:

@@ -6,7 +6,10 @@ edges may be partial, as in porespy's ``metrics.boxcount``. Two modes:
 * ``occupied`` (mode 0): boxes holding at least one set cell. A filled square
   gives 2, a rasterised curve its own dimension.
 * ``boundary`` (mode 1): boxes holding both set and unset cells, porespy's count;
-  it measures the boundary of a region rather than the region.
+  it measures the boundary of a region rather than the region. On a pixel grid an
+  edge that runs along a box border lies in no box, so boxes of a few cells
+  undercount (a digital circle reads 0.90 at 4–64 cells, 0.93 at 8–128); porespy
+  starts its sizes at 10 cells.
 """
 
 from __future__ import annotations

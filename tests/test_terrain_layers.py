@@ -1,0 +1,160 @@
+"""Layered terrain (paper III.B.1): amplitudes from the target dimension, masks, post-processing."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from fractscape.cli import main
+from fractscape.config import parse_project
+from fractscape.errors import ConfigError
+from fractscape.frame import SiteGrid
+from fractscape.kernels.relax import terrace, thermal_relax
+from fractscape.kernels.slope import slope_deg
+from fractscape.pipeline import Context
+from fractscape.stages.terrain import TerrainStage, auto_octaves, resolve_layers
+from tests.conftest import with_threads
+
+LAYERED = """
+name: layered
+seed: 3
+site: {width_m: 40, depth_m: 30, cell_size_m: 0.5}
+terrain:
+  method: layered
+  dimension: 1.5
+  h_min_m: 0.2
+  h_max_m: 3.2
+  layers:
+    - {method: mandelbrot, scale: macro, window: {centre: [-0.75, 0.0], width: 3.0}}
+    - {method: perlin, scale: meso}
+    - {method: simplex, scale: micro, fractal: ridged}
+    - {method: diamond_square, wavelength_m: 20, weight: 0.5}
+"""
+
+
+def run(text):
+    project = parse_project(text)
+    ctx = Context(project=project, grid=SiteGrid.from_site(project.config.site))
+    TerrainStage().run(ctx)
+    return ctx
+
+
+def test_amplitudes_follow_wavelength_to_the_power_h():
+    project = parse_project(LAYERED)
+    layers = resolve_layers(project.config.terrain, SiteGrid.from_site(project.config.site))
+    h = 2 - 1.5
+    # macro 100 m is λ0; meso 10 m, micro 1 m, diamond-square 20 m with weight 0.5
+    assert [layer.amplitude for layer in layers] == pytest.approx(
+        [1.0, (10 / 100) ** h, (1 / 100) ** h, 0.5 * (20 / 100) ** h])
+    assert layers[0].n_max == 75                              # macro preset: the paper's 50–100
+    assert layers[1].gain == 0.5                              # default gain
+    assert layers[3].roughness == pytest.approx(2 ** -h)      # null roughness: 2^-H
+
+
+def test_dimension_moves_energy_between_scales():
+    def shares(d):
+        project = parse_project(LAYERED.replace("dimension: 1.5", f"dimension: {d}"))
+        layers = resolve_layers(project.config.terrain, SiteGrid.from_site(project.config.site))
+        total = sum(layer.amplitude for layer in layers)
+        return [layer.amplitude / total for layer in layers]
+    rough, smooth = shares(1.8), shares(1.2)
+    assert rough[2] > smooth[2] and rough[0] < smooth[0]      # higher D: more fine detail
+
+
+def test_null_gain_follows_the_dimension():
+    text = LAYERED.replace("{method: perlin, scale: meso}", "{method: perlin, scale: meso, gain: null}")
+    project = parse_project(text)
+    layers = resolve_layers(project.config.terrain, SiteGrid.from_site(project.config.site))
+    assert layers[1].gain == pytest.approx(2 ** -0.5)
+    assert layers[1].octaves == auto_octaves(10.0, 0.5, 2.0) == 4   # 10, 5, 2.5, 1.25 m ≥ 2 cells
+
+
+def test_layered_height_stays_within_eq5_bounds_and_reports_layers():
+    ctx = run(LAYERED)
+    h = ctx.grids["height"]
+    assert h.min() >= 0.2 and h.max() <= 3.2
+    layers = ctx.metrics["terrain"]["layers"]
+    assert [layer["method"] for layer in layers] == ["mandelbrot", "perlin", "simplex", "diamond_square"]
+    assert sum(layer["amplitude_share"] for layer in layers) == pytest.approx(1.0)
+    assert sum(layer["amplitude_m"] for layer in layers) == pytest.approx(3.0)
+
+
+def test_single_mandelbrot_equals_a_one_layer_stack():
+    plain = run("name: x\nsite: {width_m: 20, depth_m: 10}\nterrain: {n_max: 80, window: {centre: [-0.5, 0.1], width: 2.5}}")
+    stacked = run("name: x\nsite: {width_m: 20, depth_m: 10}\nterrain:\n  method: layered\n  layers:\n"
+                  "    - {method: mandelbrot, n_max: 80, window: {centre: [-0.5, 0.1], width: 2.5}}\n")
+    assert np.array_equal(plain.grids["height"], stacked.grids["height"])
+
+
+def test_a_mask_limits_a_layer_to_its_polygon():
+    base = LAYERED.replace("    - {method: diamond_square, wavelength_m: 20, weight: 0.5}\n", "")
+    masked = base.replace("{method: perlin, scale: meso}",
+                          "{method: perlin, scale: meso, weight: 3, mask: {polygon: [[0, 0], [20, 0], [20, 30], [0, 30]]}}")
+    unmasked = base.replace("{method: perlin, scale: meso}", "{method: perlin, scale: meso, weight: 3}")
+    a, b = (run(t).grids["height"] for t in (masked, unmasked))
+    # cell centres west of x = 20 m (columns 0–39) are inside: the same field there;
+    # east of it the perlin layer is gone
+    assert np.array_equal(a[:, :40], b[:, :40])
+    assert np.all(a[:, 40:] != b[:, 40:])
+
+
+def test_every_method_is_identical_for_one_and_two_threads():
+    one = with_threads(1, run, LAYERED)
+    two = with_threads(2, run, LAYERED)
+    for name in ("height", "slope", "dimension"):
+        assert np.array_equal(one.grids[name], two.grids[name]), name
+
+
+def test_thermal_relaxation_caps_the_slope_and_keeps_volume():
+    rng = np.random.default_rng(0)
+    h = rng.normal(size=(50, 70)).cumsum(0).cumsum(1) * 0.05
+    relaxed, sweeps = thermal_relax(h, cell_size_m=0.5, talus_deg=20.0, iterations=20000)
+    assert slope_deg(relaxed, 0.5).max() <= 20.0 + 1e-6 < slope_deg(h, 0.5).max()
+    assert relaxed.sum() == pytest.approx(h.sum(), rel=1e-12)
+    assert relaxed.min() >= h.min() and relaxed.max() <= h.max()
+    assert np.array_equal(with_threads(1, thermal_relax, h, cell_size_m=0.5, talus_deg=20.0, iterations=50)[0],
+                          with_threads(2, thermal_relax, h, cell_size_m=0.5, talus_deg=20.0, iterations=50)[0])
+    assert 0 < sweeps < 20000
+
+
+def test_terrace_steps():
+    h = np.linspace(0.0, 2.0, 201)
+    t = terrace(h, base_m=0.0, step_m=0.5, riser=0.2)
+    assert np.all(t <= h + 1e-12) and t.min() >= 0.0
+    assert t[10] == 0.0 and t[60] == 0.5              # 0.1 m and 0.6 m lie on treads
+    assert np.allclose(terrace(h, base_m=0.0, step_m=0.5, riser=1.0), h)
+
+
+def test_post_operations_run_in_the_pipeline():
+    ctx = run(LAYERED + "  post:\n    - {op: thermal, talus_deg: 25}\n    - {op: terrace, step_m: 0.25, riser: 0.5}\n")
+    post = ctx.metrics["terrain"]["post"]
+    assert [p["op"] for p in post] == ["thermal", "terrace"]
+    assert post[0]["max_slope_deg_after"] <= 25.0 + 1e-6
+
+
+@pytest.mark.parametrize("text, message", [
+    ("terrain: {method: layered}", "terrain.layers: method: layered needs at least one layer"),
+    ("terrain: {layers: [{method: perlin, scale: meso}]}", "terrain.method: layers are given: set method: layered"),
+    ("terrain: {method: layered, layers: [{method: perlin}]}", "terrain.layers[0].wavelength_m: a perlin layer needs wavelength_m or scale"),
+    ("terrain: {method: layered, layers: [{method: perlin, scale: mezzo}]}", "did you mean 'meso'?"),
+    ("terrain: {method: layered, dimension: 2.0, layers: [{method: perlin, scale: meso}]}", "terrain.dimension: expected a number > 1 and < 2"),
+    ("terrain: {post: [{op: thermal, talus_deg: 95}]}", "terrain.post[0].talus_deg: expected a number > 0 and < 90"),
+    ("terrain: {method: layered, layers: [{method: perlin, scale: meso, mask: {polygon: [[0, 0], [1, 1]]}}]}",
+     "terrain.layers[0].mask.polygon: expected a list of at least 3 [x, y] points"),
+])
+def test_layer_errors_name_the_entry(text, message):
+    with pytest.raises(ConfigError) as info:
+        parse_project("name: x\nsite: {width_m: 20, depth_m: 10}\n" + text + "\n", "p.yaml")
+    assert any(message in p.format() for p in info.value.problems), [p.format() for p in info.value.problems]
+
+
+def test_layered_project_generates_end_to_end(tmp_path):
+    path = tmp_path / "layered.yaml"
+    path.write_text(LAYERED)
+    result = CliRunner().invoke(main, ["generate", str(path), "-o", str(tmp_path / "o"), "-q"], catch_exceptions=False)
+    assert result.exit_code == 0, result.output
+    report = json.loads((tmp_path / "o" / "report.json").read_text())
+    assert report["metrics"]["terrain"]["dimension"]["target_profile_d"] == 1.5
+    assert math.isfinite(report["metrics"]["terrain"]["dimension"]["profile_d"])
