@@ -18,6 +18,10 @@ from _timing import median_s
 
 from fractscape import _jit
 from fractscape.kernels.escape_time import elevation_from_counts, escape_time
+from fractscape.analysis.dimension import box_counting_dimension, hurst_from_variogram, local_dimension_map
+from fractscape.kernels.diamond_square import diamond_square
+from fractscape.kernels.noise import fractal_noise
+from fractscape.kernels.relax import thermal_relax
 from fractscape.kernels.slope import slope_deg
 
 SHAPE = (1080, 1920)
@@ -25,6 +29,11 @@ WINDOW = dict(centre=(-0.75, 0.0), width=3.0)
 N_MAX = 300
 
 
+
+
+def terrain_height():
+    counts = escape_time(SHAPE, n_max=N_MAX, smooth=True, **WINDOW)
+    return elevation_from_counts(counts, n_max=N_MAX, h_min=0.3, h_max=3.0)
 
 
 def terrain(smooth):
@@ -42,6 +51,17 @@ def main() -> None:
         "escape time, smooth": lambda: escape_time(SHAPE, n_max=N_MAX, smooth=True, **WINDOW),
         "slope eq. (6)": (lambda h=terrain(True): slope_deg(h, 0.5)),
         "terrain (smooth + eq. (5) + eq. (6))": lambda: terrain(True),
+        "perlin fBm, 8 octaves, λ 100 cells": lambda: fractal_noise(SHAPE, cell_size_m=1.0, wavelength_m=100.0,
+                                                                   seed=1, octaves=8),
+        "simplex ridged, 8 octaves": lambda: fractal_noise(SHAPE, cell_size_m=1.0, wavelength_m=100.0, seed=1,
+                                                           octaves=8, basis="simplex", fractal="ridged"),
+        "diamond-square, λ 256 cells": lambda: diamond_square(SHAPE, cell_size_m=1.0, wavelength_m=256.0,
+                                                              roughness=0.6, seed=1),
+        "thermal relaxation, 50 sweeps": (lambda h=terrain_height(): thermal_relax(
+            h, cell_size_m=0.5, talus_deg=30.0, iterations=50)),
+        "box counting (occupied, 8 sizes)": (lambda m=terrain_height() > 1.0: box_counting_dimension(m)),
+        "variogram H (global)": (lambda h=terrain_height(): hurst_from_variogram(h)),
+        "local D map (32-cell windows)": (lambda h=terrain_height(): local_dimension_map(h)),
     }
     threads = sorted({1, _jit.max_threads()})
     print(f"{SHAPE[1]}×{SHAPE[0]}, N_max {N_MAX}, window {WINDOW}; median of {args.repeats} (ms)")

@@ -10,12 +10,24 @@ site:
   cell_size_m: 0.5
 
 terrain:
-  method: mandelbrot
+  # Layered (paper III.B.1): the Mandelbrot model gives the macro structure, fBm the
+  # meso-scale undulation, and slope-limited relaxation removes the cliffs that eq. (5)
+  # puts at the set's edge. Why this and not the pure Mandelbrot mesa: docs/science.md,
+  # "The communities' terrain". Here: ecological restoration: gentle undulation everywhere, a few steep banks (> 25°) for drought-tolerant shrubs.
+  # The paper's pure model:
+  #   --set terrain.method=mandelbrot --set terrain.layers=[] --set terrain.post=[]
+  method: layered
+  dimension: 1.6            # target profile dimension D (paper: 1.2-1.8)
   n_max: 250                # paper II.B: 200-300
   h_min_m: 0.3
   h_max_m: 3.0
   elevation_coefficient: 1.0
   smooth: true
-  window:                   # the whole set: a plateau ringed by gentle lawns
+  window:
     centre: [-0.75, 0.0]
     width: 2.9
+  layers:
+    - {method: mandelbrot, scale: macro, n_max: 250}   # window and smoothing from above
+    - {method: perlin, scale: meso, weight: 2.0}      # 10 m undulation, fBm
+  post:
+    - {op: thermal, talus_deg: 30}                # no slope above 30 degrees

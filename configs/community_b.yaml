@@ -10,12 +10,24 @@ site:
   cell_size_m: 0.5
 
 terrain:
-  method: mandelbrot
+  # Layered (paper III.B.1): the Mandelbrot model gives the macro structure, fBm the
+  # meso-scale undulation, and slope-limited relaxation removes the cliffs that eq. (5)
+  # puts at the set's edge. Why this and not the pure Mandelbrot mesa: docs/science.md,
+  # "The communities' terrain". Here: cost control: least earthwork, the most ground under 8°.
+  # The paper's pure model:
+  #   --set terrain.method=mandelbrot --set terrain.layers=[] --set terrain.post=[]
+  method: layered
+  dimension: 1.6            # target profile dimension D (paper: 1.2-1.8)
   n_max: 200                # paper II.B: 200-300
   h_min_m: 0.2
   h_max_m: 2.5
   elevation_coefficient: 0.8
   smooth: true
-  window:                   # the period-2 bulb and its antenna
+  window:
     centre: [-1.25, 0.0]
     width: 0.6
+  layers:
+    - {method: mandelbrot, scale: macro, n_max: 200}   # window and smoothing from above
+    - {method: perlin, scale: meso, weight: 2.0}      # 10 m undulation, fBm
+  post:
+    - {op: thermal, talus_deg: 30}                # no slope above 30 degrees

@@ -11,12 +11,24 @@ site:
   cell_size_m: 0.5
 
 terrain:
-  method: mandelbrot
+  # Layered (paper III.B.1): the Mandelbrot model gives the macro structure, fBm the
+  # meso-scale undulation, and slope-limited relaxation removes the cliffs that eq. (5)
+  # puts at the set's edge. Why this and not the pure Mandelbrot mesa: docs/science.md,
+  # "The communities' terrain". Here: a natural feel and fine detail: the roughest spectrum of the three.
+  # The paper's pure model:
+  #   --set terrain.method=mandelbrot --set terrain.layers=[] --set terrain.post=[]
+  method: layered
+  dimension: 1.7            # target profile dimension D (paper: 1.2-1.8)
   n_max: 300                # paper II.B: 200-300
   h_min_m: 0.5
   h_max_m: 4.5
   elevation_coefficient: 1.0
   smooth: true
-  window:                   # branching filaments between minibrots
+  window:
     centre: [-0.56, 0.64]
     width: 0.1
+  layers:
+    - {method: mandelbrot, scale: macro, n_max: 300}   # window and smoothing from above
+    - {method: perlin, scale: meso, weight: 1.5}      # 10 m undulation, fBm
+  post:
+    - {op: thermal, talus_deg: 28}                # no slope above 28 degrees

@@ -39,12 +39,23 @@ def _word(value):
 
 
 @helper()
+def stream_key(seed, stream):
+    """The hash state after (seed, stream): compute once, then :func:`hash_cell` per point."""
+    h = mix64(_word(seed) + _GOLDEN)
+    return mix64(h ^ (_word(stream) + _GOLDEN))
+
+
+@helper()
+def hash_cell(key, i, j):
+    """hash4(seed, stream, i, j) given ``key = stream_key(seed, stream)``."""
+    h = mix64(key ^ (_word(i) + _GOLDEN))
+    return mix64(h ^ (_word(j) + _GOLDEN))
+
+
+@helper()
 def hash4(seed, stream, i, j):
     """uint64 hash of four int64 words (seed, stream, i, j)."""
-    h = mix64(_word(seed) + _GOLDEN)
-    h = mix64(h ^ (_word(stream) + _GOLDEN))
-    h = mix64(h ^ (_word(i) + _GOLDEN))
-    return mix64(h ^ (_word(j) + _GOLDEN))
+    return hash_cell(stream_key(seed, stream), i, j)
 
 
 @helper()

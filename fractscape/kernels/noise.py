@@ -15,7 +15,7 @@ import numpy as np
 from numba import prange
 
 from .._jit import helper, kernel
-from .._rng import derive_seed, hash4
+from .._rng import derive_seed, hash_cell, stream_key
 
 BASES = ("perlin", "simplex")
 FRACTALS = ("fbm", "ridged", "billow", "none")
@@ -62,16 +62,21 @@ def _fade(t):
 @helper()
 def perlin(x, y, seed):
     """Perlin gradient noise at (x, y), in [-1, 1]; zero at every integer lattice point."""
+    return _perlin_keyed(x, y, stream_key(seed, 1))
+
+
+@helper()
+def _perlin_keyed(x, y, key):
     fx0 = math.floor(x)
     fy0 = math.floor(y)
     ix = np.int64(fx0)
     iy = np.int64(fy0)
     dx = x - fx0
     dy = y - fy0
-    n00 = _gradient_dot(hash4(seed, 1, ix, iy), dx, dy)
-    n10 = _gradient_dot(hash4(seed, 1, ix + 1, iy), dx - 1.0, dy)
-    n01 = _gradient_dot(hash4(seed, 1, ix, iy + 1), dx, dy - 1.0)
-    n11 = _gradient_dot(hash4(seed, 1, ix + 1, iy + 1), dx - 1.0, dy - 1.0)
+    n00 = _gradient_dot(hash_cell(key, ix, iy), dx, dy)
+    n10 = _gradient_dot(hash_cell(key, ix + 1, iy), dx - 1.0, dy)
+    n01 = _gradient_dot(hash_cell(key, ix, iy + 1), dx, dy - 1.0)
+    n11 = _gradient_dot(hash_cell(key, ix + 1, iy + 1), dx - 1.0, dy - 1.0)
     u = _fade(dx)
     v = _fade(dy)
     nx0 = n00 + u * (n10 - n00)
@@ -80,17 +85,22 @@ def perlin(x, y, seed):
 
 
 @helper()
-def _corner(seed, i, j, dx, dy):
+def _corner(key, i, j, dx, dy):
     t = 0.5 - dx * dx - dy * dy
     if t <= 0.0:
         return 0.0
     t *= t
-    return t * t * _gradient_dot(hash4(seed, 2, i, j), dx, dy)
+    return t * t * _gradient_dot(hash_cell(key, i, j), dx, dy)
 
 
 @helper()
 def simplex(x, y, seed):
     """2-D simplex noise at (x, y) (Perlin 2001, after Gustavson's reference), in [-1, 1]."""
+    return _simplex_keyed(x, y, stream_key(seed, 2))
+
+
+@helper()
+def _simplex_keyed(x, y, key):
     s = (x + y) * _F2
     fi = math.floor(x + s)
     fj = math.floor(y + s)
@@ -107,12 +117,12 @@ def simplex(x, y, seed):
     y1 = y0 - j1 + _G2
     x2 = x0 - 1.0 + 2.0 * _G2
     y2 = y0 - 1.0 + 2.0 * _G2
-    n = _corner(seed, i, j, x0, y0) + _corner(seed, i + i1, j + j1, x1, y1) + _corner(seed, i + 1, j + 1, x2, y2)
+    n = _corner(key, i, j, x0, y0) + _corner(key, i + i1, j + j1, x1, y1) + _corner(key, i + 1, j + 1, x2, y2)
     return _SIMPLEX_SCALE * n
 
 
 @helper()
-def fractal_value(x, y, octave_seeds, lacunarity, gain, basis, fractal):
+def fractal_value(x, y, octave_keys, lacunarity, gain, basis, fractal):
     """Octave sum at (x, y), mapped to [0, 1].
 
     fbm:    f = ½ + ½ · Σᵢ gainⁱ · n(lacⁱx, lacⁱy) / Σᵢ gainⁱ   (thesis 3.1.1)
@@ -124,12 +134,12 @@ def fractal_value(x, y, octave_seeds, lacunarity, gain, basis, fractal):
     norm = 0.0
     amp = 1.0
     freq = 1.0
-    octaves = octave_seeds.size if fractal != 3 else 1
+    octaves = octave_keys.size if fractal != 3 else 1
     for o in range(octaves):
         if basis == 0:
-            n = perlin(x * freq, y * freq, octave_seeds[o])
+            n = _perlin_keyed(x * freq, y * freq, octave_keys[o])
         else:
-            n = simplex(x * freq, y * freq, octave_seeds[o])
+            n = _simplex_keyed(x * freq, y * freq, octave_keys[o])
         if fractal == 1:
             r = 1.0 - abs(n)
             total += amp * r * r
@@ -149,13 +159,17 @@ def fractal_value(x, y, octave_seeds, lacunarity, gain, basis, fractal):
 @kernel(parallel=True)
 def _fractal_noise_kernel(out, row0, col0, rows_total, cell, inv_wavelength, octave_seeds,
                           lacunarity, gain, basis, fractal):
+    stream = 1 if basis == 0 else 2
+    octave_keys = np.empty(octave_seeds.size, dtype=np.uint64)
+    for o in range(octave_seeds.size):
+        octave_keys[o] = stream_key(octave_seeds[o], stream)
     cols = out.shape[1]
     depth = rows_total * cell
     for r in prange(out.shape[0]):
         y = (depth - (row0 + r + 0.5) * cell) * inv_wavelength
         for c in range(cols):
             x = (col0 + c + 0.5) * cell * inv_wavelength
-            out[r, c] = fractal_value(x, y, octave_seeds, lacunarity, gain, basis, fractal)
+            out[r, c] = fractal_value(x, y, octave_keys, lacunarity, gain, basis, fractal)
 
 
 def octave_seeds(seed: int, layer: int, octaves: int) -> np.ndarray:
