@@ -182,3 +182,13 @@ def test_errors_in_overridden_sections_are_blamed_on_the_override():
 def test_integers_are_printed_as_written():
     (line,) = problems(MINIMAL.replace("n_max: 60", "n_max: 1234567"))
     assert line.endswith("got 1234567")
+
+
+def test_the_starters_commented_layered_example_is_valid_when_uncommented():
+    import re
+    from fractscape.cli.init import STARTER
+    text = STARTER.read_text(encoding="utf-8").replace("method: mandelbrot        #", "method: layered        #")
+    text = re.sub(r"\n  # (dimension|layers|post|  - )", lambda m: "\n  " + m.group(1), text)
+    project = parse_project(text, "starter.yaml")
+    assert project.config.terrain.method == "layered" and len(project.config.terrain.layers) == 2
+    assert project.warnings == []

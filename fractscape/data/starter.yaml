@@ -19,6 +19,13 @@ terrain:
   window:                   # the part of the complex plane the site maps to
     centre: [-0.75, 0.0]    # (re, im) at the site centre; re grows east, im grows north
     width: 3.0              # along re; smaller zooms in
+  # A layered terrain (paper III.B.1) instead: uncomment, and set method: layered above.
+  # dimension: 1.6          # target profile fractal dimension D (paper: 1.2-1.8)
+  # layers:                 # largest scale first; amplitude (wavelength/largest)^(2-D) * weight
+  #   - {method: mandelbrot, scale: macro}          # the window above, N_max 75
+  #   - {method: perlin, scale: meso, weight: 2}    # 10 m fBm undulation (also: simplex, diamond_square)
+  # post:                   # applied in order to the finished terrain
+  #   - {op: thermal, talus_deg: 30}                # no slope steeper than 30 degrees
 
 output:
   exr_compression: zip      # zip | piz | none (lossless only)
