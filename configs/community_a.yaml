@@ -27,7 +27,7 @@ terrain:
     centre: [-0.75, 0.0]
     width: 2.9
   layers:
-    - {method: mandelbrot, scale: macro, n_max: 250}   # window and smoothing from above
+    - {method: mandelbrot, scale: macro}   # N_max 75 (macro: 50-100); window from above
     - {method: perlin, scale: meso, weight: 2.0}      # 10 m undulation, fBm
   post:
     - {op: thermal, talus_deg: 30}                # no slope above 30 degrees

@@ -28,7 +28,7 @@ terrain:
     centre: [-0.56, 0.64]
     width: 0.1
   layers:
-    - {method: mandelbrot, scale: macro, n_max: 300}   # window and smoothing from above
+    - {method: mandelbrot, scale: macro}   # N_max 75 (macro: 50-100); window from above
     - {method: perlin, scale: meso, weight: 1.5}      # 10 m undulation, fBm
   post:
     - {op: thermal, talus_deg: 28}                # no slope above 28 degrees

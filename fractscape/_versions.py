@@ -8,7 +8,7 @@ from importlib import metadata
 
 from ._version import __version__
 
-DEPENDENCIES = ("numpy", "numba", "llvmlite", "OpenEXR", "matplotlib", "Pillow", "PyYAML", "click",
+DEPENDENCIES = ("numpy", "numba", "llvmlite", "scipy", "OpenEXR", "matplotlib", "Pillow", "PyYAML", "click",
                 "platformdirs")
 
 

@@ -48,6 +48,7 @@ class Context:
     units: dict[str, str] = field(default_factory=dict)            # grid name -> unit
     metrics: dict[str, dict] = field(default_factory=dict)
     timings_s: dict[str, float] = field(default_factory=dict)
+    warnings: list[str] = field(default_factory=list)   # found while generating (not config warnings)
 
     @property
     def config(self):
@@ -139,6 +140,7 @@ class RunResult:
     out_dir: Path
     report: dict
     outputs: list[dict]
+    warnings: list[str]       # found while generating
 
 
 def generate(project: LoadedProject, out_dir: str | Path, *, threads: int | None = None,
@@ -184,7 +186,7 @@ def generate(project: LoadedProject, out_dir: str | Path, *, threads: int | None
         write_report(staged.path(REPORT_NAME), report)
         staged.commit()
         progress.done(f"write {REPORT_NAME}", 0.0)
-    return RunResult(out_dir=Path(out_dir), report=report, outputs=records)
+    return RunResult(out_dir=Path(out_dir), report=report, outputs=records, warnings=list(ctx.warnings))
 
 
 def build_report(ctx: Context, outputs: list[dict], threads: int) -> dict:
@@ -199,7 +201,8 @@ def build_report(ctx: Context, outputs: list[dict], threads: int) -> dict:
         "seed": c.seed,
         "parameters": config_to_dict(c),
         "overrides": ctx.project.overrides,
-        "warnings": [w.format(severity="warning") for w in ctx.project.warnings],
+        "warnings": [w.format(severity="warning") for w in ctx.project.warnings]
+                    + [f"warning: {w}" for w in ctx.warnings],
         "grid": {
             "rows": g.rows, "columns": g.columns, "cell_size_m": g.cell_size_m,
             "width_m": g.width_m, "depth_m": g.depth_m, "origin_m": list(g.origin_m),

@@ -31,11 +31,19 @@ def write_project(tmp_path):
 
 
 def with_threads(n, fn, *args, **kwargs):
-    """Call fn with Numba limited to n threads, then restore the previous count."""
+    """Call fn with Numba limited to n threads, then restore the previous count.
+
+    Skips the test where this machine cannot run n threads, so that a "1 vs 2
+    threads" comparison never silently compares 1 with 1.
+    """
+    import pytest
+
     from fractscape import _jit
+    if n > _jit.max_threads():
+        pytest.skip(f"needs {n} threads, NUMBA_NUM_THREADS is {_jit.max_threads()}")
     used = _jit.get_threads()
     try:
-        _jit.set_threads(min(n, _jit.max_threads()))
+        _jit.set_threads(n)
         return fn(*args, **kwargs)
     finally:
         _jit.set_threads(used)

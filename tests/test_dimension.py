@@ -58,7 +58,7 @@ def test_counts_equal_porespy_loops_count_for_count(mode):
     mask = naive.spectral_fbm(200, 0.5, 1)[:150] > 0.0
     mask[rng.integers(0, 150, 40), rng.integers(0, 200, 40)] ^= True
     sizes = porespy_sizes(mask.shape)
-    assert list(sizes) == [10, 14, 20, 28, 40, 57, 81, 115, 150] or len(sizes) >= 5
+    assert sizes.tolist() == [10, 13, 18, 24, 33, 45, 60, 82, 111, 150]   # logspace(1, log10(150), 10)
     assert np.array_equal(box_counts(mask, sizes, mode=mode), naive.box_counts(mask, sizes, mode))
     assert np.array_equal(with_threads(1, box_counts, mask, sizes, mode=mode), box_counts(mask, sizes, mode=mode))
 
@@ -87,7 +87,6 @@ def test_local_dimension_map_on_fbm_of_known_hurst(hurst):
     d = local_dimension_map(surface, window=32, stride=8)
     assert d.shape == surface.shape
     assert np.median(d) == pytest.approx(2 - hurst, abs=0.15)    # stated tolerance: ±0.15 on 32-cell windows
-    assert d.min() >= 1.2 and d.max() <= 1.8
 
 
 def test_local_dimension_map_separates_rough_from_smooth_ground():

@@ -110,7 +110,8 @@ def test_every_method_is_identical_for_one_and_two_threads():
 def test_thermal_relaxation_caps_the_slope_and_keeps_volume():
     rng = np.random.default_rng(0)
     h = rng.normal(size=(50, 70)).cumsum(0).cumsum(1) * 0.05
-    relaxed, sweeps = thermal_relax(h, cell_size_m=0.5, talus_deg=20.0, iterations=20000)
+    relaxed, sweeps, converged = thermal_relax(h, cell_size_m=0.5, talus_deg=20.0, iterations=20000)
+    assert converged
     assert slope_deg(relaxed, 0.5).max() <= 20.0 + 1e-6 < slope_deg(h, 0.5).max()
     assert relaxed.sum() == pytest.approx(h.sum(), rel=1e-12)
     assert relaxed.min() >= h.min() and relaxed.max() <= h.max()
@@ -158,3 +159,80 @@ def test_layered_project_generates_end_to_end(tmp_path):
     report = json.loads((tmp_path / "o" / "report.json").read_text())
     assert report["metrics"]["terrain"]["dimension"]["target_profile_d"] == 1.5
     assert math.isfinite(report["metrics"]["terrain"]["dimension"]["profile_d"])
+
+
+def test_a_mask_that_covers_nothing_leaves_the_layer_flat():
+    base = LAYERED.replace("    - {method: diamond_square, wavelength_m: 20, weight: 0.5}\n", "")
+    far = base.replace("{method: perlin, scale: meso}",
+                       "{method: perlin, scale: meso, mask: {polygon: [[100, 100], [200, 100], [200, 200]], feather_m: 5}}")
+    without = base.replace("{method: perlin, scale: meso}", "{method: perlin, scale: meso, weight: 0}")
+    grid = SiteGrid.from_site(parse_project(base).config.site)
+    a = [layer.amplitude for layer in resolve_layers(parse_project(base).config.terrain, grid)]
+    a_without = sum(layer.amplitude for layer in resolve_layers(parse_project(without).config.terrain, grid))
+    relief, h_min = 3.0, 0.2
+    # the other layers' sum, recovered from the run without the perlin layer
+    others = (run(without).grids["height"] - h_min) / relief * a_without
+    expected = h_min + relief * (others + a[1] * 0.5) / sum(a)     # perlin flat at its mid level 0.5
+    np.testing.assert_allclose(run(far).grids["height"], expected, atol=1e-12)
+
+
+def test_feathered_and_inverted_masks():
+    from fractscape.geometry import polygon_mask
+    grid = SiteGrid(rows=30, columns=40, cell_size_m=0.5)          # 20 m × 15 m
+    west = [[0, 0], [10, 0], [10, 15], [0, 15]]
+    hard = polygon_mask(grid, west)
+    soft = polygon_mask(grid, west, feather_m=2.0)
+    assert hard[:, :20].min() == 1 and hard[:, 20:].max() == 0
+    # cell centre x = 10.25 m is 0.25 m outside: weight 1 − 0.25/2; x = 12.25 m and beyond: 0
+    assert soft[5, 20] == pytest.approx(0.875) and soft[5, 24:].max() == 0.0
+    assert np.array_equal(polygon_mask(grid, west, invert=True), 1 - hard)
+    assert polygon_mask(grid, [[100, 100], [200, 100], [200, 200]], feather_m=5).max() == 0.0
+
+
+def test_a_masked_layer_leaves_no_step_at_the_mask_edge():
+    base = LAYERED.replace("    - {method: diamond_square, wavelength_m: 20, weight: 0.5}\n", "")
+    masked = run(base.replace("{method: perlin, scale: meso}",
+                              "{method: perlin, scale: meso, weight: 3, mask: {polygon: [[0, 0], [20, 0], [20, 30], [0, 30]]}}"))
+    h = masked.grids["height"]
+    # mean height on either side of x = 20 m differs by far less than the perlin layer's amplitude
+    amplitude = masked.metrics["terrain"]["layers"][1]["amplitude_m"]
+    assert abs(h[:, 30:40].mean() - h[:, 40:50].mean()) < 0.25 * amplitude
+
+
+def test_thermal_relaxation_that_runs_out_of_sweeps_warns(tmp_path):
+    path = tmp_path / "p.yaml"
+    path.write_text(LAYERED + "  post:\n    - {op: thermal, talus_deg: 5, iterations: 3}\n")
+    result = CliRunner().invoke(main, ["generate", str(path), "-o", str(tmp_path / "o"), "-q"], catch_exceptions=False)
+    assert result.exit_code == 0
+    assert "warning: terrain.post[0]: thermal relaxation stopped after 3 sweeps" in result.output
+    report = json.loads((tmp_path / "o" / "report.json").read_text())
+    assert report["metrics"]["terrain"]["post"][0]["converged"] is False
+    assert any("thermal relaxation stopped" in w for w in report["warnings"])
+
+
+@pytest.mark.parametrize("text, message", [
+    ("terrain: {method: layered, layers: [{method: perlin, scale: meso, weight: 0}]}",
+     "terrain.layers: every layer has weight 0"),
+    ("terrain: {method: layered, layers: [{method: perlin, wavelength_m: 0.1}]}",
+     "terrain.layers[0].wavelength_m: 0.1 m is below the cell size (0.5 m)"),
+    ("terrain: {method: layered, layers: [{method: diamond_square, wavelength_m: 100000}]}",
+     "terrain.layers[0].wavelength_m: 100000 m exceeds twice the site's longer side (20 m)"),
+    ("terrain: {method: layered, layers: [{method: perlin, wavelength_m: 10, octaves: 16, lacunarity: 8}]}",
+     "terrain.layers[0].octaves: 16 octaves reach"),
+    ("terrain: {method: layered, layers: [{method: perlin, scale: meso, roughness: 0.5}]}",
+     "terrain.layers[0].roughness: applies to diamond_square layers only, not perlin"),
+    ("terrain: {method: layered, layers: [{method: diamond_square, scale: meso, n_max: 50}]}",
+     "terrain.layers[0].n_max: applies to mandelbrot layers only, not diamond_square"),
+])
+def test_layer_scales_and_fields_are_checked(text, message):
+    with pytest.raises(ConfigError) as info:
+        parse_project("name: x\nsite: {width_m: 20, depth_m: 10}\n" + text + "\n", "p.yaml")
+    assert any(message in p.format() for p in info.value.problems), [p.format() for p in info.value.problems]
+
+
+def test_sites_need_four_cells_a_side():
+    with pytest.raises(ConfigError) as info:
+        parse_project("name: x\nsite: {width_m: 1.5, depth_m: 10}\n", "p.yaml")
+    assert "site.width_m: 1.5 m is not a whole multiple (≥ 4) of cell_size_m = 0.5 m; try 2" in \
+        info.value.problems[0].format()
+    assert run("name: x\nsite: {width_m: 2, depth_m: 2}\n").grids["height"].shape == (4, 4)

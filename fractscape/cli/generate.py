@@ -79,5 +79,7 @@ def generate_command(project_file, out_dir, overrides, threads, force, quiet) ->
         result = generate(project, out_dir, threads=threads, force=force, progress=progress)
     finally:
         progress.close()
+    for warning in result.warnings:
+        echo_err(f"{project_file}: warning: {warning}")
     if not quiet:
         click.echo(_summary(result, time.perf_counter() - started))

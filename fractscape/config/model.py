@@ -17,6 +17,8 @@ from dataclasses import dataclass
 from .fields import option, optional_section, rule, section, section_list
 
 MAX_GRID_CELLS = 64_000_000  # 8000 x 8000; the resources issue replaces this with a memory estimate
+MIN_GRID_SIDE = 4            # cells per side: the smallest grid slope and dimension estimates work on
+MAX_DS_WAVELENGTH_FACTOR = 2.0  # diamond-square λ ≤ 2 × the longer site side (its lattice grows as λ²)
 
 
 @dataclass(frozen=True)
@@ -54,9 +56,9 @@ class SiteConfig:
                 return [((key,), f"{extent:g} m in cells of {v.cell_size_m:g} m is more than "
                                  f"{MAX_GRID_CELLS:,} cells; raise cell_size_m or split the site")]
             counts.append(round(cells))
-            if abs(cells - round(cells)) > 1e-6 * max(1.0, cells) or round(cells) < 2:
-                n = max(2, round(cells))
-                out.append(((key,), f"{extent:g} m is not a whole multiple (≥ 2) of "
+            if abs(cells - round(cells)) > 1e-6 * max(1.0, cells) or round(cells) < MIN_GRID_SIDE:
+                n = max(MIN_GRID_SIDE, round(cells))
+                out.append(((key,), f"{extent:g} m is not a whole multiple (≥ {MIN_GRID_SIDE}) of "
                              f"cell_size_m = {v.cell_size_m:g} m; try {n * v.cell_size_m:g}"))
         if not out and counts[0] * counts[1] > MAX_GRID_CELLS:
             out.append(((), f"grid of {counts[0]} × {counts[1]} = {counts[0] * counts[1]:,} cells "
@@ -164,6 +166,14 @@ class LayerConfig:
             return [(("wavelength_m",), f"a {v.method} layer needs wavelength_m or scale")]
         return []
 
+    @rule("method", "octaves", "roughness", "n_max", "window")
+    def _fields_of_the_method(v):
+        owner = {"octaves": ("perlin", "simplex"), "roughness": ("diamond_square",),
+                 "n_max": ("mandelbrot",), "window": ("mandelbrot",)}
+        return [((name,), f"applies to {' and '.join(owner[name])} layers only, not {v.method}")
+                for name in owner
+                if getattr(v, name) is not None and v.method not in owner[name]]
+
 
 @dataclass(frozen=True)
 class PostConfig:
@@ -177,7 +187,7 @@ class PostConfig:
         unit="deg", exclusive_minimum=0.0, exclusive_maximum=90.0)
     iterations: int = option(
         "int", "thermal: most relaxation sweeps (stops earlier once no slope exceeds talus_deg).",
-        default=500, minimum=1, maximum=100_000)
+        default=5000, minimum=1, maximum=100_000)
     step_m: float = option(
         "float", "terrace: height of one step.", default=0.5, unit="m", exclusive_minimum=0.0, maximum=1000.0)
     riser: float = option(
@@ -240,6 +250,8 @@ class TerrainConfig:
             return [(("layers",), "method: layered needs at least one layer")]
         if v.method == "mandelbrot" and v.layers:
             return [(("method",), "layers are given: set method: layered (or remove layers)")]
+        if v.layers and not any(layer.weight > 0 for layer in v.layers):
+            return [(("layers",), "every layer has weight 0; give at least one a positive weight")]
         return []
 
 
@@ -268,6 +280,34 @@ class ProjectConfig:
     @rule("name")
     def _name_not_blank(v):
         return [(("name",), "must not be empty")] if not v.name.strip() else []
+
+    @rule("site", "terrain")
+    def _layer_scales_fit_the_grid(v):
+        """Wavelengths between a cell and (for diamond-square) twice the site; octaves above ¼ cell."""
+        out = []
+        cell = v.site.cell_size_m
+        longest = max(v.site.width_m, v.site.depth_m)
+        for i, layer in enumerate(v.terrain.layers if v.terrain.method == "layered" else ()):
+            wavelength = layer.wavelength_m
+            if wavelength is None and layer.scale is not None:
+                wavelength = SCALE_PRESETS[layer.scale]["wavelength_m"]
+            if wavelength is None:
+                continue
+            path = ("terrain", "layers", i, "wavelength_m")
+            if wavelength < cell:
+                out.append((path, f"{wavelength:g} m is below the cell size ({cell:g} m): "
+                                  "such a layer is aliasing noise"))
+            elif layer.method == "diamond_square" and wavelength > MAX_DS_WAVELENGTH_FACTOR * longest:
+                out.append((path, f"{wavelength:g} m exceeds twice the site's longer side ({longest:g} m); "
+                                  "a diamond-square lattice grows with the wavelength squared"))
+            elif layer.method in ("perlin", "simplex") and layer.octaves is not None:
+                finest = wavelength / layer.lacunarity ** (layer.octaves - 1)
+                if finest < cell / 4:
+                    most = 1 + int(math.floor(math.log(4 * wavelength / cell, layer.lacunarity)))
+                    out.append((("terrain", "layers", i, "octaves"),
+                                f"{layer.octaves} octaves reach {finest:.3g} m, below a quarter cell; "
+                                f"use at most {most}"))
+        return out
 
 
 def is_finite_number(value) -> bool:

@@ -138,7 +138,8 @@ def diamond_square(shape: tuple[int, int], *, cell_size_m: float, wavelength_m: 
     Returns
     -------
     ndarray float64 in [0, 1]: the lattice bilinearly sampled at the cell centres,
-    scaled by the lattice's own minimum and maximum.
+    scaled by the minimum and maximum over the whole site (so it spans [0, 1]
+    even when λ exceeds the site).
     """
     rows_total, cols_total = (int(v) for v in shape)
     if not (wavelength_m > 0 and cell_size_m > 0):
@@ -149,8 +150,9 @@ def diamond_square(shape: tuple[int, int], *, cell_size_m: float, wavelength_m: 
     k_r, levels = lattice_levels(rows_total * cell_size_m, wavelength_m, cell_size_m)
     k_c, _ = lattice_levels(cols_total * cell_size_m, wavelength_m, cell_size_m)
     lattice = diamond_square_lattice((k_r, k_c), levels, roughness=roughness, seed=seed, stream=layer)
-    lo, hi = float(lattice.min()), float(lattice.max())
-    out = np.empty((rows, cols), dtype=np.float64)
-    _bilinear_sample(lattice, out, int(row0), int(col0), rows_total, float(cell_size_m),
-                     wavelength_m / (1 << levels), lo, 1.0 / (hi - lo) if hi > lo else 0.0)
-    return out
+    spacing = wavelength_m / (1 << levels)
+    site = np.empty((rows_total, cols_total), dtype=np.float64)   # the whole site, so a tile
+    _bilinear_sample(lattice, site, 0, 0, rows_total, float(cell_size_m), spacing, 0.0, 1.0)
+    lo, hi = float(site.min()), float(site.max())                 # is scaled like the whole
+    scaled = (site[row0:row0 + rows, col0:col0 + cols] - lo) * (1.0 / (hi - lo) if hi > lo else 0.0)
+    return np.ascontiguousarray(scaled)

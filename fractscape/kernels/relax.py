@@ -19,9 +19,11 @@ from .._jit import kernel
 
 
 @kernel(parallel=True)
-def _relax_sweep(src, dst, talus_step):
+def _relax_sweep(src, dst, talus_step, excess_per_row):
+    """One Jacobi sweep src → dst; also records, per row, the largest excess of src over T."""
     rows, cols = src.shape
     for i in prange(rows):
+        worst = 0.0
         for j in range(cols):
             h = src[i, j]
             change = 0.0
@@ -31,6 +33,7 @@ def _relax_sweep(src, dst, talus_step):
                     change += 0.25 * (d - math.copysign(talus_step, d))
             if i < rows - 1:
                 d = src[i + 1, j] - h
+                worst = max(worst, abs(d) - talus_step)
                 if abs(d) > talus_step:
                     change += 0.25 * (d - math.copysign(talus_step, d))
             if j > 0:
@@ -39,28 +42,15 @@ def _relax_sweep(src, dst, talus_step):
                     change += 0.25 * (d - math.copysign(talus_step, d))
             if j < cols - 1:
                 d = src[i, j + 1] - h
+                worst = max(worst, abs(d) - talus_step)
                 if abs(d) > talus_step:
                     change += 0.25 * (d - math.copysign(talus_step, d))
             dst[i, j] = h + change
-
-
-@kernel(parallel=True)
-def _largest_excess(height, talus_step):
-    rows, cols = height.shape
-    per_row = np.zeros(rows)
-    for i in prange(rows):
-        worst = 0.0
-        for j in range(cols):
-            if j < cols - 1:
-                worst = max(worst, abs(height[i, j + 1] - height[i, j]) - talus_step)
-            if i < rows - 1:
-                worst = max(worst, abs(height[i + 1, j] - height[i, j]) - talus_step)
-        per_row[i] = worst
-    return per_row.max()
+        excess_per_row[i] = worst
 
 
 def thermal_relax(height: np.ndarray, *, cell_size_m: float, talus_deg: float, iterations: int,
-                  tolerance_m: float = 1e-6) -> tuple[np.ndarray, int]:
+                  tolerance_m: float = 1e-6) -> tuple[np.ndarray, int, bool]:
     """Relax ``height`` until no slope of eq. (6) exceeds ``talus_deg`` (or ``iterations`` sweeps).
 
     The talus step between 4-neighbours is T = tan(talus) · Δ / √2: with every
@@ -70,7 +60,8 @@ def thermal_relax(height: np.ndarray, *, cell_size_m: float, talus_deg: float, i
 
     Returns
     -------
-    (relaxed height, sweeps done)
+    (relaxed height, sweeps done, converged): ``converged`` is False when the
+    sweeps ran out with some neighbour difference still above T + tolerance.
 
     Notes
     -----
@@ -81,12 +72,16 @@ def thermal_relax(height: np.ndarray, *, cell_size_m: float, talus_deg: float, i
     step = math.tan(math.radians(talus_deg)) * cell_size_m / math.sqrt(2.0)
     a = np.ascontiguousarray(height, dtype=np.float64).copy()
     b = np.empty_like(a)
+    excess = np.zeros(a.shape[0])
     done = 0
-    while done < iterations and _largest_excess(a, step) > tolerance_m:
-        _relax_sweep(a, b, step)
+    while True:
+        _relax_sweep(a, b, step, excess)   # b = a relaxed once; excess measured on a
+        if excess.max() <= tolerance_m:
+            return a, done, True
+        if done == iterations:
+            return a, done, False
         a, b = b, a
         done += 1
-    return a, done
 
 
 def terrace(height: np.ndarray, *, base_m: float, step_m: float, riser: float) -> np.ndarray:

@@ -4,8 +4,8 @@ mapped to elevation by eq. (5), post-processed, then measured (slope eq. (6), di
 Every layer gives a field fᵢ ∈ [0, 1] (N/N_max for Mandelbrot, the normalised octave sum
 for noise, the normalised lattice for diamond-square). Layer i has amplitude
 aᵢ = (λᵢ/λ₀)^H · wᵢ, with λ₀ the largest wavelength, H = 2 − D from the target dimension
-D and wᵢ its weight; the blend F = Σ aᵢ·mᵢ·fᵢ / Σ aᵢ (mᵢ the layer's mask) stays in
-[0, 1], so eq. (5), H = H_min + k_e · F · (H_max − H_min), keeps H_min ≤ H ≤ H_max.
+D and wᵢ its weight; the blend F = Σ aᵢ·(½ + mᵢ·(fᵢ − ½)) / Σ aᵢ (mᵢ the layer's mask,
+so a layer is flat at its mid level outside it) stays in [0, 1], so eq. (5), H = H_min + k_e · F · (H_max − H_min), keeps H_min ≤ H ≤ H_max.
 A single Mandelbrot field is the one-layer case, F = N/N_max: eq. (5) exactly.
 """
 
@@ -124,15 +124,23 @@ def layer_field(layer: ResolvedLayer, terrain, grid, seed: int) -> np.ndarray:
     return field
 
 
-def apply_post(height: np.ndarray, post, *, base_m: float, cell_size_m: float) -> tuple[np.ndarray, list[dict]]:
-    """Apply the post operations in order; returns the height and one record per operation."""
+def apply_post(height: np.ndarray, post, *, base_m: float, cell_size_m: float,
+               warn=lambda message: None) -> tuple[np.ndarray, list[dict]]:
+    """Apply the post operations in order; returns the height and one record per operation.
+
+    ``warn`` receives a line for every operation that could not reach its goal.
+    """
     records = []
-    for op in post:
+    for index, op in enumerate(post):
         if op.op == "thermal":
-            height, sweeps = thermal_relax(height, cell_size_m=cell_size_m, talus_deg=op.talus_deg,
-                                           iterations=op.iterations)
+            height, sweeps, converged = thermal_relax(height, cell_size_m=cell_size_m, talus_deg=op.talus_deg,
+                                                      iterations=op.iterations)
+            steepest = float(slope_deg(height, cell_size_m).max())
             records.append({"op": "thermal", "talus_deg": op.talus_deg, "sweeps": sweeps,
-                            "max_slope_deg_after": float(slope_deg(height, cell_size_m).max())})
+                            "converged": converged, "max_slope_deg_after": steepest})
+            if not converged:
+                warn(f"terrain.post[{index}]: thermal relaxation stopped after {sweeps} sweeps with slopes up "
+                     f"to {steepest:.2f}° > talus_deg {op.talus_deg:g}°; raise iterations")
         else:
             height = terrace(height, base_m=base_m, step_m=op.step_m, riser=op.riser)
             records.append({"op": "terrace", "step_m": op.step_m, "riser": op.riser})
@@ -154,9 +162,7 @@ class TerrainStage:
         t = ctx.config.terrain
         grid = ctx.grid
         layers = resolve_layers(t, grid)
-        a_sum = sum(layer.amplitude for layer in layers)
-        if a_sum <= 0:
-            raise ValueError("every layer has weight 0")  # prevented by validation of weights
+        a_sum = sum(layer.amplitude for layer in layers)   # > 0: validation requires a positive weight
         blend = np.zeros(grid.shape)
         inside_share = None
         for layer, raw in zip(layers, layers_of(t, grid)):
@@ -166,12 +172,14 @@ class TerrainStage:
             if layer.invert:
                 field = 1.0 - field
             if raw.mask is not None:
-                field = field * polygon_mask(grid, raw.mask.polygon, feather_m=raw.mask.feather_m,
-                                             invert=raw.mask.invert)
+                # outside its mask a layer is flat at its mid level: it loses its detail, not its height
+                weight = polygon_mask(grid, raw.mask.polygon, feather_m=raw.mask.feather_m, invert=raw.mask.invert)
+                field = 0.5 + weight * (field - 0.5)
             blend += (layer.amplitude / a_sum) * field
         relief_m = t.elevation_coefficient * (t.h_max_m - t.h_min_m)
         height = t.h_min_m + relief_m * np.clip(blend, 0.0, 1.0)
-        height, post_records = apply_post(height, t.post, base_m=t.h_min_m, cell_size_m=grid.cell_size_m)
+        height, post_records = apply_post(height, t.post, base_m=t.h_min_m, cell_size_m=grid.cell_size_m,
+                                          warn=ctx.warnings.append)
         slope = slope_deg(height, grid.cell_size_m)
         dimension_map = local_dimension_map(height)
         global_d = hurst_from_variogram(height)
