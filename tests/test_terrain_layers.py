@@ -236,3 +236,11 @@ def test_sites_need_four_cells_a_side():
     assert "site.width_m: 1.5 m is not a whole multiple (≥ 4) of cell_size_m = 0.5 m; try 2" in \
         info.value.problems[0].format()
     assert run("name: x\nsite: {width_m: 2, depth_m: 2}\n").grids["height"].shape == (4, 4)
+
+
+def test_a_masked_post_operation_changes_only_its_polygon():
+    post = "  post:\n    - {op: terrace, step_m: 0.5, riser: 0.1, mask: {polygon: [[0, 0], [20, 0], [20, 30], [0, 30]]}}\n"
+    plain, terraced = run(LAYERED).grids["height"], run(LAYERED + post).grids["height"]
+    assert np.array_equal(plain[:, 40:], terraced[:, 40:])          # east of x = 20 m untouched
+    assert not np.array_equal(plain[:, :40], terraced[:, :40])
+    assert np.all(terraced[:, :40] <= plain[:, :40] + 1e-12)        # terracing never raises ground

@@ -193,6 +193,8 @@ class PostConfig:
     riser: float = option(
         "float", "terrace: share of each step taken by the riser (1: no terracing, small: sharp steps).",
         default=0.2, exclusive_minimum=0.0, maximum=1.0)
+    mask: MaskConfig = optional_section(
+        MaskConfig, "Apply the operation only inside a polygon (blended over the feather); null: everywhere.")
 
 
 @dataclass(frozen=True)

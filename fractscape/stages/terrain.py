@@ -124,26 +124,35 @@ def layer_field(layer: ResolvedLayer, terrain, grid, seed: int) -> np.ndarray:
     return field
 
 
-def apply_post(height: np.ndarray, post, *, base_m: float, cell_size_m: float,
+def apply_post(height: np.ndarray, post, grid, *, base_m: float,
                warn=lambda message: None) -> tuple[np.ndarray, list[dict]]:
     """Apply the post operations in order; returns the height and one record per operation.
 
-    ``warn`` receives a line for every operation that could not reach its goal.
+    An operation with a mask replaces h by h + m·(op(h) − h). ``warn`` receives a line
+    for every operation that could not reach its goal.
     """
     records = []
+    cell_size_m = grid.cell_size_m
     for index, op in enumerate(post):
         if op.op == "thermal":
-            height, sweeps, converged = thermal_relax(height, cell_size_m=cell_size_m, talus_deg=op.talus_deg,
+            result, sweeps, converged = thermal_relax(height, cell_size_m=cell_size_m, talus_deg=op.talus_deg,
                                                       iterations=op.iterations)
+            record = {"op": "thermal", "talus_deg": op.talus_deg, "sweeps": sweeps, "converged": converged}
+        else:
+            result = terrace(height, base_m=base_m, step_m=op.step_m, riser=op.riser)
+            record = {"op": "terrace", "step_m": op.step_m, "riser": op.riser}
+        if op.mask is not None:
+            weight = polygon_mask(grid, op.mask.polygon, feather_m=op.mask.feather_m, invert=op.mask.invert)
+            result = height + weight * (result - height)
+            record["masked"] = True
+        height = result
+        if op.op == "thermal":
             steepest = float(slope_deg(height, cell_size_m).max())
-            records.append({"op": "thermal", "talus_deg": op.talus_deg, "sweeps": sweeps,
-                            "converged": converged, "max_slope_deg_after": steepest})
+            record["max_slope_deg_after"] = steepest
             if not converged:
                 warn(f"terrain.post[{index}]: thermal relaxation stopped after {sweeps} sweeps with slopes up "
                      f"to {steepest:.2f}° > talus_deg {op.talus_deg:g}°; raise iterations")
-        else:
-            height = terrace(height, base_m=base_m, step_m=op.step_m, riser=op.riser)
-            records.append({"op": "terrace", "step_m": op.step_m, "riser": op.riser})
+        records.append(record)
     return height, records
 
 
@@ -178,8 +187,7 @@ class TerrainStage:
             blend += (layer.amplitude / a_sum) * field
         relief_m = t.elevation_coefficient * (t.h_max_m - t.h_min_m)
         height = t.h_min_m + relief_m * np.clip(blend, 0.0, 1.0)
-        height, post_records = apply_post(height, t.post, base_m=t.h_min_m, cell_size_m=grid.cell_size_m,
-                                          warn=ctx.warnings.append)
+        height, post_records = apply_post(height, t.post, grid, base_m=t.h_min_m, warn=ctx.warnings.append)
         slope = slope_deg(height, grid.cell_size_m)
         dimension_map = local_dimension_map(height)
         global_d = hurst_from_variogram(height)
