@@ -27,12 +27,17 @@ from .config import LoadedProject
 from .config.export import config_to_dict
 from .frame import SiteGrid
 from .io.atomic import StagedOutput
+from .config.model import UNITY_SIZES, UNREAL_SIZES
 from .io.exr import write_exr
-from .io.png import write_preview
+from .io.gltf import terrain_mesh, write_glb
+from .io.png import (encode_normals_u8, linear_to_srgb_u8, quantise_weights_u8, write_png8, write_png16,
+                     write_preview)
+from .io.raw import quantise_u16, resample_to_samples, smallest_covering, unreal_scales, write_r16
 from .io.report import REPORT_FORMAT_VERSION, file_digest, write_report
+from .stages.materials import ALBEDO_LINEAR, MATERIALS, MaterialsStage
 from .stages.terrain import TerrainStage
 
-STAGES = (TerrainStage(),)
+STAGES = (TerrainStage(), MaterialsStage())
 
 SLOPE_CLASS_COLOURS = ["#2b8a3e", "#8ccf6f", "#f2e394", "#e8913a", "#b0302a"]
 
@@ -99,23 +104,113 @@ def _write_preview(ctx: Context, path: Path) -> None:
                   f"under 8° · seed {c.seed}"))
 
 
+def _albedo(ctx: Context) -> np.ndarray:
+    return linear_to_srgb_u8(ctx.grids["splat"] @ ALBEDO_LINEAR)
+
+
+def _write_splat(ctx: Context, path: Path) -> dict:
+    write_png8(path, quantise_weights_u8(ctx.grids["splat"]))
+    return {"channels": dict(zip("RGBA", MATERIALS)), "encoding": "linear weights, 8-bit, R+G+B+A = 255",
+            "row_order": "north first"}
+
+
+def _write_normal_map(ctx: Context, path: Path) -> dict:
+    write_png8(path, encode_normals_u8(ctx.grids["normals"]))
+    return {"convention": "tangent space, OpenGL/glTF (+X east = R, +Y north = G, +Z up = B); "
+                          "DirectX/Unreal expect green flipped", "row_order": "north first"}
+
+
+def _write_albedo(ctx: Context, path: Path) -> dict:
+    write_png8(path, _albedo(ctx))
+    return {"encoding": "sRGB", "materials_linear_rgb": {m: list(c) for m, c in zip(MATERIALS, ALBEDO_LINEAR)}}
+
+
+def _write_mesh(ctx: Context, path: Path) -> dict:
+    mesh = terrain_mesh(ctx.grids["height"], ctx.grids["normals"], ctx.grid.cell_size_m, _albedo(ctx),
+                        max_triangles=ctx.config.output.mesh_max_triangles)
+    c = ctx.config
+    write_glb(path, mesh, extras={"fractscape_version": __version__, "project": c.name, "seed": str(c.seed),
+                                  "config_sha256": ctx.project.sha256, "frame": "X east, Y up, Z south; metres",
+                                  "origin_m": list(ctx.grid.origin_m), "crs": c.site.crs},
+              generator=f"fractscape {__version__}")
+    return {"vertices": int(len(mesh.vertices)), "triangles": int(len(mesh.faces)),
+            "decimated": bool(len(mesh.faces) < 2 * (ctx.grid.rows - 1) * (ctx.grid.columns - 1)),
+            "frame": "X east, Y up, Z south (glTF); metres; vertices at cell centres"}
+
+
+def _height_range(values_lo_hi) -> dict:
+    _, lo, hi = values_lo_hi
+    return {"height_min_m": lo, "height_max_m": hi, "metres_per_unit": (hi - lo) / 65535.0}
+
+
+def _write_png16(ctx: Context, path: Path) -> dict:
+    q = quantise_u16(ctx.grids["height"])
+    write_png16(path, q[0])
+    return {**_height_range(q), "rows": ctx.grid.rows, "columns": ctx.grid.columns, "row_order": "north first"}
+
+
+def _write_raw(ctx: Context, path: Path) -> dict:
+    q = quantise_u16(ctx.grids["height"])
+    write_r16(path, q[0])
+    return {**_height_range(q), "rows": ctx.grid.rows, "columns": ctx.grid.columns, "row_order": "north first",
+            "byte_order": "little-endian", "format": "uint16, no header"}
+
+
+def _write_unity(ctx: Context, path: Path) -> dict:
+    o, g = ctx.config.output, ctx.grid
+    size = o.unity_size or smallest_covering(UNITY_SIZES, max(g.rows, g.columns))
+    q = quantise_u16(resample_to_samples(ctx.grids["height"], (size, size)))
+    write_r16(path, q[0] if o.unity_flip else q[0][::-1])
+    return {**_height_range(q), "resolution": size, "depth": "16 bit", "byte_order": "Windows",
+            "flip_vertically": bool(o.unity_flip),
+            "row_order": "north first" if o.unity_flip else "south first",
+            "terrain_size_m": {"x_width": g.width_m, "y_height": q[2] - q[1], "z_length": g.depth_m},
+            "terrain_position_y_m": q[1]}
+
+
+def _write_unreal(ctx: Context, path: Path) -> dict:
+    o, g = ctx.config.output, ctx.grid
+    size = o.unreal_size or smallest_covering(UNREAL_SIZES, max(g.rows, g.columns))
+    q = quantise_u16(resample_to_samples(ctx.grids["height"], (size, size)))
+    write_png16(path, q[0])
+    return {**_height_range(q), "size": size, "row_order": "north first (Unreal's +Y points south)",
+            **unreal_scales(g.width_m, g.depth_m, size, q[1], q[2])}
+
+
 @dataclass(frozen=True)
 class Output:
     name: str
     role: str
     description: str
-    write: Callable[[Context, Path], None]
+    write: Callable[[Context, Path], dict | None]     # may return facts for the report ("info")
     enabled: Callable = lambda config: True
 
 
 OUTPUTS = (
     Output("terrain.exr", "heightmap",
-           "32-bit float EXR, one named channel per grid (height m, slope deg)", _write_terrain_exr),
+           "32-bit float EXR, one named channel per grid (height m, slope deg, dimension, material)",
+           _write_terrain_exr),
     Output("height_y.exr", "heightmap_y",
            "32-bit float EXR with the height alone in channel Y, for tools that read only Y/RGBA",
            _write_height_y_exr),
     Output("preview.png", "preview", "hillshaded elevation and slope classes", _write_preview,
            enabled=lambda config: config.output.preview),
+    Output("splat.png", "splat_map", "RGBA material weights (grass, soil, stone, sand), linear",
+           _write_splat, enabled=lambda config: config.output.maps),
+    Output("normal.png", "normal_map", "tangent-space normal map (OpenGL/glTF convention)",
+           _write_normal_map, enabled=lambda config: config.output.maps),
+    Output("albedo.png", "albedo", "base colour baked from the material weights (sRGB)",
+           _write_albedo, enabled=lambda config: config.output.maps),
+    Output("terrain.glb", "mesh", "glTF 2.0 terrain mesh, metres, Y up, albedo texture",
+           _write_mesh, enabled=lambda config: config.output.mesh),
+    Output("height16.png", "heightmap_png16", "16-bit greyscale heightmap, range in the report",
+           _write_png16, enabled=lambda config: config.output.heightmap_png16),
+    Output("height.r16", "heightmap_raw", "raw little-endian uint16 heightmap, range in the report",
+           _write_raw, enabled=lambda config: config.output.heightmap_raw),
+    Output("unity_height.r16", "unity_heightmap", "Unity terrain heightmap (2^n+1, R16, Windows)",
+           _write_unity, enabled=lambda config: config.output.unity),
+    Output("unreal_height.png", "unreal_heightmap", "Unreal landscape heightmap (16-bit PNG)",
+           _write_unreal, enabled=lambda config: config.output.unreal),
 )
 REPORT_NAME = "report.json"
 
@@ -173,10 +268,13 @@ def generate(project: LoadedProject, out_dir: str | Path, *, threads: int | None
             progress.start(f"write {output.name}", step, total)
             t0 = time.perf_counter()
             path = staged.path(output.name)
-            output.write(ctx, path)
+            info = output.write(ctx, path)
             size, sha = file_digest(path)
-            records.append({"path": output.name, "role": output.role, "description": output.description,
-                            "bytes": size, "sha256": sha})
+            record = {"path": output.name, "role": output.role, "description": output.description,
+                      "bytes": size, "sha256": sha}
+            if info:
+                record["info"] = info
+            records.append(record)
             ctx.timings_s[f"write {output.name}"] = time.perf_counter() - t0
             progress.done(f"write {output.name}", ctx.timings_s[f"write {output.name}"])
             step += 1

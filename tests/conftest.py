@@ -47,3 +47,22 @@ def with_threads(n, fn, *args, **kwargs):
         return fn(*args, **kwargs)
     finally:
         _jit.set_threads(used)
+
+
+def gltf_validator():
+    """The command that runs the Khronos glTF validator (tools/validate_gltf.js via node).
+
+    Installed by `npm ci` (package.json). Missing: skip locally, fail in CI (CI=true).
+    """
+    import os
+    import shutil
+
+    import pytest
+
+    node = shutil.which("node")
+    if node and (ROOT / "node_modules" / "gltf-validator").is_dir():
+        return [node, str(ROOT / "tools" / "validate_gltf.js")]
+    message = "the glTF validator is not installed (run `npm ci` in the repository)"
+    if os.environ.get("CI", "").lower() == "true":
+        pytest.fail(message)
+    pytest.skip(message)

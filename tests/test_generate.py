@@ -50,20 +50,23 @@ def test_community_a_end_to_end(tmp_path):
     out = tmp_path / "a"
     result = generate(ROOT / "configs" / "community_a.yaml", out, "-q")
     assert result.exit_code == 0, result.output
-    assert sorted(p.name for p in out.iterdir()) == ["height_y.exr", "preview.png", "report.json", "terrain.exr"]
+    assert sorted(p.name for p in out.iterdir()) == sorted(
+        ["terrain.exr", "height_y.exr", "preview.png", "splat.png", "normal.png", "albedo.png", "terrain.glb",
+         "height16.png", "height.r16", "unity_height.r16", "unreal_height.png", "report.json"])
     report = check_report(out)
 
     # the EXR, read back with the OpenEXR bindings themselves
     with OpenEXR.File(str(out / "terrain.exr")) as exr:
         header = dict(exr.header())
         channels = {name: np.array(ch.pixels) for name, ch in exr.channels().items()}
-    assert set(channels) == {"height", "slope", "dimension"}
+    assert set(channels) == {"height", "slope", "dimension", "material"}
     assert channels["height"].shape == (164, 200) and channels["height"].dtype == np.float32
     assert header["fractscape.cell_size_m"] == "0.5"
     assert header["fractscape.seed"] == "20240101"
     assert header["fractscape.width_m"] == "100.0" and header["fractscape.depth_m"] == "82.0"
     assert header["fractscape.origin_m"] == "0.0 0.0"
-    assert header["fractscape.units"] == "height=m;slope=deg;dimension=1"
+    assert header["fractscape.units"] == ("height=m;slope=deg;dimension=1;"
+                                          "material=index (0 grass, 1 soil, 2 stone, 3 sand)")
     assert header["fractscape.version"] == report["fractscape_version"]
     assert header["compression"] == OpenEXR.ZIP_COMPRESSION
     t = report["parameters"]["terrain"]
@@ -100,7 +103,7 @@ def test_outputs_are_identical_for_one_and_two_threads(tmp_path, write_project):
         report = json.loads((out / "report.json").read_text())
         assert report["run"]["threads"] == threads
         digests.append({p.name: sha256(p) for p in out.iterdir() if p.name != "report.json"})
-    assert digests[0] == digests[1] and len(digests[0]) == 3
+    assert digests[0] == digests[1] and len(digests[0]) == 11
 
 
 def test_overrides_are_recorded_in_the_report(tmp_path, write_project):
@@ -156,7 +159,8 @@ def test_forced_run_removes_outputs_it_no_longer_writes(tmp_path, write_project)
     assert generate(project, out, "-q").exit_code == 0
     assert (out / "preview.png").exists()
     assert generate(project, out, "-q", "--force", "--set", "output.preview=false").exit_code == 0
-    assert sorted(p.name for p in out.iterdir()) == ["height_y.exr", "notes.txt", "report.json", "terrain.exr"]
+    names = sorted(p.name for p in out.iterdir())
+    assert "preview.png" not in names and "notes.txt" in names and "terrain.glb" in names
     check_report(out)
 
 

@@ -258,6 +258,46 @@ class TerrainConfig:
 
 
 @dataclass(frozen=True)
+class MaterialsConfig:
+    """Material per cell from height and slope (thesis 3.2.2): stone on high or steep ground,
+    grass on low and gentle ground, soil between, sand on banks once water exists."""
+
+    stone_slope_deg: float = option(
+        "float", "Ground steeper than this is stone.", default=30.0, unit="deg",
+        exclusive_minimum=0.0, exclusive_maximum=90.0)
+    stone_height_share: float = option(
+        "float", "Ground above this share of the terrain's height range (0 lowest, 1 highest) is stone.",
+        default=0.98, minimum=0.0, maximum=1.0)
+    grass_slope_deg: float = option(
+        "float", "Grass grows on ground gentler than this (and low enough).", default=15.0, unit="deg",
+        exclusive_minimum=0.0, exclusive_maximum=90.0)
+    grass_height_share: float = option(
+        "float", "Grass grows below this share of the height range (and gently sloped).",
+        default=0.9, minimum=0.0, maximum=1.0)
+    blend_deg: float = option(
+        "float", "Width of the soft transition around each slope threshold (splat weights).",
+        default=4.0, unit="deg", minimum=0.0, maximum=45.0)
+    blend_share: float = option(
+        "float", "Width of the soft transition around each height threshold, as a share of the range.",
+        default=0.05, minimum=0.0, maximum=1.0)
+
+    @rule("stone_slope_deg", "grass_slope_deg", "stone_height_share", "grass_height_share")
+    def _grass_below_stone(v):
+        out = []
+        if v.grass_slope_deg >= v.stone_slope_deg:
+            out.append((("grass_slope_deg",), f"must be below stone_slope_deg ({v.stone_slope_deg:g}°), "
+                                              f"got {v.grass_slope_deg:g}°"))
+        if v.grass_height_share > v.stone_height_share:
+            out.append((("grass_height_share",), f"must not exceed stone_height_share "
+                                                 f"({v.stone_height_share:g}), got {v.grass_height_share:g}"))
+        return out
+
+
+UNITY_SIZES = tuple(2 ** n + 1 for n in range(5, 13))            # 33 … 4097 (Unity's heightmap resolutions)
+UNREAL_SIZES = (127, 253, 505, 1009, 2017, 4033, 8129)            # Unreal's recommended landscape sizes
+
+
+@dataclass(frozen=True)
 class OutputConfig:
     """Which files to write and how."""
 
@@ -265,6 +305,35 @@ class OutputConfig:
         "choice", "Lossless EXR compression. (Lossy DWAA and half floats are not offered: "
         "they are off by metres on tall terrains.)", default="zip", choices=("zip", "piz", "none"))
     preview: bool = option("bool", "Write preview.png (hillshade and slope classes).", default=True)
+    maps: bool = option(
+        "bool", "Write splat.png (RGBA material weights), normal.png (tangent-space normals) and "
+        "albedo.png (material colours).", default=True)
+    mesh: bool = option("bool", "Write terrain.glb (glTF 2.0 binary, Y up, metres, albedo texture).",
+                        default=True)
+    mesh_max_triangles: int = option(
+        "int", "Decimate the mesh to at most this many triangles (quadric decimation). Null: the full "
+        "grid, 2 · (rows − 1) · (columns − 1) triangles.", default=None, nullable=True,
+        minimum=2, maximum=200_000_000)
+    heightmap_png16: bool = option(
+        "bool", "Write height16.png: 16-bit greyscale, no gamma, 0 = lowest and 65535 = highest point "
+        "(range in the report), row 0 north.", default=True)
+    heightmap_raw: bool = option(
+        "bool", "Write height.r16: the same values as raw little-endian uint16, row 0 north.", default=True)
+    unity: bool = option(
+        "bool", "Write unity_height.r16 for Unity's terrain import (2ⁿ+1 square, R16, Windows byte "
+        "order); the report gives the import settings.", default=True)
+    unity_size: int = option(
+        "choice", "Unity heightmap resolution; null: the smallest 2ⁿ+1 covering the grid (≤ 4097).",
+        default=None, nullable=True, choices=UNITY_SIZES)
+    unity_flip: bool = option(
+        "bool", "Write the north row first, for importing with Unity's 'Flip Vertically' ticked "
+        "(default: south row first, to import with it unticked).", default=False)
+    unreal: bool = option(
+        "bool", "Write unreal_height.png for Unreal's landscape import (16-bit, recommended size); "
+        "the report gives the X/Y/Z scale to enter.", default=True)
+    unreal_size: int = option(
+        "choice", "Unreal landscape size; null: the smallest recommended size covering the grid.",
+        default=None, nullable=True, choices=UNREAL_SIZES)
 
 
 @dataclass(frozen=True)
@@ -277,6 +346,7 @@ class ProjectConfig:
         default=0, minimum=0, maximum=2**63 - 1)
     site: SiteConfig = section(SiteConfig, "Site size and grid.")
     terrain: TerrainConfig = section(TerrainConfig, "Terrain stage.")
+    materials: MaterialsConfig = section(MaterialsConfig, "Materials and splat weights.")
     output: OutputConfig = section(OutputConfig, "Output files.")
 
     @rule("name")

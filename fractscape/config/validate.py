@@ -123,8 +123,8 @@ class _Validator:
             if isinstance(value, str):
                 return value
         elif kind == "choice":
-            if isinstance(value, str) and value in spec.choices:
-                return value
+            if not isinstance(value, (bool, list, dict)) and value in spec.choices:
+                return spec.choices[spec.choices.index(value)]
             if isinstance(value, str):
                 hint = difflib.get_close_matches(value, list(spec.choices), n=1)
                 if hint:

@@ -76,3 +76,46 @@ def write_preview(path: str | Path, *, height: np.ndarray, classes: np.ndarray,
         ax.set_aspect("equal")
     fig.savefig(str(path), format="png", metadata={"Software": None})
     plt.close(fig)
+
+
+def write_png16(path: str | Path, values: np.ndarray) -> None:
+    """16-bit greyscale PNG of uint16 ``values`` (row 0 first), with no gamma or colour chunk:
+    it is data, not a picture."""
+    from PIL import Image
+
+    values = np.ascontiguousarray(values, dtype=np.uint16)
+    if values.ndim != 2:
+        raise ValueError("a 16-bit heightmap is 2-D")
+    Image.fromarray(values).save(str(path), format="PNG")
+
+
+def write_png8(path: str | Path, values: np.ndarray) -> None:
+    """8-bit RGB or RGBA PNG of uint8 ``values`` (rows, cols, 3 | 4), no gamma chunk written."""
+    from PIL import Image
+
+    values = np.ascontiguousarray(values, dtype=np.uint8)
+    if values.ndim != 3 or values.shape[2] not in (3, 4):
+        raise ValueError("expected (rows, cols, 3) or (rows, cols, 4)")
+    Image.fromarray(values, mode="RGBA" if values.shape[2] == 4 else "RGB").save(str(path), format="PNG")
+
+
+def quantise_weights_u8(weights: np.ndarray) -> np.ndarray:
+    """Weights summing to 1 on the last axis → uint8 summing to exactly 255 (largest remainder)."""
+    scaled = np.asarray(weights, dtype=np.float64) * 255.0
+    base = np.floor(scaled)
+    short = (255 - base.sum(axis=-1)).astype(np.int64)            # 0 … channels − 1
+    order = np.argsort(-(scaled - base), axis=-1, kind="stable")   # largest remainders first
+    ranks = np.argsort(order, axis=-1, kind="stable")              # each channel's place in that order
+    return (base + (ranks < short[..., None])).astype(np.uint8)
+
+
+def linear_to_srgb_u8(linear: np.ndarray) -> np.ndarray:
+    """Linear-light values in [0, 1] → 8-bit sRGB (IEC 61966-2-1)."""
+    c = np.clip(linear, 0.0, 1.0)
+    srgb = np.where(c <= 0.0031308, 12.92 * c, 1.055 * np.power(c, 1 / 2.4) - 0.055)
+    return np.round(srgb * 255.0).astype(np.uint8)
+
+
+def encode_normals_u8(normals: np.ndarray) -> np.ndarray:
+    """Unit normals in [-1, 1] → 8-bit RGB (n + 1)/2 · 255, rounded."""
+    return np.round((np.clip(normals, -1.0, 1.0) + 1.0) * 127.5).astype(np.uint8)

@@ -1,0 +1,71 @@
+"""Raw 16-bit heightmaps and the engine presets around them.
+
+Values are uint16, 0 = the lowest and 65535 = the highest point written, little-endian
+("Windows" byte order in Unity's importer), rows one after the other without header.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from scipy.ndimage import map_coordinates
+
+
+def quantise_u16(height: np.ndarray) -> tuple[np.ndarray, float, float]:
+    """(uint16 values, lowest m, highest m): 0 ↦ lowest, 65535 ↦ highest, rounded to nearest."""
+    lo, hi = float(np.min(height)), float(np.max(height))
+    scale = 65535.0 / (hi - lo) if hi > lo else 0.0
+    return np.round((np.asarray(height, dtype=np.float64) - lo) * scale).astype(np.uint16), lo, hi
+
+
+def dequantise_u16(values: np.ndarray, lo: float, hi: float) -> np.ndarray:
+    return lo + np.asarray(values, dtype=np.float64) * ((hi - lo) / 65535.0)
+
+
+def write_r16(path: str | Path, values: np.ndarray) -> None:
+    """Write uint16 ``values`` row by row, little-endian, no header."""
+    np.ascontiguousarray(values, dtype="<u2").tofile(str(path))
+
+
+def read_r16(path: str | Path, rows: int, cols: int) -> np.ndarray:
+    return np.fromfile(str(path), dtype="<u2").reshape(rows, cols)
+
+
+def resample_to_samples(height: np.ndarray, samples_rc: tuple[int, int]) -> np.ndarray:
+    """Resample a cell-centred grid (row 0 north) to ``samples_rc`` evenly spaced samples per axis
+    that include the site's edges, as engine terrains place them (sample 0 on the west/north
+    edge, the last on the east/south edge). Bilinear; edge samples take the nearest cell centre's
+    gradient-free value (clamped)."""
+    rows, cols = height.shape
+    n_r, n_c = samples_rc
+    # sample k sits at k/(n−1) of the extent; cell centre j at (j + ½)/cols: j = k·cols/(n−1) − ½
+    rr = np.clip(np.arange(n_r) * rows / (n_r - 1) - 0.5, 0.0, rows - 1)
+    cc = np.clip(np.arange(n_c) * cols / (n_c - 1) - 0.5, 0.0, cols - 1)
+    grid_r, grid_c = np.meshgrid(rr, cc, indexing="ij")
+    return map_coordinates(np.asarray(height, dtype=np.float64), [grid_r, grid_c], order=1, mode="nearest")
+
+
+def smallest_covering(sizes, needed: int) -> int:
+    """The smallest size ≥ ``needed`` (the largest size if none is)."""
+    for size in sorted(sizes):
+        if size >= needed:
+            return size
+    return max(sizes)
+
+
+def unreal_scales(width_m: float, depth_m: float, size: int, lo: float, hi: float) -> dict:
+    """The values to enter in Unreal's landscape import for a ``size`` × ``size`` 16-bit heightmap.
+
+    Unreal maps the 16-bit value v to z = (v − 32768) · Z/128 cm (Z the landscape's Z scale,
+    so Z = 100 spans −256 … +256 m). Our 0 … 65535 spans lo … hi metres, so
+    Z = 100 · (hi − lo) / 512 and the landscape's location Z = 100 · lo + 256 · Z cm puts v = 0
+    at ``lo``. X and Y scales are the sample spacing in cm (x east, y south in Unreal's top view).
+    """
+    z_scale = 100.0 * (hi - lo) / 512.0 if hi > lo else 0.0
+    return {
+        "scale_x_cm": 100.0 * width_m / (size - 1),
+        "scale_y_cm": 100.0 * depth_m / (size - 1),
+        "scale_z": z_scale,
+        "location_z_cm": 100.0 * lo + 256.0 * z_scale,
+    }

@@ -1,0 +1,53 @@
+"""Surface normals of a height grid (the same differences as eq. (6))."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import prange
+
+from .._jit import kernel
+
+
+@kernel(parallel=True)
+def _normals_kernel(height, cell, out):
+    rows, cols = height.shape
+    for i in prange(rows):
+        for j in range(cols):
+            if cols == 1:
+                gx = 0.0
+            elif j == 0:
+                gx = (height[i, 1] - height[i, 0]) / cell
+            elif j == cols - 1:
+                gx = (height[i, j] - height[i, j - 1]) / cell
+            else:
+                gx = (height[i, j + 1] - height[i, j - 1]) / (2.0 * cell)
+            # rows run north → south, so ∂h/∂y (north) is minus the row difference
+            if rows == 1:
+                gy = 0.0
+            elif i == 0:
+                gy = -(height[1, j] - height[0, j]) / cell
+            elif i == rows - 1:
+                gy = -(height[i, j] - height[i - 1, j]) / cell
+            else:
+                gy = -(height[i + 1, j] - height[i - 1, j]) / (2.0 * cell)
+            norm = math.sqrt(gx * gx + gy * gy + 1.0)
+            out[i, j, 0] = -gx / norm
+            out[i, j, 1] = -gy / norm
+            out[i, j, 2] = 1.0 / norm
+
+
+def surface_normals(height: np.ndarray, cell_size_m: float) -> np.ndarray:
+    """Unit normals (east, north, up) of every cell, shape (rows, cols, 3), float64.
+
+    n = (−∂h/∂x, −∂h/∂y, 1) / √(…) with the central/one-sided differences of
+    :func:`fractscape.kernels.slope.slope_deg`, so arccos(n_up) is exactly the
+    slope of eq. (6).
+    """
+    height = np.ascontiguousarray(height, dtype=np.float64)
+    if height.ndim != 2 or height.size == 0 or not cell_size_m > 0:
+        raise ValueError("need a non-empty 2-D height grid and a positive cell size")
+    out = np.empty(height.shape + (3,), dtype=np.float64)
+    _normals_kernel(height, float(cell_size_m), out)
+    return out

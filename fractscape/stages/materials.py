@@ -1,0 +1,72 @@
+"""Materials stage: a material per cell from height and slope (thesis 3.2.2), with splat weights.
+
+Weights per cell (each a smooth step of width ``blend`` around its threshold):
+
+    stone = max(step(slope; stone_slope_deg), step(height share; stone_height_share))
+    grass = (1 − stone) · (1 − step(slope; grass_slope_deg)) · (1 − step(height share; grass_height_share))
+    soil  = 1 − stone − grass
+    sand  = 0 (set by the water stage on banks, once it exists)
+
+so they sum to one by construction; the class of a cell is the largest weight.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..kernels.surface import surface_normals
+
+MATERIALS = ("grass", "soil", "stone", "sand")          # splat channel order: R, G, B, A
+#: linear-light albedo of each material (approximate field measurements of turf, bare soil,
+#: weathered concrete/stone and dry sand)
+ALBEDO_LINEAR = np.array([
+    [0.070, 0.140, 0.035],
+    [0.140, 0.095, 0.060],
+    [0.300, 0.290, 0.270],
+    [0.520, 0.430, 0.280],
+])
+
+
+def smooth_step(value: np.ndarray, threshold: float, width: float) -> np.ndarray:
+    """0 below threshold − width/2, 1 above threshold + width/2, smoothstep between (a hard step for width 0)."""
+    if width <= 0:
+        return (value > threshold).astype(np.float64)
+    t = np.clip((value - (threshold - 0.5 * width)) / width, 0.0, 1.0)
+    return t * t * (3.0 - 2.0 * t)
+
+
+def material_weights(height: np.ndarray, slope_deg: np.ndarray, config) -> np.ndarray:
+    """Splat weights, shape (rows, cols, 4) in MATERIALS order, summing to 1 per cell."""
+    lo, hi = float(height.min()), float(height.max())
+    share = (height - lo) / (hi - lo) if hi > lo else np.zeros_like(height)
+    stone = np.maximum(smooth_step(slope_deg, config.stone_slope_deg, config.blend_deg),
+                       smooth_step(share, config.stone_height_share, config.blend_share))
+    gentle = 1.0 - smooth_step(slope_deg, config.grass_slope_deg, config.blend_deg)
+    low = 1.0 - smooth_step(share, config.grass_height_share, config.blend_share)
+    grass = (1.0 - stone) * gentle * low
+    soil = 1.0 - stone - grass
+    sand = np.zeros_like(height)
+    return np.stack([grass, soil, stone, sand], axis=-1)
+
+
+class MaterialsStage:
+    """Adds the grids ``material`` (class index into MATERIALS), ``splat`` (rows, cols, 4) and
+    ``normals`` (rows, cols, 3: east, north, up)."""
+
+    name = "materials"
+    channels = {"material": "index (0 grass, 1 soil, 2 stone, 3 sand)"}
+
+    def enabled(self, config) -> bool:
+        return True
+
+    def run(self, ctx) -> None:
+        weights = material_weights(ctx.grids["height"], ctx.grids["slope"], ctx.config.materials)
+        classes = np.argmax(weights, axis=-1)
+        ctx.grids["splat"] = weights
+        ctx.grids["material"] = classes.astype(np.float64)
+        ctx.grids["normals"] = surface_normals(ctx.grids["height"], ctx.grid.cell_size_m)
+        counts = np.bincount(classes.ravel(), minlength=len(MATERIALS))
+        ctx.metrics["materials"] = {
+            "share": {name: float(counts[i] / classes.size) for i, name in enumerate(MATERIALS)},
+            "mean_weight": {name: float(weights[..., i].mean()) for i, name in enumerate(MATERIALS)},
+        }
