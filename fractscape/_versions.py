@@ -8,8 +8,8 @@ from importlib import metadata
 
 from ._version import __version__
 
-DEPENDENCIES = ("numpy", "numba", "llvmlite", "scipy", "OpenEXR", "matplotlib", "Pillow", "PyYAML", "click",
-                "platformdirs")
+DEPENDENCIES = ("numpy", "numba", "llvmlite", "scipy", "OpenEXR", "trimesh", "fast-simplification",
+                "matplotlib", "Pillow", "PyYAML", "click", "platformdirs")
 
 
 def versions() -> dict[str, str]:
