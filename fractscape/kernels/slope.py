@@ -7,7 +7,31 @@ import math
 import numpy as np
 from numba import prange
 
-from .._jit import kernel
+from .._jit import helper, kernel
+
+
+@helper()
+def height_gradient(height, i, j, cell_x, cell_y):
+    """(∂H/∂x east, ∂H/∂row south) at cell (i, j): central differences inside the grid,
+    one-sided on its edges, zero along an axis of length 1."""
+    rows, cols = height.shape
+    if cols == 1:
+        gx = 0.0
+    elif j == 0:
+        gx = (height[i, 1] - height[i, 0]) / cell_x
+    elif j == cols - 1:
+        gx = (height[i, j] - height[i, j - 1]) / cell_x
+    else:
+        gx = (height[i, j + 1] - height[i, j - 1]) / (2.0 * cell_x)
+    if rows == 1:
+        gr = 0.0
+    elif i == 0:
+        gr = (height[1, j] - height[0, j]) / cell_y
+    elif i == rows - 1:
+        gr = (height[i, j] - height[i - 1, j]) / cell_y
+    else:
+        gr = (height[i + 1, j] - height[i - 1, j]) / (2.0 * cell_y)
+    return gx, gr
 
 
 @kernel(parallel=True)
@@ -16,23 +40,8 @@ def _slope_kernel(height, cell_x, cell_y, out):
     to_deg = 180.0 / math.pi
     for i in prange(rows):
         for j in range(cols):
-            if cols == 1:
-                gx = 0.0
-            elif j == 0:
-                gx = (height[i, 1] - height[i, 0]) / cell_x
-            elif j == cols - 1:
-                gx = (height[i, j] - height[i, j - 1]) / cell_x
-            else:
-                gx = (height[i, j + 1] - height[i, j - 1]) / (2.0 * cell_x)
-            if rows == 1:
-                gy = 0.0
-            elif i == 0:
-                gy = (height[1, j] - height[0, j]) / cell_y
-            elif i == rows - 1:
-                gy = (height[i, j] - height[i - 1, j]) / cell_y
-            else:
-                gy = (height[i + 1, j] - height[i - 1, j]) / (2.0 * cell_y)
-            out[i, j] = math.atan(math.sqrt(gx * gx + gy * gy)) * to_deg
+            gx, gr = height_gradient(height, i, j, cell_x, cell_y)
+            out[i, j] = math.atan(math.sqrt(gx * gx + gr * gr)) * to_deg
 
 
 def slope_deg(height: np.ndarray, cell_size_m: float, cell_size_y_m: float | None = None) -> np.ndarray:

@@ -8,6 +8,7 @@ import numpy as np
 from numba import prange
 
 from .._jit import kernel
+from .slope import height_gradient
 
 
 @kernel(parallel=True)
@@ -15,23 +16,8 @@ def _normals_kernel(height, cell, out):
     rows, cols = height.shape
     for i in prange(rows):
         for j in range(cols):
-            if cols == 1:
-                gx = 0.0
-            elif j == 0:
-                gx = (height[i, 1] - height[i, 0]) / cell
-            elif j == cols - 1:
-                gx = (height[i, j] - height[i, j - 1]) / cell
-            else:
-                gx = (height[i, j + 1] - height[i, j - 1]) / (2.0 * cell)
-            # rows run north → south, so ∂h/∂y (north) is minus the row difference
-            if rows == 1:
-                gy = 0.0
-            elif i == 0:
-                gy = -(height[1, j] - height[0, j]) / cell
-            elif i == rows - 1:
-                gy = -(height[i, j] - height[i - 1, j]) / cell
-            else:
-                gy = -(height[i + 1, j] - height[i - 1, j]) / (2.0 * cell)
+            gx, gr = height_gradient(height, i, j, cell, cell)
+            gy = -gr                      # rows run north → south: ∂H/∂y (north) = −∂H/∂row
             norm = math.sqrt(gx * gx + gy * gy + 1.0)
             out[i, j, 0] = -gx / norm
             out[i, j, 1] = -gy / norm
