@@ -126,8 +126,12 @@ def _write_albedo(ctx: Context, path: Path) -> dict:
 
 
 def _write_mesh(ctx: Context, path: Path) -> dict:
+    budget = ctx.config.output.mesh_max_triangles
     mesh = terrain_mesh(ctx.grids["height"], ctx.grids["normals"], ctx.grid.cell_size_m, _albedo(ctx),
-                        max_triangles=ctx.config.output.mesh_max_triangles)
+                        max_triangles=budget)
+    if budget is not None and len(mesh.faces) > budget:
+        ctx.warnings.append(f"output.mesh_max_triangles: decimation stopped at {len(mesh.faces)} triangles, "
+                            f"above the budget of {budget} (the outline needs them)")
     c = ctx.config
     write_glb(path, mesh, extras={"fractscape_version": __version__, "project": c.name, "seed": str(c.seed),
                                   "config_sha256": ctx.project.sha256, "frame": "X east, Y up, Z south; metres",
@@ -156,22 +160,31 @@ def _write_raw(ctx: Context, path: Path) -> dict:
             "byte_order": "little-endian", "format": "uint16, no header"}
 
 
+def _engine_samples(ctx: Context, size: int):
+    """The height resampled to size × size engine samples, quantised against the grid's own range."""
+    height = ctx.grids["height"]
+    return quantise_u16(resample_to_samples(height, (size, size)), float(height.min()), float(height.max()))
+
+
 def _write_unity(ctx: Context, path: Path) -> dict:
     o, g = ctx.config.output, ctx.grid
     size = o.unity_size or smallest_covering(UNITY_SIZES, max(g.rows, g.columns))
-    q = quantise_u16(resample_to_samples(ctx.grids["height"], (size, size)))
+    q = _engine_samples(ctx, size)
     write_r16(path, q[0] if o.unity_flip else q[0][::-1])
+    # Unity's raw import reads v/65536 of the terrain height (docs/tools.md), so the height that
+    # puts 65535 at the highest point is (hi − lo) · 65536/65535
     return {**_height_range(q), "resolution": size, "depth": "16 bit", "byte_order": "Windows",
             "flip_vertically": bool(o.unity_flip),
             "row_order": "north first" if o.unity_flip else "south first",
-            "terrain_size_m": {"x_width": g.width_m, "y_height": q[2] - q[1], "z_length": g.depth_m},
+            "terrain_size_m": {"x_width": g.width_m, "y_height": (q[2] - q[1]) * 65536.0 / 65535.0,
+                               "z_length": g.depth_m},
             "terrain_position_y_m": q[1]}
 
 
 def _write_unreal(ctx: Context, path: Path) -> dict:
     o, g = ctx.config.output, ctx.grid
     size = o.unreal_size or smallest_covering(UNREAL_SIZES, max(g.rows, g.columns))
-    q = quantise_u16(resample_to_samples(ctx.grids["height"], (size, size)))
+    q = _engine_samples(ctx, size)
     write_png16(path, q[0])
     return {**_height_range(q), "size": size, "row_order": "north first (Unreal's +Y points south)",
             **unreal_scales(g.width_m, g.depth_m, size, q[1], q[2])}

@@ -160,7 +160,8 @@ def test_decimated_mesh_keeps_its_budget_and_validity(tmp_path):
     info = outputs["terrain.glb"]["info"]
     assert info["decimated"] and info["triangles"] <= 500
     check = subprocess.run(command + [str(tmp_path / "o" / "terrain.glb")], capture_output=True, text=True, timeout=120)
-    assert json.loads(check.stdout)["issues"]["numErrors"] == 0
+    issues = json.loads(check.stdout)["issues"]
+    assert issues["numErrors"] == 0 and issues["numWarnings"] == 0
 
 
 # --- heightmaps ------------------------------------------------------------------------------
@@ -209,13 +210,13 @@ def test_unity_rows_run_south_first_unless_flipped(out):
 
 
 def test_unreal_z_scale_on_a_known_relief():
-    # 10 m of relief: Z scale 100 spans 512 m, so 10 m needs 100 · 10 / 512
+    # 10 m of relief: Z scale 100 spans 65536 steps over 512 m, so 65535 steps over 10 m need 12800 · 10 / 65535
     s = unreal_scales(100.0, 50.0, 1009, lo=2.0, hi=12.0)
-    assert s["scale_z"] == pytest.approx(1.953125)
-    # value 0 must land at 2 m: z(v) = location + (v − 32768) · Z/128 cm
-    assert s["location_z_cm"] + (0 - 32768) * s["scale_z"] / 128 == pytest.approx(200.0)
-    assert s["location_z_cm"] + (65535 - 32768) * s["scale_z"] / 128 == pytest.approx(1200.0, abs=0.02)
-    assert s["scale_x_cm"] == pytest.approx(10000 / 1008)
+    assert s["scale_z"] == pytest.approx(128000 / 65535)
+    # Unreal: z(v) = location + (v − 32768) · Z/128 cm; v = 0 must be 2 m and v = 65535 12 m
+    assert s["location_z_cm"] + (0 - 32768) * s["scale_z"] / 128 == pytest.approx(200.0, abs=1e-9)
+    assert s["location_z_cm"] + (65535 - 32768) * s["scale_z"] / 128 == pytest.approx(1200.0, abs=1e-9)
+    assert s["scale_x_cm"] == pytest.approx(10000 / 1008) and s["scale_y_cm"] == pytest.approx(5000 / 1008)
 
 
 def test_resampling_keeps_corners_and_linear_ground():
@@ -238,3 +239,84 @@ def test_engine_sizes_are_validated(tmp_path, key, value, message):
     (tmp_path / "p.yaml").write_text(PROJECT + f"output: {{{key}: {value}}}\n")
     result = CliRunner().invoke(main, ["validate", str(tmp_path / "p.yaml")])
     assert result.exit_code == 2 and message in result.output
+
+
+# --- the written files agree with the grids they come from (orientation, channel order) ------
+
+def test_written_maps_match_the_terrain(out):
+    grids = exr_height(out)
+    height, slope = grids["height"].astype(float), grids["slope"].astype(float)
+    normals = surface_normals(height, 0.5)
+    with Image.open(out / "normal.png") as image:
+        normal_png = np.array(image).astype(int)
+    assert np.abs(normal_png - encode_normals_u8(normals).astype(int)).max() <= 1      # green = north
+    with Image.open(out / "splat.png") as image:
+        splat_png = np.array(image).astype(int)
+    expected = quantise_weights_u8(material_weights(height, slope, MaterialsConfig())).astype(int)
+    assert np.abs(splat_png - expected).max() <= 2                                      # R grass, G soil, B stone
+    material = grids["material"].astype(int)
+    assert np.array_equal(np.argmax(material_weights(height, slope, MaterialsConfig()), axis=-1), material)
+
+
+def test_unreal_rows_run_north_first(out):
+    _, outputs = report_of(out)
+    info = outputs["unreal_height.png"]["info"]
+    with Image.open(out / "unreal_height.png") as image:
+        values = np.array(image).astype(float)
+    samples = resample_to_samples(exr_height(out)["height"].astype(float), (127, 127))
+    expected = np.round((samples - info["height_min_m"]) / (info["height_max_m"] - info["height_min_m"]) * 65535)
+    assert np.abs(values - expected).max() <= 1 and np.abs(values - expected[::-1]).max() > 100
+
+
+def test_unity_flip_writes_north_first_and_sizes_the_height(tmp_path):
+    (tmp_path / "p.yaml").write_text(PROJECT + "output: {unity_flip: true, unity_size: 33}\n")
+    assert CliRunner().invoke(main, ["generate", str(tmp_path / "p.yaml"), "-o", str(tmp_path / "o"), "-q"],
+                              catch_exceptions=False).exit_code == 0
+    report, outputs = report_of(tmp_path / "o")
+    info = outputs["unity_height.r16"]["info"]
+    assert info["resolution"] == 33 and info["flip_vertically"] is True and info["row_order"] == "north first"
+    values = read_r16(tmp_path / "o" / "unity_height.r16", 33, 33).astype(float)
+    samples = resample_to_samples(exr_height(tmp_path / "o")["height"].astype(float), (33, 33))
+    expected = np.round((samples - info["height_min_m"]) / (info["height_max_m"] - info["height_min_m"]) * 65535)
+    assert np.abs(values - expected).max() <= 1
+    h = report["metrics"]["terrain"]["height_m"]
+    assert info["terrain_position_y_m"] == pytest.approx(h["min"])
+    assert info["terrain_size_m"]["y_height"] == pytest.approx(h["range"] * 65536 / 65535)
+
+
+def test_mesh_normals_and_texture_match_the_maps(out):
+    scene, _ = read_glb(out / "terrain.glb")
+    mesh = next(iter(scene.geometry.values()))
+    height = exr_height(out)["height"].astype(float)
+    n = surface_normals(height, 0.5).reshape(-1, 3)
+    expected = np.stack([n[:, 0], n[:, 2], -n[:, 1]], axis=-1)          # (east, up, south)
+    np.testing.assert_allclose(np.asarray(mesh.vertex_normals), expected, atol=1e-5)
+    with Image.open(out / "albedo.png") as image:
+        albedo = np.array(image)
+    texture = np.array(mesh.visual.material.baseColorTexture.convert("RGB"))
+    assert np.array_equal(texture, albedo)                               # the same image, same way up
+
+
+def test_flat_ground_gives_flat_engine_heightmaps(tmp_path):
+    flat = "name: flat\nsite: {width_m: 20, depth_m: 15}\nterrain: {window: {centre: [-0.2, 0.0], width: 0.001}}\n"
+    (tmp_path / "p.yaml").write_text(flat)
+    assert CliRunner().invoke(main, ["generate", str(tmp_path / "p.yaml"), "-o", str(tmp_path / "o"), "-q"],
+                              catch_exceptions=False).exit_code == 0
+    _, outputs = report_of(tmp_path / "o")
+    assert not read_r16(tmp_path / "o" / "unity_height.r16", 65, 65).any()
+    assert outputs["unreal_height.png"]["info"]["scale_z"] == 0.0
+    with Image.open(tmp_path / "o" / "splat.png") as image:
+        assert np.all(np.array(image)[..., 0] == 255)                   # all grass
+
+
+def test_an_unreachable_triangle_budget_warns(tmp_path):
+    (tmp_path / "p.yaml").write_text(PROJECT + "output: {mesh_max_triangles: 2}\n")
+    result = CliRunner().invoke(main, ["generate", str(tmp_path / "p.yaml"), "-o", str(tmp_path / "o"), "-q"],
+                                catch_exceptions=False)
+    assert result.exit_code == 0 and "output.mesh_max_triangles: decimation stopped at" in result.output
+
+
+def test_grass_must_stay_below_stone(tmp_path):
+    (tmp_path / "p.yaml").write_text(PROJECT + "materials: {grass_slope_deg: 40}\n")
+    result = CliRunner().invoke(main, ["validate", str(tmp_path / "p.yaml")])
+    assert result.exit_code == 2 and "materials.grass_slope_deg: must be below stone_slope_deg (30°)" in result.output

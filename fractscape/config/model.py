@@ -312,8 +312,8 @@ class OutputConfig:
                         default=True)
     mesh_max_triangles: int = option(
         "int", "Decimate the mesh to at most this many triangles (quadric decimation). Null: the full "
-        "grid, 2 · (rows − 1) · (columns − 1) triangles.", default=None, nullable=True,
-        minimum=2, maximum=200_000_000)
+        "grid, 2 · (rows − 1) · (columns − 1) triangles. A warning says when the outline needs more.",
+        default=None, nullable=True, minimum=2, maximum=200_000_000)
     heightmap_png16: bool = option(
         "bool", "Write height16.png: 16-bit greyscale, no gamma, 0 = lowest and 65535 = highest point "
         "(range in the report), row 0 north.", default=True)

@@ -12,11 +12,24 @@ import numpy as np
 from scipy.ndimage import map_coordinates
 
 
-def quantise_u16(height: np.ndarray) -> tuple[np.ndarray, float, float]:
-    """(uint16 values, lowest m, highest m): 0 ↦ lowest, 65535 ↦ highest, rounded to nearest."""
-    lo, hi = float(np.min(height)), float(np.max(height))
-    scale = 65535.0 / (hi - lo) if hi > lo else 0.0
-    return np.round((np.asarray(height, dtype=np.float64) - lo) * scale).astype(np.uint16), lo, hi
+FLAT_TOLERANCE_M = 1e-9
+
+
+def quantise_u16(height: np.ndarray, lo: float | None = None, hi: float | None = None
+                 ) -> tuple[np.ndarray, float, float]:
+    """(uint16 values, lowest m, highest m): 0 ↦ lo, 65535 ↦ hi, rounded to nearest.
+
+    ``lo``/``hi`` default to the grid's own extremes; pass the source grid's when quantising a
+    resampled copy, so interpolation round-off is clipped instead of stretched. A relief below
+    1 nm is flat: every value is 0 and hi = lo.
+    """
+    values = np.asarray(height, dtype=np.float64)
+    lo = float(values.min()) if lo is None else float(lo)
+    hi = float(values.max()) if hi is None else float(hi)
+    if hi - lo <= FLAT_TOLERANCE_M:
+        return np.zeros(values.shape, dtype=np.uint16), lo, lo
+    scaled = np.clip((values - lo) * (65535.0 / (hi - lo)), 0.0, 65535.0)
+    return np.round(scaled).astype(np.uint16), lo, hi
 
 
 def dequantise_u16(values: np.ndarray, lo: float, hi: float) -> np.ndarray:
@@ -59,13 +72,17 @@ def unreal_scales(width_m: float, depth_m: float, size: int, lo: float, hi: floa
 
     Unreal maps the 16-bit value v to z = (v − 32768) · Z/128 cm (Z the landscape's Z scale,
     so Z = 100 spans −256 … +256 m). Our 0 … 65535 spans lo … hi metres, so
-    Z = 100 · (hi − lo) / 512 and the landscape's location Z = 100 · lo + 256 · Z cm puts v = 0
-    at ``lo``. X and Y scales are the sample spacing in cm (x east, y south in Unreal's top view).
+    Z = 12800 · (hi − lo) / 65535 puts v = 65535 exactly (hi − lo) above v = 0, and the
+    landscape's location Z = 100 · lo + 256 · Z cm puts v = 0 at ``lo``. X and Y scales are
+    the sample spacing in cm; location X = Y = 0 puts the site's north-west corner at the
+    origin, with site x east along Unreal's +X and site y north along Unreal's −Y.
     """
-    z_scale = 100.0 * (hi - lo) / 512.0 if hi > lo else 0.0
+    z_scale = 12800.0 * (hi - lo) / 65535.0 if hi > lo else 0.0
     return {
         "scale_x_cm": 100.0 * width_m / (size - 1),
         "scale_y_cm": 100.0 * depth_m / (size - 1),
         "scale_z": z_scale,
+        "location_x_cm": 0.0,
+        "location_y_cm": 0.0,
         "location_z_cm": 100.0 * lo + 256.0 * z_scale,
     }

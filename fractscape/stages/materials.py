@@ -7,7 +7,8 @@ Weights per cell (each a smooth step of width ``blend`` around its threshold):
     soil  = 1 − stone − grass
     sand  = 0 (set by the water stage on banks, once it exists)
 
-so they sum to one by construction; the class of a cell is the largest weight.
+so they sum to one by construction; the class of a cell is the largest weight. Height shares
+run from the lowest point over max(relief, 0.1 m), so a nearly flat site has no "high ground".
 """
 
 from __future__ import annotations
@@ -35,10 +36,15 @@ def smooth_step(value: np.ndarray, threshold: float, width: float) -> np.ndarray
     return t * t * (3.0 - 2.0 * t)
 
 
+#: height shares are taken over at least this relief, so that a nearly flat site does not
+#: turn its last centimetres into "high ground"
+MIN_RELIEF_M = 0.1
+
+
 def material_weights(height: np.ndarray, slope_deg: np.ndarray, config) -> np.ndarray:
     """Splat weights, shape (rows, cols, 4) in MATERIALS order, summing to 1 per cell."""
     lo, hi = float(height.min()), float(height.max())
-    share = (height - lo) / (hi - lo) if hi > lo else np.zeros_like(height)
+    share = (height - lo) / max(hi - lo, MIN_RELIEF_M)
     stone = np.maximum(smooth_step(slope_deg, config.stone_slope_deg, config.blend_deg),
                        smooth_step(share, config.stone_height_share, config.blend_share))
     gentle = 1.0 - smooth_step(slope_deg, config.grass_slope_deg, config.blend_deg)
