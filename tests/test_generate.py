@@ -114,15 +114,43 @@ def test_overrides_are_recorded_in_the_report(tmp_path, write_project):
     assert report["parameters"]["terrain"]["n_max"] == 75
 
 
-def test_existing_outputs_need_force(tmp_path, write_project):
+def test_rerunning_replaces_a_previous_result_as_a_whole(tmp_path, write_project):
     project, out = write_project(), tmp_path / "o"
     assert generate(project, out, "-q").exit_code == 0
     before = sha256(out / "terrain.exr")
-    again = generate(project, out, "-q", "--set", "terrain.n_max=90")
-    assert again.exit_code == 2 and "pass --force" in again.output
-    assert sha256(out / "terrain.exr") == before
-    assert generate(project, out, "-q", "--force", "--set", "terrain.n_max=90").exit_code == 0
+    again = generate(project, out, "-q", "--set", "terrain.n_max=90", "--set", "output.preview=false")
+    assert again.exit_code == 0, again.output                     # the README's command works twice
     assert sha256(out / "terrain.exr") != before
+    assert not (out / "preview.png").exists()                     # nothing of the old run survives
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["o", "project.yaml"]   # no .old / .partial
+    check_report(out)
+
+
+def test_a_folder_with_other_files_needs_force_and_keeps_them(tmp_path, write_project):
+    project, out = write_project(), tmp_path / "o"
+    out.mkdir()
+    (out / "notes.txt").write_text("mine")
+    refused = generate(project, out, "-q")
+    assert refused.exit_code == 2 and "notes.txt" in refused.output and "--force" in refused.output
+    assert generate(project, out, "-q", "--force").exit_code == 0
+    assert (out / "notes.txt").read_text() == "mine" and (out / "terrain.exr").exists()
+
+
+def test_a_swap_cut_between_its_renames_is_undone(tmp_path, write_project):
+    project, out = write_project(), tmp_path / "o"
+    assert generate(project, out, "-q").exit_code == 0
+    before = sha256(out / "terrain.exr")
+    out.rename(tmp_path / ".o.old-999999999-abcd")                # as if killed after the first rename
+    assert generate(project, out, "-q", "--set", "terrain.n_max=90").exit_code == 0
+    assert sha256(out / "terrain.exr") != before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["o", "project.yaml"]
+
+
+def test_symlinked_output_folders_are_refused(tmp_path, write_project):
+    (tmp_path / "real").mkdir()
+    (tmp_path / "link").symlink_to(tmp_path / "real")
+    result = generate(write_project(), tmp_path / "link", "-q")
+    assert result.exit_code == 2 and "symbolic link" in result.output
 
 
 def _break_preview(monkeypatch):
@@ -156,7 +184,7 @@ def test_forced_run_removes_outputs_it_no_longer_writes(tmp_path, write_project)
     project, out = write_project(), tmp_path / "o"
     (tmp_path / "o").mkdir()
     (out / "notes.txt").write_text("mine")            # not fractscape's: must survive
-    assert generate(project, out, "-q").exit_code == 0
+    assert generate(project, out, "-q", "--force").exit_code == 0
     assert (out / "preview.png").exists()
     assert generate(project, out, "-q", "--force", "--set", "output.preview=false").exit_code == 0
     names = sorted(p.name for p in out.iterdir())

@@ -1,16 +1,22 @@
-"""An output directory that changes only when a run succeeds.
+"""An output directory that changes only when a run succeeds, and then as a whole.
 
-Files are written into a hidden staging folder beside the output directory (on
-the same file system, named ``.NAME.partial-PID-XXXX``) and moved into place at
-the end, each with an atomic rename. A run that fails or is interrupted removes
-its staging folder, so the output directory never holds a half-written file.
-Staging folders of processes that no longer run (killed with SIGKILL) are
-removed by the next run into the same directory.
+Files are written into a hidden staging folder beside the output directory (same
+file system, ``.NAME.partial-PID-XXXX``). When the run has succeeded:
 
-Replacing outputs of an earlier run (``force``): the old report is removed
-first and the new report is moved in last, so a report, when present, always
-describes the files beside it; files the earlier report listed that this run
-does not write are removed, so no stale output survives.
+* no output directory yet (or an empty one): the staging folder is renamed into place;
+* a previous fractscape result (a ``report.json`` of fractscape's, and nothing in the
+  folder that it does not list): the old folder is renamed aside
+  (``.NAME.old-PID-XXXX``), the staging folder renamed into place, the old one deleted.
+  Two renames, so readers see the old result or the new one, never a mix, and no file
+  of the old run survives beside the new one;
+* a folder holding anything else: refused unless ``force``; then each file is replaced
+  by an atomic rename, the report last, files the old report listed that this run does
+  not write are removed, and files fractscape did not write are left alone.
+
+A run that fails or is interrupted (an exception, Ctrl-C, SIGTERM) deletes its staging
+folder, so the output directory keeps its previous content. Leftovers of processes that
+died by SIGKILL are cleaned up by the next run: their staging folders are removed, and an
+``.old`` folder whose swap was cut between its two renames is put back.
 """
 
 from __future__ import annotations
@@ -34,6 +40,29 @@ def _pid_alive(pid: int) -> bool:
     return True
 
 
+def _pid_of(folder: Path, marker: str) -> int | None:
+    try:
+        return int(folder.name.rsplit(marker, 1)[1].split("-", 1)[0])
+    except (ValueError, IndexError):
+        return None
+
+
+def fractscape_outputs(folder: Path, report: str) -> list[str] | None:
+    """The files a fractscape report in ``folder`` lists (report included), or None if it has none."""
+    try:
+        data = json.loads((folder / report).read_text(encoding="utf-8"))
+        listed = [str(o["path"]) for o in data["outputs"]]
+        data["fractscape_version"]
+    except (OSError, ValueError, TypeError, KeyError):
+        return None
+    safe = []
+    for name in listed:
+        pure = PurePosixPath(name)
+        if not pure.is_absolute() and len(pure.parts) == 1 and pure.parts[0] not in ("..", "."):
+            safe.append(name)          # never act outside the folder on the word of a report
+    return safe + [report]
+
+
 class StagedOutput:
     """``with StagedOutput(out, names, report=...) as stage: write stage.path(name); stage.commit()``."""
 
@@ -42,13 +71,32 @@ class StagedOutput:
         self.names = [self._check_name(n) for n in names]
         self.report = self._check_name(report)
         self.all_names = self.names + [self.report]
+        self.force = force
+        self.mode = self._classify()
+        self.staging: Path | None = None
+
+    def _classify(self) -> str:
+        """How the output folder will be updated: new, empty, swap or merge (UsageError if refused)."""
+        if self.final.is_symlink():
+            raise UsageError(f"output path {self.final} is a symbolic link; fractscape does not write through links")
         if self.final.exists() and not self.final.is_dir():
             raise UsageError(f"output path {self.final} exists and is not a directory")
-        clash = [n for n in self.all_names if (self.final / n).exists()]
-        if clash and not force:
-            raise UsageError(f"{self.final} already holds {', '.join(clash)}; "
-                             "pass --force to overwrite")
-        self.staging: Path | None = None
+        mode = "new"
+        if self.final.is_dir():
+            present = sorted(p.name for p in self.final.iterdir())
+            previous = fractscape_outputs(self.final, self.report)
+            if not present:
+                mode = "empty"
+            elif previous is not None and set(present) <= set(previous):
+                mode = "swap"
+            elif self.force:
+                mode = "merge"
+            else:
+                foreign = [n for n in present if previous is None or n not in previous]
+                raise UsageError(f"{self.final} holds files that are not a fractscape result "
+                                 f"({', '.join(foreign[:5])}{' …' if len(foreign) > 5 else ''}); "
+                                 "choose another folder or pass --force to write beside them")
+        return mode
 
     @staticmethod
     def _check_name(name: str) -> str:
@@ -57,20 +105,26 @@ class StagedOutput:
             raise ValueError(f"output name {name!r} must be a plain file name")
         return name
 
-    def _remove_dead_staging(self, parent: Path) -> None:
+    def _clean_leftovers(self, parent: Path) -> None:
         for folder in parent.glob(f".{self.final.name}.partial-*"):
-            try:
-                pid = int(folder.name.rsplit(".partial-", 1)[1].split("-", 1)[0])
-            except (ValueError, IndexError):
-                continue
-            if not _pid_alive(pid):
+            pid = _pid_of(folder, ".partial-")
+            if pid is not None and not _pid_alive(pid):
                 shutil.rmtree(folder, ignore_errors=True)
+        for folder in parent.glob(f".{self.final.name}.old-*"):
+            pid = _pid_of(folder, ".old-")
+            if pid is None or _pid_alive(pid):
+                continue
+            if not self.final.exists():
+                os.rename(folder, self.final)           # a swap cut between its renames: undo it
+            else:
+                shutil.rmtree(folder, ignore_errors=True)
+        self.mode = self._classify()
 
     def __enter__(self) -> "StagedOutput":
         parent = self.final.absolute().parent
         try:
             parent.mkdir(parents=True, exist_ok=True)
-            self._remove_dead_staging(parent)
+            self._clean_leftovers(parent)
             self.staging = Path(tempfile.mkdtemp(prefix=f".{self.final.name}.partial-{os.getpid()}-",
                                                  dir=parent))
             umask = os.umask(0)
@@ -85,32 +139,27 @@ class StagedOutput:
             raise ValueError(f"{name!r} was not declared as an output")
         return self.staging / name
 
-    def _previous_outputs(self) -> list[str]:
-        try:
-            report = json.loads((self.final / self.report).read_text(encoding="utf-8"))
-            listed = [o["path"] for o in report.get("outputs", [])]
-        except (OSError, ValueError, TypeError, KeyError, AttributeError):
-            return []
-        safe = []
-        for name in listed:
-            try:
-                safe.append(self._check_name(str(name)))
-            except ValueError:
-                continue      # never delete outside the folder on the word of a report
-        return safe
-
     def commit(self) -> None:
         missing = [n for n in self.all_names if not (self.staging / n).is_file()]
         if missing:
             raise OutputError(f"internal error: outputs not written: {', '.join(missing)}")
         try:
-            if not self.final.exists():
+            if self.mode in ("new", "empty"):
+                if self.mode == "empty":
+                    self.final.rmdir()
                 os.rename(self.staging, self.final)
+            elif self.mode == "swap":
+                old = Path(tempfile.mkdtemp(prefix=f".{self.final.name}.old-{os.getpid()}-",
+                                            dir=self.final.absolute().parent))
+                old.rmdir()
+                os.rename(self.final, old)
+                os.rename(self.staging, self.final)
+                shutil.rmtree(old, ignore_errors=True)
             else:
-                stale = [n for n in self._previous_outputs() if n not in self.all_names]
+                stale = [n for n in (fractscape_outputs(self.final, self.report) or []) if n not in self.all_names]
                 (self.final / self.report).unlink(missing_ok=True)
                 for name in self.names:
-                    os.replace(self.staging / name, self.final / name)
+                    os.replace(self.staging / name, self.final / name)   # replaces a link, never follows it
                 for name in stale:
                     (self.final / name).unlink(missing_ok=True)
                 os.replace(self.staging / self.report, self.final / self.report)
