@@ -37,8 +37,9 @@ class Problem:
             if self.column is not None:
                 where = f"{where}:{self.column}"
         key = f"{self.path}: " if self.path else ""
-        prefix = "" if severity == "error" else f"{severity}: "
-        return f"{where}: {prefix}{key}{self.message}"
+        if severity == "error":
+            return f"{where}: {key}{self.message}"
+        return f"{where}: {severity}: {key}{self.message}; continuing"
 
 
 class ConfigError(FractscapeError, ValueError):
@@ -53,6 +54,12 @@ class ConfigError(FractscapeError, ValueError):
 
 class UsageError(FractscapeError, ValueError):
     """A command-line argument is invalid (bad --threads, output clash...)."""
+
+    exit_code = 2
+
+
+class ResourceError(FractscapeError, ValueError):
+    """A run would exceed memory or another resource limit; refused before allocating."""
 
     exit_code = 2
 

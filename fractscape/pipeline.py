@@ -34,6 +34,7 @@ from .io.png import (encode_normals_u8, linear_to_srgb_u8, quantise_weights_u8, 
                      write_preview)
 from .io.raw import quantise_u16, resample_to_samples, smallest_covering, unreal_scales, write_r16
 from .io.report import REPORT_FORMAT_VERSION, file_digest, write_report
+from .resources import check_memory
 from .stages.materials import ALBEDO_LINEAR, MATERIALS, MaterialsStage
 from .stages.terrain import TerrainStage
 
@@ -252,18 +253,22 @@ class RunResult:
 
 
 def generate(project: LoadedProject, out_dir: str | Path, *, threads: int | None = None,
-             force: bool = False, progress: Progress | None = None) -> RunResult:
+             force: bool = False, progress: Progress | None = None,
+             max_memory_bytes: int | None = None) -> RunResult:
     """Run every enabled stage on ``project`` and write its outputs into ``out_dir``.
 
-    Nothing in ``out_dir`` changes unless the whole run succeeds.
+    Nothing in ``out_dir`` changes unless the whole run succeeds. A run whose estimated
+    memory exceeds ``max_memory_bytes`` (default: the memory available) is refused first.
     """
     progress = progress or Progress()
     config = project.config
+    memory = check_memory(config, limit_bytes=max_memory_bytes)
     threads_used = _jit.set_threads(threads)
     outputs = planned_outputs(config)
     staged = StagedOutput(out_dir, [o.name for o in outputs], report=REPORT_NAME, force=force)
     started = time.perf_counter()
     ctx = Context(project=project, grid=SiteGrid.from_site(config.site), threads=threads_used)
+    ctx.metrics["resources"] = {"estimated_peak_bytes": memory["total"]}
     stages = [s for s in STAGES if s.enabled(config)]
     total = len(stages) + len(outputs) + 1
     step = 0

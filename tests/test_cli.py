@@ -113,3 +113,14 @@ def test_init_keeps_any_project_name_intact(tmp_path, name):
     assert yaml.safe_load(target.read_text())["name"] == name
     assert invoke("validate", target).exit_code == 0
     assert [p.name for p in tmp_path.iterdir()] == ["p.yaml"]      # no temporary file left
+
+
+def test_warnings_as_errors(write_project, tmp_path):
+    path = write_project(MINIMAL.replace("n_max: 60", "n_max: 5000"))
+    for args in (["validate", path], ["generate", path, "-o", tmp_path / "o"]):
+        result = invoke(*args, "--warnings-as-errors")
+        assert result.exit_code == 2
+        assert result.output.strip() == (f"{path}:8:10: terrain.n_max: 5000 is outside the recommended range "
+                                         "50–500 (paper II.B (200–300 at 1920×1080) and III.B.1 (50–500 across "
+                                         "scales))")
+    assert not (tmp_path / "o").exists()

@@ -8,8 +8,9 @@ import time
 import click
 
 from ..config import load_project
+from ..errors import UsageError
 from .options import (echo_err, force_option, handle_errors, print_warnings, quiet_option,
-                      set_option, threads_option)
+                      set_option, strict_warnings_option, threads_option)
 
 
 class _ClickProgress:
@@ -66,17 +67,27 @@ def _summary(result, seconds: float) -> str:
 @threads_option
 @force_option
 @quiet_option
+@strict_warnings_option
+@click.option("--max-memory", "max_memory", metavar="SIZE", default=None,
+              help="Refuse the run if its estimated peak memory exceeds SIZE (e.g. 2G; default: the memory available).")
 @handle_errors
-def generate_command(project_file, out_dir, overrides, threads, force, quiet) -> None:
+def generate_command(project_file, out_dir, overrides, threads, force, quiet, warnings_as_errors, max_memory) -> None:
     """Generate the landscape of PROJECT_FILE into the --output directory."""
     started = time.perf_counter()
     project = load_project(project_file, overrides)
-    print_warnings(project.warnings)
+    print_warnings(project.warnings, as_errors=warnings_as_errors)
+    limit = None
+    if max_memory is not None:
+        from ..resources import parse_size
+        try:
+            limit = parse_size(max_memory)
+        except ValueError as exc:
+            raise UsageError(f"--max-memory: {exc}") from None
     from ..pipeline import generate  # imports Numba: only now that the input is valid
 
     progress = _ClickProgress(quiet)
     try:
-        result = generate(project, out_dir, threads=threads, force=force, progress=progress)
+        result = generate(project, out_dir, threads=threads, force=force, progress=progress, max_memory_bytes=limit)
     finally:
         progress.close()
     for warning in result.warnings:

@@ -16,6 +16,9 @@ threads_option = click.option(
     help="Threads for parallel kernels (default: all cores). Results are identical for any N.")
 quiet_option = click.option("--quiet", "-q", is_flag=True, help="No progress; errors and warnings only.")
 force_option = click.option("--force", "-f", is_flag=True, help="Overwrite existing output files.")
+strict_warnings_option = click.option(
+    "--warnings-as-errors", "warnings_as_errors", is_flag=True,
+    help="Treat values outside their recommended range as errors (exit 2).")
 set_option = click.option(
     "--set", "overrides", multiple=True, metavar="KEY=VALUE",
     help="Override a project value before validation, e.g. --set terrain.n_max=250 (repeatable).")
@@ -25,7 +28,10 @@ def echo_err(message: str) -> None:
     click.echo(message, err=True)
 
 
-def print_warnings(warnings) -> None:
+def print_warnings(warnings, *, as_errors: bool = False) -> None:
+    """Print config warnings; with ``as_errors`` print them as errors and raise ConfigError (exit 2)."""
+    if as_errors and warnings:
+        raise ConfigError(list(warnings))
     for warning in warnings:
         echo_err(warning.format(severity="warning"))
 

@@ -167,7 +167,7 @@ class _Validator:
                 unit = f" {spec.unit}" if spec.unit else ""
                 self.warnings.append(self.doc.problem(
                     path, f"{format_number(value)}{unit} is outside the recommended range "
-                    f"{low:g}–{high:g}{unit} ({spec.source}); continuing"))
+                    f"{low:g}–{high:g}{unit} ({spec.source})"))
         return value
 
 

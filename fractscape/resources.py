@@ -1,0 +1,96 @@
+"""Resource guard: estimate a run's peak memory before allocating, refuse what cannot fit.
+
+The estimate is a conservative model calibrated with tracemalloc (which sees NumPy's and
+Numba's allocations) on the shipped communities: a fixed part for the libraries and the
+preview figure, a part per grid cell for the stages' grids (height, slope, dimension,
+splat, normals, material and temporaries), the preview and the mesh, and the
+diamond-square lattices. docs/performance.md gives the measurements.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+
+from .errors import ResourceError
+
+FIXED_BYTES = 40 * 2 ** 20
+GRID_BYTES_PER_CELL = 240
+PREVIEW_BYTES_PER_CELL = 160
+MESH_BYTES_PER_CELL = 320
+LATTICE_BYTES_PER_POINT = 16
+
+
+def estimate_peak_bytes(config) -> dict:
+    """{"total": bytes, and the parts}: the peak memory a run of ``config`` should need."""
+    from .config.model import SCALE_PRESETS
+    from .kernels.diamond_square import lattice_levels
+
+    site = config.site
+    cells = site.rows * site.columns
+    parts = {"fixed": FIXED_BYTES, "grids": cells * GRID_BYTES_PER_CELL,
+             "preview": cells * PREVIEW_BYTES_PER_CELL if config.output.preview else 0,
+             "mesh": cells * MESH_BYTES_PER_CELL if config.output.mesh else 0, "lattices": 0}
+    if config.terrain.method == "layered":
+        for layer in config.terrain.layers:
+            if layer.method != "diamond_square":
+                continue
+            wavelength = layer.wavelength_m or SCALE_PRESETS[layer.scale]["wavelength_m"]
+            k_r, levels = lattice_levels(site.depth_m, wavelength, site.cell_size_m)
+            k_c, _ = lattice_levels(site.width_m, wavelength, site.cell_size_m)
+            points = (k_r * 2 ** levels + 1) * (k_c * 2 ** levels + 1)
+            parts["lattices"] = max(parts["lattices"], points * LATTICE_BYTES_PER_POINT)
+    parts["total"] = sum(parts.values())
+    return parts
+
+
+def available_bytes() -> int | None:
+    """MemAvailable from /proc/meminfo (Linux), else free physical pages; None if unknown."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def parse_size(text: str) -> int:
+    """'512M', '4G', '1.5GiB', '2000000' → bytes (binary multiples)."""
+    match = re.fullmatch(r"\s*([0-9]*\.?[0-9]+)\s*([kKmMgGtT]?)(i?[bB])?\s*", text)
+    if not match:
+        raise ValueError(f"expected a size such as 512M or 4G, got {text!r}")
+    factor = 1024 ** " kmgt".index(match.group(2).lower() or " ")
+    return int(float(match.group(1)) * factor)
+
+
+def format_bytes(n: float) -> str:
+    for unit in ("B", "KiB", "MiB", "GiB", "TiB"):
+        if n < 1024 or unit == "TiB":
+            return f"{n:.1f} {unit}" if unit != "B" else f"{int(n)} B"
+        n /= 1024
+    return f"{n:.1f} TiB"
+
+
+def check_memory(config, *, limit_bytes: int | None = None) -> dict:
+    """Raise :class:`ResourceError` (exit 2) when the estimate exceeds ``limit_bytes`` or the
+    memory available; return the estimate otherwise."""
+    estimate = estimate_peak_bytes(config)
+    available = available_bytes()
+    limit, source = (limit_bytes, "--max-memory") if limit_bytes is not None else (available, "available")
+    if limit is not None and estimate["total"] > limit:
+        site = config.site
+        biggest = max((k for k in estimate if k not in ("total", "fixed")), key=lambda k: estimate[k])
+        factor = math.sqrt(estimate["total"] / max(limit, 1))
+        raise ResourceError(
+            f"this run needs an estimated {format_bytes(estimate['total'])} of memory for a "
+            f"{site.rows} × {site.columns} grid (most of it: {biggest}), more than the "
+            f"{format_bytes(limit)} {source}; raise site.cell_size_m to about "
+            f"{site.cell_size_m * factor:.3g} m (memory falls with its square)"
+            + (", or set output.mesh=false / output.preview=false" if config.output.mesh or config.output.preview else ""))
+    return estimate

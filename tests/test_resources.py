@@ -1,0 +1,58 @@
+"""Resource guard: the memory estimate is conservative, and runs that cannot fit are refused."""
+
+import tracemalloc
+
+import pytest
+from click.testing import CliRunner
+
+from fractscape.cli import main
+from fractscape.config import load_project, parse_project
+from fractscape.pipeline import generate
+from fractscape.resources import estimate_peak_bytes, parse_size
+from tests.conftest import ROOT
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["community_a", "community_c"])
+def test_the_estimate_covers_the_measured_peak(tmp_path, name):
+    project = load_project(ROOT / "configs" / f"{name}.yaml")
+    generate(project, tmp_path / "warm")                     # compile and import outside the measurement
+    tracemalloc.start()
+    try:
+        generate(project, tmp_path / "o")
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    estimate = estimate_peak_bytes(project.config)["total"]
+    assert peak <= estimate <= 4 * peak
+
+
+def test_a_run_over_the_limit_is_refused_before_anything_is_written(tmp_path):
+    path = ROOT / "configs" / "community_a.yaml"
+    result = CliRunner().invoke(main, ["generate", str(path), "-o", str(tmp_path / "o"), "--max-memory", "20M"])
+    assert result.exit_code == 2
+    assert "needs an estimated" in result.output and "more than the 20.0 MiB --max-memory" in result.output
+    assert "raise site.cell_size_m to about" in result.output
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_huge_site_is_refused_against_available_memory(monkeypatch):
+    from fractscape import resources
+    from fractscape.errors import ResourceError
+    project = parse_project("name: big\nsite: {width_m: 4000, depth_m: 4000, cell_size_m: 0.5}\n")
+    monkeypatch.setattr(resources, "available_bytes", lambda: 8 * 2 ** 30)
+    # 64 M cells: about 43 GiB with mesh and preview
+    with pytest.raises(ResourceError, match=r"needs an estimated 43\.\d GiB .* more than the 8\.0 GiB available"):
+        resources.check_memory(project.config)
+
+
+@pytest.mark.parametrize("text, expected", [("512M", 512 * 2 ** 20), ("4G", 4 * 2 ** 30), ("1.5GiB", int(1.5 * 2 ** 30)),
+                                            ("2000", 2000)])
+def test_sizes_parse(text, expected):
+    assert parse_size(text) == expected
+
+
+def test_a_bad_size_is_a_usage_error(tmp_path):
+    path = ROOT / "configs" / "community_a.yaml"
+    result = CliRunner().invoke(main, ["generate", str(path), "-o", str(tmp_path / "o"), "--max-memory", "lots"])
+    assert result.exit_code == 2 and "--max-memory: expected a size" in result.output
