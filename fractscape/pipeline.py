@@ -26,6 +26,7 @@ from .analysis.slope_stats import SLOPE_CLASSES, slope_class_index
 from .config import LoadedProject
 from .config.export import config_to_dict
 from .frame import SiteGrid
+from .errors import OutputError
 from .io.atomic import StagedOutput
 from .config.model import UNITY_SIZES, UNREAL_SIZES
 from .io.exr import write_exr
@@ -286,7 +287,11 @@ def generate(project: LoadedProject, out_dir: str | Path, *, threads: int | None
             progress.start(f"write {output.name}", step, total)
             t0 = time.perf_counter()
             path = staged.path(output.name)
-            info = output.write(ctx, path)
+            try:
+                info = output.write(ctx, path)
+            except OSError as exc:      # a full disk, a quota, an I/O error: say which file
+                raise OutputError(f"cannot write {output.name}: {exc.strerror or exc} "
+                                  "(no output was changed)") from None
             size, sha = file_digest(path)
             record = {"path": output.name, "role": output.role, "description": output.description,
                       "bytes": size, "sha256": sha}

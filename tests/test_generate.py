@@ -231,3 +231,40 @@ def test_progress_and_summary(tmp_path, write_project):
     assert "30 × 40 cells (rows × columns)" in result.output and "under 8°" in result.output
     quiet = generate(write_project(), tmp_path / "q", "-q")
     assert quiet.output == ""
+
+
+def _interrupt_at(monkeypatch, step, exception):
+    """Make one stage or one writer raise ``exception`` halfway (after writing part of its file)."""
+    if step in {s.name for s in pipeline.STAGES}:
+        stages = []
+        for stage in pipeline.STAGES:
+            if stage.name == step:
+                class Broken(type(stage)):
+                    def run(self, ctx):
+                        raise exception
+                stage = Broken()
+            stages.append(stage)
+        monkeypatch.setattr(pipeline, "STAGES", tuple(stages))
+        return
+
+    def broken(ctx, path):
+        path.write_bytes(b"partial")
+        raise exception
+    monkeypatch.setattr(pipeline, "OUTPUTS", tuple(
+        pipeline.Output(o.name, o.role, o.description, broken) if o.name == step else o for o in pipeline.OUTPUTS))
+
+
+@pytest.mark.parametrize("step", ["terrain", "materials", "terrain.exr", "terrain.glb", "unreal_height.png"])
+@pytest.mark.parametrize("exception, code", [(KeyboardInterrupt(), 130), (OSError(28, "No space left on device"), 1)])
+def test_an_interrupted_or_failed_run_keeps_the_previous_result(tmp_path, write_project, monkeypatch, step,
+                                                                exception, code):
+    project, out = write_project(), tmp_path / "o"
+    assert generate(project, out, "-q").exit_code == 0
+    before = {p.name: sha256(p) for p in out.iterdir()}
+    _interrupt_at(monkeypatch, step, exception)
+    result = generate(project, out, "-q", "--set", "terrain.n_max=90")
+    assert result.exit_code == code, result.output
+    if code == 1 and "." in step:
+        assert f"cannot write {step}: No space left on device (no output was changed)" in result.output
+    assert {p.name: sha256(p) for p in out.iterdir()} == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["o", "project.yaml"]

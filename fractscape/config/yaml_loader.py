@@ -183,6 +183,16 @@ def _decode(raw: bytes, file: str) -> str:
             file=file, line=line, column=col)]) from None
 
 
+def _reader_problem(exc, text: str, file: str) -> Problem:
+    """A Problem for characters YAML does not allow (control characters, NUL …)."""
+    position = getattr(exc, "position", 0) or 0
+    line = text.count("\n", 0, position) + 1
+    column = position - (text.rfind("\n", 0, position) + 1) + 1
+    character = getattr(exc, "character", "")
+    code = f"U+{ord(character):04X}" if isinstance(character, str) and character else repr(character)
+    return Problem("", f"character {code} is not allowed in a YAML file", file=file, line=line, column=column)
+
+
 def parse_document(raw: bytes | str, file: str = "<string>") -> Document:
     """Parse one YAML document into a :class:`Document`.
 
@@ -192,7 +202,10 @@ def parse_document(raw: bytes | str, file: str = "<string>") -> Document:
     """
     text = _decode(raw, file) if isinstance(raw, bytes) else raw
     doc = Document(data=None, file=file)
-    loader = _Loader(text)
+    try:
+        loader = _Loader(text)
+    except yaml.reader.ReaderError as exc:
+        raise ConfigError([_reader_problem(exc, text, file)]) from None
     try:
         try:
             root = loader.get_single_node()
@@ -219,6 +232,8 @@ def parse_document(raw: bytes | str, file: str = "<string>") -> Document:
             "", f"YAML syntax error: {what}", file=file,
             line=mark.line + 1 if mark else None,
             column=mark.column + 1 if mark else None)]) from None
+    except yaml.reader.ReaderError as exc:
+        raise ConfigError([_reader_problem(exc, text, file)]) from None
     except _Limit as exc:
         raise ConfigError([Problem("", str(exc), file=file, line=exc.line, column=exc.column)]) from None
     except yaml.YAMLError as exc:
