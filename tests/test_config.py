@@ -192,3 +192,9 @@ def test_the_starters_commented_layered_example_is_valid_when_uncommented():
     project = parse_project(text, "starter.yaml")
     assert project.config.terrain.method == "layered" and len(project.config.terrain.layers) == 2
     assert project.warnings == []
+
+
+@pytest.mark.parametrize("value", ["''", "abc", "33.5", "true", "[33]"])
+def test_numeric_choices_refuse_other_values_cleanly(value):
+    (line,) = problems(MINIMAL + f"output: {{unity_size: {value}}}\n")
+    assert "output.unity_size: expected one of 33, 65, 129" in line

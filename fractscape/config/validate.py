@@ -125,7 +125,7 @@ class _Validator:
         elif kind == "choice":
             if not isinstance(value, (bool, list, dict)) and value in spec.choices:
                 return spec.choices[spec.choices.index(value)]
-            if isinstance(value, str):
+            if isinstance(value, str) and all(isinstance(c, str) for c in spec.choices):
                 hint = difflib.get_close_matches(value, list(spec.choices), n=1)
                 if hint:
                     self.error(path, f"expected {expected}, got {value!r}; did you mean {hint[0]!r}?")
