@@ -68,6 +68,8 @@ def mutated_documents(draw):
             current = parent[path[-1]]
         except (KeyError, IndexError, TypeError):
             continue
+        if not isinstance(parent, (dict, list)):      # an earlier mutation replaced this branch
+            continue
         kind = draw(st.sampled_from(["drop", "retype", "perturb"]))
         if kind == "drop":
             del parent[path[-1]]
