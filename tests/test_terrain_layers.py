@@ -164,7 +164,7 @@ def test_layered_project_generates_end_to_end(tmp_path):
 def test_a_mask_that_covers_nothing_leaves_the_layer_flat():
     base = LAYERED.replace("    - {method: diamond_square, wavelength_m: 20, weight: 0.5}\n", "")
     far = base.replace("{method: perlin, scale: meso}",
-                       "{method: perlin, scale: meso, mask: {polygon: [[100, 100], [200, 100], [200, 200]], feather_m: 5}}")
+                       "{method: perlin, scale: meso, mask: {polygon: [[0.01, 0.01], [0.2, 0.01], [0.01, 0.2]]}}")
     without = base.replace("{method: perlin, scale: meso}", "{method: perlin, scale: meso, weight: 0}")
     grid = SiteGrid.from_site(parse_project(base).config.site)
     a = [layer.amplitude for layer in resolve_layers(parse_project(base).config.terrain, grid)]
@@ -244,3 +244,27 @@ def test_a_masked_post_operation_changes_only_its_polygon():
     assert np.array_equal(plain[:, 40:], terraced[:, 40:])          # east of x = 20 m untouched
     assert not np.array_equal(plain[:, :40], terraced[:, :40])
     assert np.all(terraced[:, :40] <= plain[:, :40] + 1e-12)        # terracing never raises ground
+
+
+@pytest.mark.parametrize("polygon, message", [
+    ("[[0, 0], [30, 0], [30, 10]]", "terrain.layers[0].mask.polygon: vertex 1 (30, 0) lies outside the 20 × 10 m site"),
+    ("[[0, 0], [10, 10], [10, 0], [0, 10]]", "terrain.layers[0].mask.polygon: crosses itself: edge 0–1 meets edge 2–3"),
+    ("[[0, 0], [5, 5], [10, 10]]", "terrain.layers[0].mask.polygon: has zero area"),
+])
+def test_mask_polygons_must_be_simple_and_on_the_site(polygon, message):
+    with pytest.raises(ConfigError) as info:
+        parse_project("name: x\nsite: {width_m: 20, depth_m: 10}\nterrain: {method: layered, layers: "
+                      f"[{{method: perlin, scale: meso, mask: {{polygon: {polygon}}}}}]}}\n", "p.yaml")
+    assert any(message in p.format() for p in info.value.problems), [p.format() for p in info.value.problems]
+
+
+def test_self_intersection_finds_crossings_and_accepts_simple_shapes():
+    from fractscape.config.polygons import self_intersection
+    square = [[0, 0], [4, 0], [4, 4], [0, 4]]
+    assert self_intersection(square) is None
+    star = [[np.cos(a) * (1 + (k % 2)), np.sin(a) * (1 + (k % 2))] for k, a in enumerate(np.linspace(0, 2 * np.pi, 41)[:-1])]
+    assert self_intersection(star) is None                       # concave but simple
+    bow = [[0, 0], [4, 4], [4, 0], [0, 4]]
+    assert self_intersection(bow) == (0, 2)
+    spiral = [[np.cos(t) * t, np.sin(t) * t] for t in np.linspace(0.1, 30, 1500)]   # closing edge crosses the turns
+    assert self_intersection(spiral) is not None

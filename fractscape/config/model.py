@@ -103,7 +103,8 @@ class MaskConfig:
 
     polygon: tuple = option(
         "points", "Polygon vertices [x, y] in site metres (x east, y north from the south-west "
-        "corner); closed automatically.", unit="m", max_items=10_000)
+        "corner); closed automatically. It must lie on the site and not cross itself.",
+        unit="m", max_items=5_000)
     feather_m: float = option(
         "float", "Width of the soft edge outside the polygon over which the layer fades to zero.",
         default=0.0, unit="m", minimum=0.0, maximum=10_000.0)
@@ -352,6 +353,19 @@ class ProjectConfig:
     @rule("name")
     def _name_not_blank(v):
         return [(("name",), "must not be empty")] if not v.name.strip() else []
+
+    @rule("site", "terrain")
+    def _polygons_are_simple_and_on_site(v):
+        from .polygons import polygon_problems
+
+        out = []
+        sources = [(("terrain", "layers", i, "mask", "polygon"), layer.mask)
+                   for i, layer in enumerate(v.terrain.layers)]
+        sources += [(("terrain", "post", i, "mask", "polygon"), op.mask) for i, op in enumerate(v.terrain.post)]
+        for path, mask in sources:
+            if mask is not None:
+                out += [(path, message) for message in polygon_problems(mask.polygon, v.site.width_m, v.site.depth_m)]
+        return out
 
     @rule("site", "terrain")
     def _layer_scales_fit_the_grid(v):
