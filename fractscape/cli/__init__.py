@@ -7,6 +7,7 @@ from __future__ import annotations
 import click
 
 from .._version import __version__
+from .bench import bench_command
 from .check import check_command
 from .generate import generate_command
 from .init import init_command
@@ -40,3 +41,4 @@ main.add_command(validate_command)
 main.add_command(init_command)
 main.add_command(schema_command)
 main.add_command(check_command)
+main.add_command(bench_command)

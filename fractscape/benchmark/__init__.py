@@ -1,0 +1,145 @@
+"""`fractscape bench`: kernel and pipeline timings with baselines measured in the same run.
+
+Every case: a first call timed on its own (it includes JIT compilation or cache loading),
+then ``repeats`` timed calls: median, min and max. Ratios are taken between figures of
+the same run, so they survive a noisy machine; absolute times do not travel.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import platform
+import statistics
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+#: the paper's own figures (Table 3, III.A), on its hardware: i7-12700K, 12 cores / 20 threads
+PAPER_ROWS = (("paper: single-threaded 1920×1080", 1.2), ("paper: OpenMP, 12 cores / 20 threads", 0.72))
+
+
+@dataclass
+class Timing:
+    name: str
+    threads: int
+    first_s: float
+    median_s: float
+    min_s: float
+    max_s: float
+    repeats: int
+    extra: dict = field(default_factory=dict)
+
+    def as_dict(self) -> dict:
+        return {"name": self.name, "threads": self.threads, "first_call_s": self.first_s,
+                "median_s": self.median_s, "min_s": self.min_s, "max_s": self.max_s,
+                "repeats": self.repeats, **self.extra}
+
+
+def time_call(name: str, fn, *, repeats: int, threads: int) -> tuple[Timing, object]:
+    t0 = time.perf_counter()
+    result = fn()
+    first = time.perf_counter() - t0
+    samples = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        samples.append(time.perf_counter() - t0)
+    return Timing(name, threads, first, statistics.median(samples), min(samples), max(samples), repeats), result
+
+
+def digest(array: np.ndarray) -> str:
+    return hashlib.sha256(np.ascontiguousarray(array).tobytes()).hexdigest()[:16]
+
+
+def machine() -> dict:
+    from .. import _jit
+
+    model = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    model = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    return {"cpu": model, "cores": os.cpu_count(), "numba_threads": _jit.max_threads(),
+            "threading_layer": _jit.threading_layer(), "python": platform.python_version(),
+            "row_schedule": "interleaved (Weyl) row order over prange: every thread's block spans the image"}
+
+
+def run_bench(*, threads: int, size=(1920, 1080), n_max: int = 300, repeats: int = 5,
+              quick: bool = False, progress=lambda line: None) -> dict:
+    """Run every case; returns the figures (the --json document)."""
+    from .. import _jit
+    from ..analysis.dimension import box_counting_dimension
+    from ..kernels.diamond_square import diamond_square
+    from ..kernels.escape_time import escape_time
+    from ..kernels.noise import fractal_noise
+    from ..kernels.slope import slope_deg
+    from . import baselines
+
+    cols, rows = size
+    shape = (rows, cols)
+    whole = dict(centre=(-0.75, 0.0), width=3.5)
+    asymmetric = dict(centre=(-0.75, 0.45), width=3.5)
+    timings: list[Timing] = []
+    checks: dict[str, bool] = {}
+    ratios: dict[str, float] = {}
+
+    def at(n, name, fn, reps=repeats):
+        _jit.set_threads(n)
+        timing, result = time_call(name, fn, repeats=reps, threads=n)
+        timings.append(timing)
+        progress(f"  {name:<44} {n} thr  median {timing.median_s * 1e3:9.1f} ms "
+                 f"(min {timing.min_s * 1e3:.1f}, max {timing.max_s * 1e3:.1f}; first call {timing.first_s * 1e3:.0f} ms)")
+        return timing, result
+
+    # Mandelbrot terrain at the paper's setting, 1 thread and N, and the NumPy baselines
+    terrain = lambda: escape_time(shape, n_max=n_max, smooth=False, **whole)  # noqa: E731
+    t1, c1 = at(1, "escape time (integer N)", terrain)
+    tn, cn = at(threads, "escape time (integer N)", terrain)
+    checks["escape time identical for 1 and N threads"] = digest(c1) == digest(cn)
+    ratios["escape time: N threads vs 1"] = t1.median_s / tn.median_s
+    base_shape = (rows // 4, cols // 4) if quick else shape
+    scale = (shape[0] * shape[1]) / (base_shape[0] * base_shape[1])
+    b_plain, plain = at(1, "NumPy baseline, active set (no shortcut)",
+                        lambda: baselines.numpy_escape_counts(base_shape, n_max=n_max, **whole), reps=1)
+    b_card, _ = at(1, "NumPy baseline, active set + cardioid",
+                   lambda: baselines.numpy_escape_counts(base_shape, n_max=n_max, cardioid=True, **whole), reps=1)
+    same = escape_time(base_shape, n_max=n_max, smooth=False, **whole)
+    checks["kernel counts equal the NumPy baseline"] = bool(np.array_equal(same, plain))
+    ratios["escape time: N threads vs NumPy (no shortcut)"] = b_plain.median_s * scale / tn.median_s
+    ratios["escape time: N threads vs NumPy (cardioid)"] = b_card.median_s * scale / tn.median_s
+    for label, seconds in PAPER_ROWS:
+        ratios[f"escape time: N threads vs {label} (other hardware)"] = seconds / tn.median_s
+
+    # load balance on an asymmetric window
+    skew = lambda: escape_time(shape, n_max=n_max, smooth=True, **asymmetric)  # noqa: E731
+    s1, _ = at(1, "escape time, asymmetric window", skew)
+    sn, _ = at(threads, "escape time, asymmetric window", skew)
+    ratios["asymmetric window: N threads vs 1"] = s1.median_s / sn.median_s
+
+    height = terrain() / n_max * 3.0
+    at(threads, "slope eq. (6)", lambda: slope_deg(height, 0.5))
+    noise = lambda: fractal_noise(shape, cell_size_m=1.0, wavelength_m=100.0, seed=1, octaves=6)  # noqa: E731
+    n1, f1 = at(1, "Perlin fBm, 6 octaves", noise)
+    nn, fn_ = at(threads, "Perlin fBm, 6 octaves", noise)
+    checks["fBm identical for 1 and N threads"] = digest(f1) == digest(fn_)
+    ratios["fBm: N threads vs 1"] = n1.median_s / nn.median_s
+    ds_size = 257 if quick else 1025
+    d_fast, _ = at(threads, f"diamond-square {ds_size}²",
+                   lambda: diamond_square((ds_size, ds_size), cell_size_m=1.0, wavelength_m=float(ds_size - 1),
+                                          roughness=0.6, seed=1))
+    d_slow, _ = at(1, f"pure-Python diamond-square {ds_size}² (thesis)",
+                   lambda: baselines.python_diamond_square(ds_size, 0.6), reps=1)
+    ratios["diamond-square: kernel vs pure Python"] = d_slow.median_s / d_fast.median_s
+    mask = height > 1.0
+    at(threads, "box counting (occupied)", lambda: box_counting_dimension(mask))
+    at(threads, "box counting (boundary, porespy sizes)", lambda: box_counting_dimension(mask, mode="boundary"))
+    _jit.set_threads(threads)
+    return {"machine": machine(), "settings": {"size": list(size), "n_max": n_max, "repeats": repeats,
+                                               "threads": threads, "quick": quick},
+            "timings": [t.as_dict() for t in timings], "ratios": ratios, "checks": checks}

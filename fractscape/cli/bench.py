@@ -1,0 +1,51 @@
+"""``fractscape bench``: time the kernels against baselines in the same run."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+import click
+
+from .options import echo_err, handle_errors, threads_option
+
+
+@click.command("bench")
+@threads_option
+@click.option("--size", default="1920x1080", show_default=True, help="Grid as COLSxROWS.")
+@click.option("--n-max", default=300, show_default=True, type=click.IntRange(min=1), help="N_max of the terrain.")
+@click.option("--repeats", default=5, show_default=True, type=click.IntRange(min=1), help="Timed runs per case.")
+@click.option("--quick", is_flag=True, help="Small baselines and one repeat: a smoke run that checks outputs.")
+@click.option("--json", "json_file", type=click.Path(dir_okay=False), help="Write every figure to this file.")
+@handle_errors
+def bench_command(threads, size, n_max, repeats, quick, json_file) -> None:
+    """Time the kernels at the paper's setting (1920×1080, N_max 300) with baselines and checks.
+
+    Exit 1 if a check fails (outputs differ between 1 and N threads, or the kernel and the
+    NumPy baseline disagree).
+    """
+    from .. import _jit
+    from ..benchmark import run_bench
+    from ..errors import UsageError
+
+    try:
+        cols, rows = (int(v) for v in size.lower().split("x"))
+    except ValueError:
+        raise UsageError(f"--size expects COLSxROWS, got {size!r}") from None
+    n = _jit.set_threads(threads)
+    result = run_bench(threads=n, size=(cols, rows), n_max=n_max, repeats=1 if quick else repeats,
+                       quick=quick, progress=click.echo)
+    m = result["machine"]
+    click.echo(f"machine: {m['cpu']}, {m['cores']} cores, Numba {m['numba_threads']} threads, "
+               f"layer {m['threading_layer']}; rows: {m['row_schedule']}")
+    for name, ratio in result["ratios"].items():
+        click.echo(f"  {name:<64} {ratio:8.2f}×")
+    failed = [name for name, ok in result["checks"].items() if not ok]
+    for name, ok in result["checks"].items():
+        click.echo(f"  check: {name}: {'ok' if ok else 'FAILED'}")
+    if json_file:
+        with open(json_file, "w", encoding="utf-8") as fh:
+            json.dump(result, fh, indent=2)
+    if failed:
+        echo_err(f"fractscape bench: {len(failed)} check(s) failed")
+        sys.exit(1)

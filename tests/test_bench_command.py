@@ -1,0 +1,34 @@
+"""`fractscape bench --quick`: the smoke run CI keeps (it runs and its checks hold; no timing thresholds)."""
+
+import json
+
+from click.testing import CliRunner
+
+from fractscape.benchmark import baselines
+from fractscape.cli import main
+from fractscape.kernels.escape_time import escape_time
+
+
+def test_bench_quick_runs_and_its_checks_hold(tmp_path):
+    out = tmp_path / "bench.json"
+    result = CliRunner().invoke(main, ["bench", "--quick", "--size", "320x180", "--json", str(out)],
+                                catch_exceptions=False)
+    assert result.exit_code == 0, result.output
+    figures = json.loads(out.read_text())
+    assert figures["checks"] and all(figures["checks"].values())
+    assert figures["machine"]["threading_layer"] and figures["machine"]["cores"] >= 1
+    names = {t["name"] for t in figures["timings"]}
+    assert {"escape time (integer N)", "Perlin fBm, 6 octaves", "box counting (occupied)"} <= names
+    assert all(t["min_s"] <= t["median_s"] <= t["max_s"] for t in figures["timings"])
+
+
+def test_numpy_baseline_counts_equal_the_kernel_with_and_without_shortcut():
+    args = dict(centre=(-0.75, 0.45), width=3.5, n_max=120)
+    kernel = escape_time((45, 80), smooth=False, **args)
+    assert (baselines.numpy_escape_counts((45, 80), **args) == kernel).all()
+    assert (baselines.numpy_escape_counts((45, 80), cardioid=True, **args) == kernel).all()
+
+
+def test_bad_size_is_a_usage_error():
+    result = CliRunner().invoke(main, ["bench", "--quick", "--size", "big"])
+    assert result.exit_code == 2 and "--size expects COLSxROWS" in result.output
