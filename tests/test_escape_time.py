@@ -103,3 +103,13 @@ def test_wrapper_rejects_bad_arguments(kwargs, match):
     args = dict(centre=(0.0, 0.0), width=3.0) | kwargs
     with pytest.raises(ValueError, match=match):
         escape_time((4, 4), **args)
+
+
+@pytest.mark.parametrize("smooth", [False, True])
+@pytest.mark.parametrize("window", [((-0.75, 0.0), 3.5), ((-0.7435, 0.1314), 0.002), ((0.3, 0.03), 0.1),
+                                    ((-0.56, 0.64), 0.1)])
+@pytest.mark.parametrize("n_max", [7, 64, 300])
+def test_block_loop_equals_the_per_pixel_loop(smooth, window, n_max):
+    # 37 columns: one full 32-pixel block and a partial one
+    args = dict(centre=window[0], width=window[1], n_max=n_max, smooth=smooth)
+    assert np.array_equal(escape_time((23, 37), **args), escape_time((23, 37), vectorised=False, **args))

@@ -70,6 +70,27 @@ def machine() -> dict:
             "row_schedule": "interleaved (Weyl) row order over prange: every thread's block spans the image"}
 
 
+def vector_width() -> str:
+    """Which SIMD registers the block escape-time loop compiles to (a fresh, uncached compile)."""
+    import re
+
+    import numba
+
+    from ..kernels import escape_time as et
+
+    fresh = numba.njit(et._escape_block_row.py_func)
+    buffers = [np.empty(et.BLOCK) for _ in range(5)]
+    fresh(np.empty((1, et.BLOCK)), 0, 0, 0, 1, et.BLOCK, -0.75, 0.0, 3.0, 8, 4.0, False, *buffers)
+    asm = "".join(fresh.inspect_asm().values())
+    if re.search(r"%zmm", asm):
+        return "AVX-512 (zmm: 8 doubles)"
+    if re.search(r"%ymm", asm):
+        return "AVX2 (ymm: 4 doubles)"
+    if re.search(r"mulpd", asm):
+        return "SSE2 (xmm: 2 doubles)"
+    return "scalar"
+
+
 def run_bench(*, threads: int, size=(1920, 1080), n_max: int = 300, repeats: int = 5,
               quick: bool = False, progress=lambda line: None) -> dict:
     """Run every case; returns the figures (the --json document)."""
@@ -115,6 +136,19 @@ def run_bench(*, threads: int, size=(1920, 1080), n_max: int = 300, repeats: int
     ratios["escape time: N threads vs NumPy (cardioid)"] = b_card.median_s * scale / tn.median_s
     for label, seconds in PAPER_ROWS:
         ratios[f"escape time: N threads vs {label} (other hardware)"] = seconds / tn.median_s
+
+    # raw throughput without the interior shortcut: the block loop against the plain per-pixel loop
+    seahorse = dict(centre=(-0.7435, 0.1314), width=0.01)
+    raw = lambda vectorised: escape_time(shape, n_max=n_max, smooth=False, vectorised=vectorised, **seahorse)  # noqa: E731
+    v1, counts = at(1, "escape time, boundary window, block loop", lambda: raw(True))
+    p1, plain_counts = at(1, "escape time, boundary window, per-pixel loop", lambda: raw(False))
+    checks["block loop counts equal the per-pixel loop"] = bool(np.array_equal(counts, plain_counts))
+    ratios["raw escape time per thread: block loop vs per-pixel loop"] = p1.median_s / v1.median_s
+    v1.extra["iterations_per_s"] = float(counts.sum() / v1.median_s)
+    p1.extra["iterations_per_s"] = float(plain_counts.sum() / p1.median_s)
+    v1.extra["vector_width"] = vector_width()
+    progress(f"  block loop: {v1.extra['iterations_per_s']:.3g} iterations/s per thread, "
+             f"{v1.extra['vector_width']}; per-pixel loop {p1.extra['iterations_per_s']:.3g}")
 
     # load balance on an asymmetric window
     skew = lambda: escape_time(shape, n_max=n_max, smooth=True, **asymmetric)  # noqa: E731

@@ -80,9 +80,87 @@ def escape_count(x, y, n_max, bailout_sq, smooth):
     return float(n_max)
 
 
+#: pixels iterated together: wide enough for LLVM to keep several AVX registers busy
+#: (measured best of 8/16/32/64 on this project's machine, docs/performance.md)
+BLOCK = 32
+
+
+@helper()
+def _escape_block_row(out, r, row0, col0, rows_total, cols_total, centre_re, centre_im, width,
+                      n_max, bailout_sq, smooth, zr, zi, cx, count, alive):
+    """One output row, BLOCK pixels at a time with a branch-free freeze-on-escape update.
+
+    Every pixel of a block takes the same iteration steps; ``alive`` (1.0 or 0.0) gates the
+    update with a select, z ← (z² + c if alive else z), and the count with a sum,
+    count += alive, so a point that escaped keeps its z_n and stops counting. The loop body has no branch, which lets LLVM vectorise
+    it; the counts are exactly those of :func:`escape_count` (tested).
+    """
+    cols = out.shape[1]
+    _, y = pixel_to_complex(row0 + r, col0, rows_total, cols_total, centre_re, centre_im, width)
+    for c0 in range(0, cols, BLOCK):
+        m = min(BLOCK, cols - c0)
+        for k in range(BLOCK):
+            x, _ = pixel_to_complex(row0 + r, col0 + c0 + min(k, m - 1), rows_total, cols_total,
+                                    centre_re, centre_im, width)
+            cx[k] = x
+            zr[k] = 0.0
+            zi[k] = 0.0
+            if in_cardioid_or_bulb(x, y):
+                count[k] = n_max
+                alive[k] = 0.0
+            else:
+                count[k] = 0.0
+                alive[k] = 1.0
+        n = 0
+        left = 1.0
+        for k in range(BLOCK):
+            left += alive[k]
+        while n < n_max and left > 0.0:
+            for _ in range(8):
+                if n >= n_max:
+                    break
+                n += 1
+                for k in range(BLOCK):
+                    a = zr[k]
+                    b = zi[k]
+                    t = a * a - b * b + cx[k]           # eq. (2)
+                    u = 2.0 * a * b + y                 # eq. (3)
+                    live = alive[k]
+                    count[k] += live
+                    # a select, not a blend (a + live·(t − a) would round): LLVM emits vector blends
+                    zr[k] = t if live > 0.0 else a
+                    zi[k] = u if live > 0.0 else b
+                    alive[k] = live * (t * t + u * u <= bailout_sq)   # eq. (4)
+            left = 0.0
+            for k in range(BLOCK):
+                left += alive[k]
+        for k in range(m):
+            value = count[k]
+            mag_sq = zr[k] * zr[k] + zi[k] * zi[k]
+            if alive[k] > 0.0 or mag_sq <= bailout_sq:      # never escaped (or the shortcut said inside)
+                value = float(n_max)
+            elif smooth:                                    # escaped at n = count (possibly n = N_max)
+                value = min(max(value + 1.0 - math.log2(0.5 * math.log2(mag_sq)), 0.0), float(n_max))
+            out[r, c0 + k] = value
+
+
 @kernel(parallel=True)
 def _escape_time_kernel(out, row_order, row0, col0, rows_total, cols_total,
                         centre_re, centre_im, width, n_max, bailout_sq, smooth):
+    for k in prange(row_order.size):
+        zr = np.empty(BLOCK)
+        zi = np.empty(BLOCK)
+        cx = np.empty(BLOCK)
+        count = np.empty(BLOCK)
+        alive = np.empty(BLOCK)
+        _escape_block_row(out, row_order[k], row0, col0, rows_total, cols_total, centre_re, centre_im,
+                          width, n_max, bailout_sq, smooth, zr, zi, cx, count, alive)
+
+
+@kernel(parallel=True)
+def _escape_time_scalar_kernel(out, row_order, row0, col0, rows_total, cols_total,
+                               centre_re, centre_im, width, n_max, bailout_sq, smooth):
+    """The plain per-pixel loop (one :func:`escape_count` per pixel): the benchmark's reference."""
     cols = out.shape[1]
     for k in prange(row_order.size):
         r = row_order[k]
@@ -115,7 +193,7 @@ def interleaved_row_order(rows: int) -> np.ndarray:
 def escape_time(shape: tuple[int, int], *, centre: tuple[float, float], width: float,
                 n_max: int, smooth: bool = True, bailout_radius: float = 1024.0,
                 tile: tuple[int, int, int, int] | None = None,
-                row_order: str = "interleaved") -> np.ndarray:
+                row_order: str = "interleaved", vectorised: bool = True) -> np.ndarray:
     """Escape counts N of every cell of a grid, eq. (1)–(4) of the paper.
 
     Parameters
@@ -136,6 +214,9 @@ def escape_time(shape: tuple[int, int], *, centre: tuple[float, float], width: f
         of the whole grid bit for bit, so a large site can be split.
     row_order : {"interleaved", "contiguous"}
         Row schedule across threads (``contiguous`` only for benchmarks).
+    vectorised : bool
+        Iterate BLOCK pixels together (default); False runs the plain per-pixel loop,
+        which gives the same counts and serves as the benchmark's reference.
 
     Returns
     -------
@@ -169,7 +250,8 @@ def escape_time(shape: tuple[int, int], *, centre: tuple[float, float], width: f
     else:
         raise ValueError(f"row_order must be 'interleaved' or 'contiguous', got {row_order!r}")
     out = np.empty((rows, cols), dtype=np.float64)
-    _escape_time_kernel(out, order, int(row0), int(col0), rows_total, cols_total,
+    run = _escape_time_kernel if vectorised else _escape_time_scalar_kernel
+    run(out, order, int(row0), int(col0), rows_total, cols_total,
                         float(centre[0]), float(centre[1]), float(width), int(n_max),
                         radius * radius, bool(smooth))
     return out
