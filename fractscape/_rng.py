@@ -74,6 +74,12 @@ def gaussian(seed, stream, i, j):
     return math.sqrt(-2.0 * math.log(u1)) * math.cos(2.0 * math.pi * u2)
 
 
+@helper()
+def uniform_offset(seed, stream, i, j):
+    """A uniform deviate on [−√3, √3) (mean 0, variance 1) keyed by (seed, stream, i, j): one hash."""
+    return (uniform01(hash4(seed, stream, i, j)) - 0.5) * 3.4641016151377544
+
+
 def derive_seed(seed: int, *words: int) -> int:
     """A new int64 seed for a sub-stream (a layer, an octave), from Python."""
     h = int(seed)

@@ -60,8 +60,8 @@ def perlin(x, y, seed):
 
 
 def diamond_square_lattice(squares_rc, levels, roughness, seed, stream):
-    """Diamond-square as the thesis' appendix writes it, with keyed Gaussian offsets."""
-    from fractscape._rng import gaussian
+    """Diamond-square as the thesis' appendix writes it, with keyed uniform offsets."""
+    from fractscape._rng import uniform_offset as gaussian
     step = 2 ** levels
     rows, cols = squares_rc[0] * step + 1, squares_rc[1] * step + 1
     grid = np.zeros((rows, cols))

@@ -164,9 +164,10 @@ def run_bench(*, threads: int, size=(1920, 1080), n_max: int = 300, repeats: int
     checks["fBm identical for 1 and N threads"] = digest(f1) == digest(fn_)
     ratios["fBm: N threads vs 1"] = n1.median_s / nn.median_s
     ds_size = 257 if quick else 1025
-    d_fast, _ = at(threads, f"diamond-square {ds_size}²",
-                   lambda: diamond_square((ds_size, ds_size), cell_size_m=1.0, wavelength_m=float(ds_size - 1),
-                                          roughness=0.6, seed=1))
+    # a (ds_size − 1)² site with λ = its side: one coarse square, a ds_size² lattice as in the thesis
+    d_fast, _ = at(threads, f"diamond-square {ds_size}² lattice",
+                   lambda: diamond_square((ds_size - 1, ds_size - 1), cell_size_m=1.0,
+                                          wavelength_m=float(ds_size - 1), roughness=0.6, seed=1))
     d_slow, _ = at(1, f"pure-Python diamond-square {ds_size}² (thesis)",
                    lambda: baselines.python_diamond_square(ds_size, 0.6), reps=1)
     ratios["diamond-square: kernel vs pure Python"] = d_slow.median_s / d_fast.median_s

@@ -4,7 +4,7 @@ The lattice is a grid of coarse squares of edge λ (the layer's wavelength)
 covering the site, each refined L times until the lattice spacing λ/2^L is at
 most the cell size; so the lattice has (K·2^L + 1) points per side, the 2^n + 1
 of the classic method when K = 1. Every random offset is keyed by the lattice
-point's own (row, col) (``_rng.gaussian``), so the order in which points are
+point's own (row, col) (``_rng.uniform_offset``), so the order in which points are
 visited, the thread count and the tile cannot change the result.
 """
 
@@ -16,7 +16,7 @@ import numpy as np
 from numba import prange
 
 from .._jit import kernel
-from .._rng import gaussian
+from .._rng import uniform_offset
 
 
 @kernel(parallel=True)
@@ -24,7 +24,7 @@ def _corners(lattice, step, seed, stream):
     for a in prange((lattice.shape[0] - 1) // step + 1):
         i = a * step
         for j in range(0, lattice.shape[1], step):
-            lattice[i, j] = gaussian(seed, stream, i, j)
+            lattice[i, j] = uniform_offset(seed, stream, i, j)
 
 
 @kernel(parallel=True)
@@ -36,7 +36,7 @@ def _diamond_step(lattice, step, amplitude, seed, stream):
         for j in range(half, lattice.shape[1] - 1, step):
             mean = 0.25 * (lattice[i - half, j - half] + lattice[i - half, j + half]
                            + lattice[i + half, j - half] + lattice[i + half, j + half])
-            lattice[i, j] = mean + amplitude * gaussian(seed, stream, i, j)
+            lattice[i, j] = mean + amplitude * uniform_offset(seed, stream, i, j)
 
 
 @kernel(parallel=True)
@@ -62,7 +62,7 @@ def _square_step(lattice, step, amplitude, seed, stream):
             if j + half < cols:
                 total += lattice[i, j + half]
                 count += 1
-            lattice[i, j] = total / count + amplitude * gaussian(seed, stream, i, j)
+            lattice[i, j] = total / count + amplitude * uniform_offset(seed, stream, i, j)
 
 
 @kernel(parallel=True)
@@ -85,6 +85,14 @@ def _bilinear_sample(lattice, out, row0, col0, rows_total, cell, spacing, lo, in
             out[r, c] = (top + fu * (bottom - top) - lo) * inv_range
 
 
+@kernel(parallel=True)
+def _scale(values, lo, inv_range):
+    """values ← (values − lo) · inv_range, in place."""
+    for i in prange(values.shape[0]):
+        for j in range(values.shape[1]):
+            values[i, j] = (values[i, j] - lo) * inv_range
+
+
 def lattice_levels(extent_m: float, wavelength_m: float, cell_size_m: float) -> tuple[int, int]:
     """(coarse squares K, refinement levels L) covering ``extent_m`` with spacing λ/2^L ≤ cell."""
     squares = max(1, math.ceil(extent_m / wavelength_m - 1e-9))
@@ -96,10 +104,12 @@ def diamond_square_lattice(squares_rc: tuple[int, int], levels: int, *, roughnes
                            seed: int, stream: int = 0) -> np.ndarray:
     """The raw diamond-square lattice, shape (K_r·2^L + 1, K_c·2^L + 1).
 
-    Corners of the coarse squares are N(0, 1); at refinement level k = 1 … L the
-    new points are the mean of their 2–4 neighbours plus N(0, 1) · roughnessᵏ
-    (the thesis multiplies the displacement by ``roughness`` at every level;
-    roughness = 2^(−H) gives Hurst exponent H).
+    Corners of the coarse squares are uniform deviates of variance 1; at refinement
+    level k = 1 … L the new points are the mean of their 2–4 neighbours plus such a
+    deviate · roughnessᵏ. Uniform, as the thesis's ``(np.random.rand() − 0.5)``, scaled
+    to unit variance, and one hash per point (a normal deviate would cost a log, a
+    square root and a cosine more). The thesis multiplies the displacement by
+    ``roughness`` at every level; roughness = 2^(−H) gives Hurst exponent H.
     """
     if not 0.0 < roughness < 1.0:
         raise ValueError(f"roughness must be in (0, 1), got {roughness!r}")
@@ -154,5 +164,6 @@ def diamond_square(shape: tuple[int, int], *, cell_size_m: float, wavelength_m: 
     site = np.empty((rows_total, cols_total), dtype=np.float64)   # the whole site, so a tile
     _bilinear_sample(lattice, site, 0, 0, rows_total, float(cell_size_m), spacing, 0.0, 1.0)
     lo, hi = float(site.min()), float(site.max())                 # is scaled like the whole
-    scaled = (site[row0:row0 + rows, col0:col0 + cols] - lo) * (1.0 / (hi - lo) if hi > lo else 0.0)
-    return np.ascontiguousarray(scaled)
+    block = site if (rows, cols) == site.shape else np.ascontiguousarray(site[row0:row0 + rows, col0:col0 + cols])
+    _scale(block, lo, 1.0 / (hi - lo) if hi > lo else 0.0)
+    return block
