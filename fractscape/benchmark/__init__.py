@@ -163,6 +163,19 @@ def run_bench(*, threads: int, size=(1920, 1080), n_max: int = 300, repeats: int
     nn, fn_ = at(threads, "Perlin fBm, 6 octaves", noise)
     checks["fBm identical for 1 and N threads"] = digest(f1) == digest(fn_)
     ratios["fBm: N threads vs 1"] = n1.median_s / nn.median_s
+    try:
+        from pyfastnoiselite.pyfastnoiselite import FastNoiseLite, FractalType, NoiseType
+    except ImportError:
+        progress("  (pyfastnoiselite not installed: pip install '.[bench]' to compare with FastNoiseLite)")
+    else:
+        fnl = FastNoiseLite(1)
+        fnl.noise_type = NoiseType.NoiseType_Perlin
+        fnl.fractal_type = FractalType.FractalType_FBm
+        fnl.fractal_octaves, fnl.fractal_lacunarity, fnl.fractal_gain, fnl.frequency = 6, 2.0, 0.5, 0.01
+        ys, xs = np.mgrid[0:rows, 0:cols].astype(np.float32)
+        coords = np.stack([xs.ravel(), ys.ravel()])
+        f_fnl, _ = at(1, "FastNoiseLite (pyfastnoiselite) Perlin fBm, 6 octaves", lambda: fnl.gen_from_coords(coords))
+        ratios["fBm per thread: fractscape vs FastNoiseLite"] = f_fnl.median_s / n1.median_s
     ds_size = 257 if quick else 1025
     # a (ds_size − 1)² site with λ = its side: one coarse square, a ds_size² lattice as in the thesis
     d_fast, _ = at(threads, f"diamond-square {ds_size}² lattice",

@@ -32,25 +32,16 @@ _F2 = 0.5 * (math.sqrt(3.0) - 1.0)
 _G2 = (3.0 - math.sqrt(3.0)) / 6.0
 
 
+#: the 8 unit gradients: the axes and the diagonals
+_GRAD_X = np.array([1.0, -1.0, 0.0, 0.0, _SQRT_HALF, _SQRT_HALF, -_SQRT_HALF, -_SQRT_HALF])
+_GRAD_Y = np.array([0.0, 0.0, 1.0, -1.0, _SQRT_HALF, -_SQRT_HALF, _SQRT_HALF, -_SQRT_HALF])
+
+
 @helper()
 def _gradient_dot(h, dx, dy):
     """Dot product of (dx, dy) with one of 8 unit gradients picked by hash ``h``."""
-    k = h & np.uint64(7)
-    if k == 0:
-        return dx
-    if k == 1:
-        return -dx
-    if k == 2:
-        return dy
-    if k == 3:
-        return -dy
-    if k == 4:
-        return (dx + dy) * _SQRT_HALF
-    if k == 5:
-        return (dx - dy) * _SQRT_HALF
-    if k == 6:
-        return (-dx + dy) * _SQRT_HALF
-    return (-dx - dy) * _SQRT_HALF
+    k = np.int64(h & np.uint64(7))
+    return _GRAD_X[k] * dx + _GRAD_Y[k] * dy
 
 
 @helper()
@@ -156,6 +147,95 @@ def fractal_value(x, y, octave_keys, lacunarity, gain, basis, fractal):
     return min(max(value, 0.0), 1.0)
 
 
+@helper()
+def _perlin_row_octave(acc, y, col0, cell, inv_wavelength, freq, key, amp, fractal, gx0, gy0, gx1, gy1):
+    """Add one Perlin octave along a row: acc[c] += amp · shape(n(x_c · freq, y)), with
+    x_c = (col0 + c + ½) · cell/λ computed exactly as the per-pixel path does.
+
+    The row's lattice gradients are hashed once per lattice column (two lattice rows),
+    so the pixel loop does arithmetic only; the values equal :func:`perlin` bit for bit.
+    """
+    fy0 = math.floor(y)
+    iy = np.int64(fy0)
+    dy = y - fy0
+    v = _fade(dy)
+    ix0 = np.int64(math.floor((col0 + 0.5) * cell * inv_wavelength * freq))
+    last = np.int64(math.floor((col0 + acc.size - 1 + 0.5) * cell * inv_wavelength * freq))
+    for j in range(last - ix0 + 2):
+        h0 = hash_cell(key, ix0 + j, iy)
+        h1 = hash_cell(key, ix0 + j, iy + 1)
+        k0 = np.int64(h0 & np.uint64(7))
+        k1 = np.int64(h1 & np.uint64(7))
+        gx0[j] = _GRAD_X[k0]
+        gy0[j] = _GRAD_Y[k0]
+        gx1[j] = _GRAD_X[k1]
+        gy1[j] = _GRAD_Y[k1]
+    if fractal == 1:
+        for c in range(acc.size):
+            r = 1.0 - abs(_perlin_at(c, col0, cell, inv_wavelength, freq, ix0, dy, v, gx0, gy0, gx1, gy1))
+            acc[c] += amp * r * r
+    elif fractal == 2:
+        for c in range(acc.size):
+            acc[c] += amp * abs(_perlin_at(c, col0, cell, inv_wavelength, freq, ix0, dy, v, gx0, gy0, gx1, gy1))
+    else:
+        for c in range(acc.size):
+            acc[c] += amp * _perlin_at(c, col0, cell, inv_wavelength, freq, ix0, dy, v, gx0, gy0, gx1, gy1)
+
+
+@helper()
+def _perlin_at(c, col0, cell, inv_wavelength, freq, ix0, dy, v, gx0, gy0, gx1, gy1):
+    x = (col0 + c + 0.5) * cell * inv_wavelength * freq
+    fx = math.floor(x)
+    j = np.int64(fx) - ix0
+    dx = x - fx
+    n00 = gx0[j] * dx + gy0[j] * dy
+    n10 = gx0[j + 1] * (dx - 1.0) + gy0[j + 1] * dy
+    n01 = gx1[j] * dx + gy1[j] * (dy - 1.0)
+    n11 = gx1[j + 1] * (dx - 1.0) + gy1[j + 1] * (dy - 1.0)
+    u = _fade(dx)
+    nx0 = n00 + u * (n10 - n00)
+    nx1 = n01 + u * (n11 - n01)
+    return _PERLIN_SCALE * (nx0 + v * (nx1 - nx0))
+
+
+@kernel(parallel=True)
+def _perlin_rows_kernel(out, row0, col0, rows_total, cell, inv_wavelength, octave_keys,
+                        lacunarity, gain, fractal):
+    """Perlin fractal sums, octave loop outside the pixel loop of each row."""
+    rows, cols = out.shape
+    depth = rows_total * cell
+    octaves = octave_keys.size if fractal != 3 else 1
+    span = cols * cell * inv_wavelength * lacunarity ** (octaves - 1) + 4.0
+    norm = 0.0
+    amp = 1.0
+    for o in range(octaves):
+        norm += amp
+        amp *= gain
+    n_lattice = int(span) + 2
+    rows_per_chunk = 8          # scratch arrays are allocated once per chunk, not per row
+    for chunk in prange((rows + rows_per_chunk - 1) // rows_per_chunk):
+        acc = np.empty(cols)
+        gx0 = np.empty(n_lattice)
+        gy0 = np.empty(n_lattice)
+        gx1 = np.empty(n_lattice)
+        gy1 = np.empty(n_lattice)
+        for r in range(chunk * rows_per_chunk, min(rows, (chunk + 1) * rows_per_chunk)):
+            acc[:] = 0.0
+            y = (depth - (row0 + r + 0.5) * cell) * inv_wavelength
+            amp = 1.0
+            freq = 1.0
+            for o in range(octaves):
+                _perlin_row_octave(acc, y * freq, col0, cell, inv_wavelength, freq, octave_keys[o], amp, fractal,
+                                   gx0, gy0, gx1, gy1)
+                amp *= gain
+                freq *= lacunarity
+            for c in range(cols):
+                value = acc[c] / norm
+                if fractal == 0 or fractal == 3:
+                    value = 0.5 + 0.5 * value
+                out[r, c] = min(max(value, 0.0), 1.0)
+
+
 @kernel(parallel=True)
 def _fractal_noise_kernel(out, row0, col0, rows_total, cell, inv_wavelength, octave_seeds,
                           lacunarity, gain, basis, fractal):
@@ -213,7 +293,12 @@ def fractal_noise(shape: tuple[int, int], *, cell_size_m: float, wavelength_m: f
     if not (0 <= row0 and 0 <= col0 and row0 + rows <= rows_total and col0 + cols <= cols_total):
         raise ValueError(f"tile {tile} does not fit in grid {shape}")
     out = np.empty((rows, cols), dtype=np.float64)
-    _fractal_noise_kernel(out, int(row0), int(col0), rows_total, float(cell_size_m), 1.0 / float(wavelength_m),
-                          octave_seeds(seed, layer, int(octaves)), float(lacunarity), float(gain),
-                          BASES.index(basis), FRACTALS.index(fractal))
+    seeds = octave_seeds(seed, layer, int(octaves))
+    if basis == "perlin":
+        keys = np.array([stream_key(s, 1) for s in seeds], dtype=np.uint64)
+        _perlin_rows_kernel(out, int(row0), int(col0), rows_total, float(cell_size_m), 1.0 / float(wavelength_m),
+                            keys, float(lacunarity), float(gain), FRACTALS.index(fractal))
+    else:
+        _fractal_noise_kernel(out, int(row0), int(col0), rows_total, float(cell_size_m), 1.0 / float(wavelength_m),
+                              seeds, float(lacunarity), float(gain), BASES.index(basis), FRACTALS.index(fractal))
     return out
