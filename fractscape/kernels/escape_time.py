@@ -144,17 +144,22 @@ def _escape_block_row(out, r, row0, col0, rows_total, cols_total, centre_re, cen
             out[r, c0 + k] = value
 
 
+ROWS_PER_TASK = 4   # scratch is allocated once per task: per-row allocation serialises threads
+
+
 @kernel(parallel=True)
 def _escape_time_kernel(out, row_order, row0, col0, rows_total, cols_total,
                         centre_re, centre_im, width, n_max, bailout_sq, smooth):
-    for k in prange(row_order.size):
+    n = row_order.size
+    for task in prange((n + ROWS_PER_TASK - 1) // ROWS_PER_TASK):
         zr = np.empty(BLOCK)
         zi = np.empty(BLOCK)
         cx = np.empty(BLOCK)
         count = np.empty(BLOCK)
         alive = np.empty(BLOCK)
-        _escape_block_row(out, row_order[k], row0, col0, rows_total, cols_total, centre_re, centre_im,
-                          width, n_max, bailout_sq, smooth, zr, zi, cx, count, alive)
+        for k in range(task * ROWS_PER_TASK, min(n, (task + 1) * ROWS_PER_TASK)):
+            _escape_block_row(out, row_order[k], row0, col0, rows_total, cols_total, centre_re, centre_im,
+                              width, n_max, bailout_sq, smooth, zr, zi, cx, count, alive)
 
 
 @kernel(parallel=True)
