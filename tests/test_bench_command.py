@@ -22,6 +22,19 @@ def test_bench_quick_runs_and_its_checks_hold(tmp_path):
     assert all(t["min_s"] <= t["median_s"] <= t["max_s"] for t in figures["timings"])
 
 
+def test_bench_scaling_and_pipeline_figures(tmp_path):
+    from tests.conftest import ROOT
+    out = tmp_path / "bench.json"
+    result = CliRunner().invoke(main, ["bench", "--quick", "--size", "160x90", "--scaling", "--pipeline",
+                                       str(ROOT / "configs" / "community_a.yaml"), "--json", str(out)],
+                                catch_exceptions=False)
+    assert result.exit_code == 0, result.output
+    figures = json.loads(out.read_text())
+    points = figures["scaling"]["points"]
+    assert [p["pixels"] for p in points] == sorted(p["pixels"] for p in points) and len(points) == 4
+    assert figures["pipeline"][0]["name"] == "generate community_a.yaml" and figures["pipeline"][0]["cells"] == 32800
+
+
 def test_numpy_baseline_counts_equal_the_kernel_with_and_without_shortcut():
     args = dict(centre=(-0.75, 0.45), width=3.5, n_max=120)
     kernel = escape_time((45, 80), smooth=False, **args)

@@ -91,6 +91,46 @@ def vector_width() -> str:
     return "scalar"
 
 
+def scaling(*, threads: int, size=(1920, 1080), n_max: int = 300, repeats: int = 3,
+            factors=(0.25, 1.0, 4.0, 16.0), progress=lambda line: None) -> dict:
+    """Terrain cost against pixel count: time per pixel and the fitted exponent of time ∝ pixels^k."""
+    from .. import _jit
+    from ..kernels.escape_time import escape_time
+
+    _jit.set_threads(threads)
+    points = []
+    for factor in factors:
+        cols, rows = (max(1, int(round(v * factor ** 0.5))) for v in size)
+        timing, _ = time_call(f"escape time {cols}×{rows}", lambda: escape_time(
+            (rows, cols), centre=(-0.75, 0.0), width=3.5, n_max=n_max, smooth=True), repeats=repeats, threads=threads)
+        points.append({"pixels": rows * cols, "median_s": timing.median_s,
+                       "ns_per_pixel": 1e9 * timing.median_s / (rows * cols)})
+        progress(f"  {cols}×{rows}: {timing.median_s * 1e3:.1f} ms, {points[-1]['ns_per_pixel']:.1f} ns/pixel")
+    exponent = float(np.polyfit(np.log([p["pixels"] for p in points]), np.log([p["median_s"] for p in points]), 1)[0])
+    return {"points": points, "exponent": exponent}
+
+
+def pipeline_timings(configs, *, threads: int, repeats: int = 3, progress=lambda line: None) -> list[dict]:
+    """Whole `generate` runs (all outputs) of each project file, into a temporary folder."""
+    import tempfile
+    from pathlib import Path
+
+    from ..config import load_project
+    from ..pipeline import generate
+
+    out = []
+    for path in configs:
+        project = load_project(path)
+        with tempfile.TemporaryDirectory(prefix="fractscape-bench-") as tmp:
+            timing, _ = time_call(f"generate {Path(path).name}", lambda: generate(project, Path(tmp) / "o", threads=threads),
+                                  repeats=repeats, threads=threads)
+        site = project.config.site
+        out.append({**timing.as_dict(), "cells": site.rows * site.columns})
+        progress(f"  generate {Path(path).name:<24} {threads} thr  median {timing.median_s:.2f} s "
+                 f"(first run {timing.first_s:.2f} s)")
+    return out
+
+
 def run_bench(*, threads: int, size=(1920, 1080), n_max: int = 300, repeats: int = 5,
               quick: bool = False, progress=lambda line: None) -> dict:
     """Run every case; returns the figures (the --json document)."""

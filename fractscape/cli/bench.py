@@ -17,8 +17,11 @@ from .options import echo_err, handle_errors, threads_option
 @click.option("--repeats", default=5, show_default=True, type=click.IntRange(min=1), help="Timed runs per case.")
 @click.option("--quick", is_flag=True, help="Small baselines and one repeat: a smoke run that checks outputs.")
 @click.option("--json", "json_file", type=click.Path(dir_okay=False), help="Write every figure to this file.")
+@click.option("--scaling", is_flag=True, help="Also time the terrain at 0.25×, 1×, 4× and 16× the pixels.")
+@click.option("--pipeline", "configs", multiple=True, type=click.Path(exists=True, dir_okay=False),
+              help="Also time a whole `generate` of this project file (repeatable).")
 @handle_errors
-def bench_command(threads, size, n_max, repeats, quick, json_file) -> None:
+def bench_command(threads, size, n_max, repeats, quick, json_file, scaling, configs) -> None:
     """Time the kernels at the paper's setting (1920×1080, N_max 300) with baselines and checks.
 
     Exit 1 if a check fails (outputs differ between 1 and N threads, or the kernel and the
@@ -35,6 +38,14 @@ def bench_command(threads, size, n_max, repeats, quick, json_file) -> None:
     n = _jit.set_threads(threads)
     result = run_bench(threads=n, size=(cols, rows), n_max=n_max, repeats=1 if quick else repeats,
                        quick=quick, progress=click.echo)
+    if scaling:
+        from ..benchmark import scaling as measure_scaling
+        click.echo("scaling (time ∝ pixels^k):")
+        result["scaling"] = measure_scaling(threads=n, size=(cols, rows), n_max=n_max, progress=click.echo)
+        click.echo(f"  fitted exponent k = {result['scaling']['exponent']:.3f} (1 is linear)")
+    if configs:
+        from ..benchmark import pipeline_timings
+        result["pipeline"] = pipeline_timings(configs, threads=n, repeats=1 if quick else 3, progress=click.echo)
     m = result["machine"]
     click.echo(f"machine: {m['cpu']}, {m['cores']} cores, Numba {m['numba_threads']} threads, "
                f"layer {m['threading_layer']}; rows: {m['row_schedule']}")
