@@ -135,6 +135,25 @@ def get_threads() -> int:
     return int(numba.get_num_threads())
 
 
+def kernel_cache_stats() -> dict:
+    """How many kernel compilations this process loaded from the cache and how many it compiled.
+
+    Counts the dispatchers of the imported ``fractscape.kernels`` modules (helpers are
+    compiled into the kernels that call them and cached with them).
+    """
+    from numba.core.registry import CPUDispatcher
+
+    loaded = compiled = 0
+    for name, module in list(sys.modules.items()):
+        if not name.startswith("fractscape.kernels.") or module is None:
+            continue
+        for obj in vars(module).values():
+            if isinstance(obj, CPUDispatcher):
+                loaded += sum(obj.stats.cache_hits.values())
+                compiled += sum(obj.stats.cache_misses.values())
+    return {"loaded_from_cache": loaded, "compiled": compiled}
+
+
 def threading_layer() -> str:
     try:
         return str(numba.threading_layer())

@@ -337,6 +337,7 @@ def build_report(ctx: Context, outputs: list[dict], threads: int) -> dict:
             "threads": threads,
             "threading_layer": _jit.threading_layer(),
             "numba_cache_dir": _jit.CACHE_DIR,
+            "kernels": _jit.kernel_cache_stats(),
             "platform": platform.platform(),
         },
         "versions": versions(),

@@ -84,3 +84,14 @@ def test_tiles_and_threads_do_not_change_noise():
     assert np.array_equal(tile, whole[10:40, 20:61])
     assert np.array_equal(with_threads(1, fractal_noise, (45, 61), **args),
                           with_threads(2, fractal_noise, (45, 61), **args))
+
+
+@pytest.mark.parametrize("fractal", ["fbm", "ridged", "billow", "none"])
+def test_row_perlin_kernel_equals_the_per_pixel_path(fractal):
+    from fractscape.kernels import noise
+    args = dict(cell_size_m=0.5, wavelength_m=7.3, seed=3, octaves=6, fractal=fractal)
+    fast = fractal_noise((40, 70), tile=(5, 9, 30, 50), **args)
+    slow = np.empty((30, 50))
+    noise._fractal_noise_kernel(slow, 5, 9, 40, 0.5, 1 / 7.3, noise.octave_seeds(3, 0, 6), 2.0, 0.5, 0,
+                                noise.FRACTALS.index(fractal))
+    assert np.array_equal(fast, slow)
