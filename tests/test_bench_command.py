@@ -33,6 +33,7 @@ def test_bench_scaling_and_pipeline_figures(tmp_path):
     points = figures["scaling"]["points"]
     assert [p["pixels"] for p in points] == sorted(p["pixels"] for p in points) and len(points) == 4
     assert figures["pipeline"][0]["name"] == "generate community_a.yaml" and figures["pipeline"][0]["cells"] == 32800
+    assert figures["startup"]["kernels_second_run"]["compiled"] == 0 and figures["startup"]["generate_startup_s"] > 0
 
 
 def test_numpy_baseline_counts_equal_the_kernel_with_and_without_shortcut():

@@ -131,6 +131,41 @@ def pipeline_timings(configs, *, threads: int, repeats: int = 3, progress=lambda
     return out
 
 
+def startup(config, *, repeats: int = 3, progress=lambda line: None) -> dict:
+    """Process start-up of `generate` (wall time minus the pipeline's own total) and of `--help`,
+    beside `python -c "import numpy, numba"` and `python -c "import click"` measured alike."""
+    import json
+    import subprocess
+    import sys
+    import tempfile
+    from pathlib import Path
+
+    def wall(args):
+        t0 = time.perf_counter()
+        subprocess.run(args, check=True, capture_output=True, timeout=600)
+        return time.perf_counter() - t0
+
+    with tempfile.TemporaryDirectory(prefix="fractscape-bench-") as tmp:
+        command = [sys.executable, "-m", "fractscape", "generate", str(config), "-o", str(Path(tmp) / "o"), "-q"]
+        wall(command)                                         # warm the cache
+        samples = []
+        for _ in range(repeats):
+            seconds = wall(command)
+            report = json.loads((Path(tmp) / "o" / "report.json").read_text())
+            samples.append((seconds, report["timings_s"]["total"], report["run"]["kernels"]))
+    imports = statistics.median(wall([sys.executable, "-c", "import numpy, numba"]) for _ in range(repeats))
+    click_import = statistics.median(wall([sys.executable, "-c", "import click"]) for _ in range(repeats))
+    help_s = statistics.median(wall([sys.executable, "-m", "fractscape", "--help"]) for _ in range(repeats))
+    start = statistics.median(w - total for w, total, _ in samples)
+    out = {"generate_startup_s": start, "import_numpy_numba_s": imports,
+           "startup_vs_import_numpy_numba": start / imports, "help_s": help_s, "import_click_s": click_import,
+           "kernels_second_run": samples[-1][2]}
+    progress(f"  start-up of generate {start:.2f} s = {out['startup_vs_import_numpy_numba']:.2f}× `import numpy, numba` "
+             f"({imports:.2f} s); --help {help_s:.2f} s vs `import click` {click_import:.2f} s; "
+             f"warm run kernels {samples[-1][2]}")
+    return out
+
+
 def run_bench(*, threads: int, size=(1920, 1080), n_max: int = 300, repeats: int = 5,
               quick: bool = False, progress=lambda line: None) -> dict:
     """Run every case; returns the figures (the --json document)."""

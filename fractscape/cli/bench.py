@@ -44,8 +44,10 @@ def bench_command(threads, size, n_max, repeats, quick, json_file, scaling, conf
         result["scaling"] = measure_scaling(threads=n, size=(cols, rows), n_max=n_max, progress=click.echo)
         click.echo(f"  fitted exponent k = {result['scaling']['exponent']:.3f} (1 is linear)")
     if configs:
-        from ..benchmark import pipeline_timings
+        from ..benchmark import pipeline_timings, startup
         result["pipeline"] = pipeline_timings(configs, threads=n, repeats=1 if quick else 3, progress=click.echo)
+        click.echo("start-up (separate processes, warm cache):")
+        result["startup"] = startup(configs[0], repeats=1 if quick else 3, progress=click.echo)
     m = result["machine"]
     click.echo(f"machine: {m['cpu']}, {m['cores']} cores, Numba {m['numba_threads']} threads, "
                f"layer {m['threading_layer']}; rows: {m['row_schedule']}")
