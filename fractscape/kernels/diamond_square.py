@@ -17,6 +17,7 @@ from numba import prange
 
 from .._jit import kernel
 from .._rng import uniform_offset
+from ._tile import resolve_tile
 
 
 @kernel(parallel=True)
@@ -154,9 +155,7 @@ def diamond_square(shape: tuple[int, int], *, cell_size_m: float, wavelength_m: 
     rows_total, cols_total = (int(v) for v in shape)
     if not (wavelength_m > 0 and cell_size_m > 0):
         raise ValueError("wavelength_m and cell_size_m must be positive")
-    row0, col0, rows, cols = tile if tile is not None else (0, 0, rows_total, cols_total)
-    if not (0 <= row0 and 0 <= col0 and row0 + rows <= rows_total and col0 + cols <= cols_total):
-        raise ValueError(f"tile {tile} does not fit in grid {shape}")
+    row0, col0, rows, cols = resolve_tile(shape, tile)
     k_r, levels = lattice_levels(rows_total * cell_size_m, wavelength_m, cell_size_m)
     k_c, _ = lattice_levels(cols_total * cell_size_m, wavelength_m, cell_size_m)
     lattice = diamond_square_lattice((k_r, k_c), levels, roughness=roughness, seed=seed, stream=layer)

@@ -12,6 +12,7 @@ import numpy as np
 from numba import prange
 
 from .._jit import helper, kernel
+from ._tile import resolve_tile
 
 
 @helper()
@@ -244,10 +245,7 @@ def escape_time(shape: tuple[int, int], *, centre: tuple[float, float], width: f
     radius = float(bailout_radius) if smooth else 2.0
     if radius < 2.0:
         raise ValueError(f"bailout_radius must be ≥ 2, got {bailout_radius!r}")
-    row0, col0, rows, cols = tile if tile is not None else (0, 0, rows_total, cols_total)
-    if not (0 <= row0 and 0 <= col0 and rows >= 1 and cols >= 1
-            and row0 + rows <= rows_total and col0 + cols <= cols_total):
-        raise ValueError(f"tile {tile} does not fit in grid {shape}")
+    row0, col0, rows, cols = resolve_tile(shape, tile)
     if row_order == "interleaved":
         order = interleaved_row_order(rows)
     elif row_order == "contiguous":

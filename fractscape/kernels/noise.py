@@ -16,6 +16,7 @@ from numba import prange
 
 from .._jit import helper, kernel
 from .._rng import derive_seed, hash_cell, stream_key
+from ._tile import resolve_tile
 
 BASES = ("perlin", "simplex")
 FRACTALS = ("fbm", "ridged", "billow", "none")
@@ -289,9 +290,7 @@ def fractal_noise(shape: tuple[int, int], *, cell_size_m: float, wavelength_m: f
         raise ValueError(f"basis must be one of {BASES} and fractal one of {FRACTALS}")
     if not (octaves >= 1 and lacunarity > 1.0 and gain > 0.0 and wavelength_m > 0 and cell_size_m > 0):
         raise ValueError("need octaves ≥ 1, lacunarity > 1, gain > 0, wavelength_m > 0, cell_size_m > 0")
-    row0, col0, rows, cols = tile if tile is not None else (0, 0, rows_total, cols_total)
-    if not (0 <= row0 and 0 <= col0 and row0 + rows <= rows_total and col0 + cols <= cols_total):
-        raise ValueError(f"tile {tile} does not fit in grid {shape}")
+    row0, col0, rows, cols = resolve_tile(shape, tile)
     out = np.empty((rows, cols), dtype=np.float64)
     seeds = octave_seeds(seed, layer, int(octaves))
     if basis == "perlin":
