@@ -305,6 +305,7 @@ def generate(project: LoadedProject, out_dir: str | Path, *, threads: int | None
         ctx.timings_s["total"] = time.perf_counter() - started
         report = build_report(ctx, records, threads_used)
         write_report(staged.path(REPORT_NAME), report)
+        progress.start("commit", step, total)     # the last chance to stop before outputs change
         staged.commit()
         progress.done(f"write {REPORT_NAME}", 0.0)
     return RunResult(out_dir=Path(out_dir), report=report, outputs=records, warnings=list(ctx.warnings))

@@ -268,3 +268,22 @@ def test_an_interrupted_or_failed_run_keeps_the_previous_result(tmp_path, write_
         assert f"cannot write {step}: No space left on device (no output was changed)" in result.output
     assert {p.name: sha256(p) for p in out.iterdir()} == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["o", "project.yaml"]
+
+
+def test_a_sigterm_swallowed_by_a_finaliser_still_stops_the_run(tmp_path, write_project, monkeypatch):
+    # Python ignores an exception raised in __del__ (e.g. llvmlite's while Numba compiles);
+    # the handler's flag must stop the run at the next step, before anything is committed.
+    from fractscape.cli import options
+    project, out = write_project(), tmp_path / "o"
+    assert generate(project, out, "-q").exit_code == 0
+    before = {p.name: sha256(p) for p in out.iterdir()}
+    terrain = next(s for s in pipeline.STAGES if s.name == "terrain")
+
+    class SwallowedTerm(type(terrain)):
+        def run(self, ctx):
+            super().run(ctx)
+            options._termination["requested"] = True      # the signal came; its exception was lost
+    monkeypatch.setattr(pipeline, "STAGES", tuple(SwallowedTerm() if s is terrain else s for s in pipeline.STAGES))
+    result = generate(project, out, "-q", "--set", "terrain.n_max=90")
+    assert result.exit_code == 143 and "terminated; no output was changed" in result.output
+    assert {p.name: sha256(p) for p in out.iterdir()} == before

@@ -9,7 +9,7 @@ import click
 
 from ..config import load_project
 from ..errors import UsageError
-from .options import (echo_err, force_option, handle_errors, print_warnings, quiet_option,
+from .options import (check_terminated, echo_err, force_option, handle_errors, print_warnings, quiet_option,
                       set_option, strict_warnings_option, threads_option)
 
 
@@ -22,6 +22,7 @@ class _ClickProgress:
         self.bar = None
 
     def start(self, step: str, index: int, total: int) -> None:
+        check_terminated()      # a SIGTERM swallowed by a finaliser stops the run here
         if self.quiet:
             return
         if self.tty:
@@ -32,6 +33,7 @@ class _ClickProgress:
             self.bar.render_progress()
 
     def done(self, step: str, seconds: float) -> None:
+        check_terminated()
         if self.quiet:
             return
         if self.bar is not None:

@@ -40,8 +40,21 @@ class _Terminated(KeyboardInterrupt):
     """SIGTERM, turned into an exception so that staged outputs are cleaned up."""
 
 
+_termination = {"requested": False}
+
+
 def _on_sigterm(signum, frame):
+    # The exception can land inside a finaliser (e.g. llvmlite's __del__ while Numba
+    # compiles), where Python ignores it; the flag makes check_terminated() raise it
+    # again at the next step boundary, and always before outputs are committed.
+    _termination["requested"] = True
     raise _Terminated()
+
+
+def check_terminated() -> None:
+    """Raise _Terminated if SIGTERM arrived (even if its first exception was swallowed)."""
+    if _termination["requested"]:
+        raise _Terminated()
 
 
 def handle_errors(func):
@@ -56,6 +69,7 @@ def handle_errors(func):
     @functools.wraps(func)
     def wrapper(*args, **kwargs):
         previous = None
+        _termination["requested"] = False
         try:
             previous = signal.signal(signal.SIGTERM, _on_sigterm)
         except ValueError:  # not the main thread (e.g. embedded); leave signals alone

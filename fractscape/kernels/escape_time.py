@@ -84,6 +84,8 @@ def escape_count(x, y, n_max, bailout_sq, smooth):
 #: pixels iterated together: wide enough for LLVM to keep several AVX registers busy
 #: (measured best of 8/16/32/64 on this project's machine, docs/performance.md)
 BLOCK = 32
+#: when at most this many pixels of a block are still iterating, finish them one by one
+TAIL = 4.0
 
 
 @helper()
@@ -116,7 +118,7 @@ def _escape_block_row(out, r, row0, col0, rows_total, cols_total, centre_re, cen
         left = 1.0
         for k in range(BLOCK):
             left += alive[k]
-        while n < n_max and left > 0.0:
+        while n < n_max and left > TAIL:
             for _ in range(8):
                 if n >= n_max:
                     break
@@ -135,6 +137,24 @@ def _escape_block_row(out, r, row0, col0, rows_total, cols_total, centre_re, cen
             left = 0.0
             for k in range(BLOCK):
                 left += alive[k]
+        if left > 0.0:
+            # a few slow pixels left: finish them one by one instead of dragging the block along
+            for k in range(BLOCK):
+                if alive[k] > 0.0:
+                    a = zr[k]
+                    b = zi[k]
+                    steps = n
+                    while steps < n_max:
+                        t = a * a - b * b + cx[k]
+                        b = 2.0 * a * b + y
+                        a = t
+                        steps += 1
+                        count[k] += 1.0
+                        if a * a + b * b > bailout_sq:
+                            alive[k] = 0.0
+                            break
+                    zr[k] = a
+                    zi[k] = b
         for k in range(m):
             value = count[k]
             mag_sq = zr[k] * zr[k] + zi[k] * zi[k]
