@@ -24,7 +24,7 @@ def test_eq5_invert_and_coefficient():
     np.testing.assert_allclose(h, [1.8, 1.0])
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=40, deadline=None, derandomize=True)
 @given(n_max=st.integers(1, 400), h_min=st.floats(-5, 5), span=st.floats(0.01, 20),
        coefficient=st.floats(0.01, 1.0), smooth=st.booleans(), invert=st.booleans(),
        re=st.floats(-2, 1), im=st.floats(-1.2, 1.2), width=st.floats(1e-3, 4))

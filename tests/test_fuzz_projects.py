@@ -5,6 +5,7 @@ bytes. Never another exception, never a traceback.
 """
 
 import copy
+import os
 
 import yaml
 from click.testing import CliRunner
@@ -103,7 +104,9 @@ def small_enough(text):
         return False
 
 
-@settings(max_examples=int(__import__("os").environ.get("FUZZ_EXAMPLES", "120")), deadline=None, suppress_health_check=list(HealthCheck))
+# CI replays the same examples every run (derandomize); FUZZ_EXAMPLES=5000 explores afresh
+@settings(max_examples=int(os.environ.get("FUZZ_EXAMPLES", "120")), derandomize="FUZZ_EXAMPLES" not in os.environ,
+          deadline=None, suppress_health_check=list(HealthCheck))
 @given(mutated_documents())
 def test_mutated_projects_run_or_fail_cleanly(tmp_path_factory, text):
     folder = tmp_path_factory.mktemp("fuzz")
