@@ -67,8 +67,3 @@ class SiteGrid:
         """glTF position (X, Y, Z) = (east, up, south) of site point (x, y) at ``height``."""
         return np.stack(np.broadcast_arrays(np.asarray(x, float), np.asarray(height, float),
                                             -np.asarray(y, float)), axis=-1)
-
-    def cell_centres(self):
-        """Arrays (x, y) of shape (rows, cols) with the centre of every cell."""
-        rows, cols = np.mgrid[0:self.rows, 0:self.columns]
-        return self.cell_centre(rows, cols)

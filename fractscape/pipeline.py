@@ -56,6 +56,13 @@ class Context:
     metrics: dict[str, dict] = field(default_factory=dict)
     timings_s: dict[str, float] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)   # found while generating (not config warnings)
+    _derived: dict = field(default_factory=dict)
+
+    def derived(self, key: str, make: Callable[[], object]):
+        """A value several writers need (albedo, quantised height), computed once."""
+        if key not in self._derived:
+            self._derived[key] = make()
+        return self._derived[key]
 
     @property
     def config(self):
@@ -107,7 +114,11 @@ def _write_preview(ctx: Context, path: Path) -> None:
 
 
 def _albedo(ctx: Context) -> np.ndarray:
-    return linear_to_srgb_u8(ctx.grids["splat"] @ ALBEDO_LINEAR)
+    return ctx.derived("albedo", lambda: linear_to_srgb_u8(ctx.grids["splat"] @ ALBEDO_LINEAR))
+
+
+def _height_u16(ctx: Context):
+    return ctx.derived("height_u16", lambda: quantise_u16(ctx.grids["height"]))
 
 
 def _write_splat(ctx: Context, path: Path) -> dict:
@@ -150,13 +161,13 @@ def _height_range(values_lo_hi) -> dict:
 
 
 def _write_png16(ctx: Context, path: Path) -> dict:
-    q = quantise_u16(ctx.grids["height"])
+    q = _height_u16(ctx)
     write_png16(path, q[0])
     return {**_height_range(q), "rows": ctx.grid.rows, "columns": ctx.grid.columns, "row_order": "north first"}
 
 
 def _write_raw(ctx: Context, path: Path) -> dict:
-    q = quantise_u16(ctx.grids["height"])
+    q = _height_u16(ctx)
     write_r16(path, q[0])
     return {**_height_range(q), "rows": ctx.grid.rows, "columns": ctx.grid.columns, "row_order": "north first",
             "byte_order": "little-endian", "format": "uint16, no header"}

@@ -394,7 +394,3 @@ class ProjectConfig:
                                 f"{layer.octaves} octaves reach {finest:.3g} m, below a quarter cell; "
                                 f"use at most {most}"))
         return out
-
-
-def is_finite_number(value) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
