@@ -86,3 +86,8 @@ def derive_seed(seed: int, *words: int) -> int:
     for w in words:
         h = int(hash4(h, 0x5EED, int(w), 0)) & 0x7FFFFFFFFFFFFFFF
     return h
+
+
+def uniform_py(seed: int, stream: int, i: int, j: int) -> float:
+    """:func:`uniform01` of ``hash4(seed, stream, i, j)``, from Python (for per-object draws)."""
+    return float(int(hash4(int(seed), int(stream), int(i), int(j))) >> 11) * _INV_2_53

@@ -53,6 +53,8 @@ def _leaf_schema(spec: Spec) -> dict:
                       ("exclusiveMinimum", "exclusive_minimum"), ("exclusiveMaximum", "exclusive_maximum")):
         if getattr(spec, attr) is not None:
             schema[key] = getattr(spec, attr)
+            if kind == "vec2":          # a range: the limits hold for both ends
+                schema["items"][key] = schema.pop(key)
     if spec.nullable:
         if "type" in schema:
             schema["type"] = [schema["type"], "null"]

@@ -294,6 +294,144 @@ class MaterialsConfig:
         return out
 
 
+
+SPECIES_KINDS = ("arbor", "shrub", "lawn", "groundcover")
+#: the paper's parameter ranges (II.C, eq. (7)–(10)): (arbor, shrub); outside them is a warning
+PAPER_RANGES = {
+    "l0_m": ((2.0, 4.0), (0.3, 1.5)), "r": ((0.6, 0.8), (0.6, 0.8)), "lmin_m": ((0.1, 0.2), (0.05, 0.2)),
+    "theta0_deg": ((30.0, 60.0), (45.0, 75.0)), "delta_deg": ((5.0, 15.0), (5.0, 15.0)),
+    "m0": ((2, 4), (2, 4)), "beta": ((0.1, 0.3), (0.1, 0.3)), "canopy_m2": ((5.0, 15.0), (1.0, 3.0)),
+}
+PLANT_KINDS = ("arbor", "shrub")        # individuals; lawn and ground cover are areas
+
+
+def _range(doc, unit="", **limits):
+    return option("vec2", doc + " A range [low, high]; each variant draws its value from it. "
+                  "Null: the library's.", default=None, nullable=True, unit=unit, **limits)
+
+
+@dataclass(frozen=True)
+class SpeciesConfig:
+    """A plant species (the paper's "basic database", Table 1). A name from the shipped library
+    (docs/vegetation.md) takes its values from there; keys given here override them. A new
+    name must give every key of its kind."""
+
+    name: str = option("str", "Species name, e.g. 'ginkgo'; a library name or a new one.")
+    weight: float = option(
+        "float", "Relative abundance among the species of its kind that may grow on a cell.",
+        default=1.0, minimum=0.0, maximum=1e6)
+    kind: str = option("choice", "arbor and shrub are individual plants grown by the L-system; lawn and "
+                       "groundcover are areas.", default=None, nullable=True, choices=SPECIES_KINDS)
+    botanical_name: str = option("str", "Latin name, for the planting schedule.", default=None, nullable=True)
+    drought_tolerant: bool = option(
+        "bool", "May grow on slopes above vegetation.steep_slope_deg (paper III.B.2).",
+        default=None, nullable=True)
+    l0_m: tuple = _range("Trunk length L₀ of eq. (7) (paper: 2–4 m for arbors).", "m",
+                         exclusive_minimum=0.0, maximum=50.0)
+    r: tuple = _range("Length ratio r of eq. (7), L_k = L₀·r^k (paper: 0.6–0.8).",
+                      exclusive_minimum=0.0, exclusive_maximum=1.0)
+    lmin_m: tuple = _range("Minimum branch length L_min: growth stops below it (paper: 0.1–0.2 m).", "m",
+                           exclusive_minimum=0.0, maximum=10.0)
+    theta0_deg: tuple = _range("Base branching angle θ₀ of eq. (8) (paper: arbors 30–60°, shrubs 45–75°).",
+                               "deg", minimum=0.0, maximum=120.0)
+    delta_deg: tuple = _range("Perturbation amplitude δ of eq. (8), θ = θ₀ + δ·ξ (paper: 5–15°).", "deg",
+                              minimum=0.0, maximum=45.0)
+    m0: tuple = _range("Branches on the trunk M₀ of eq. (9) (paper: 2–4); rounded to whole branches.",
+                       minimum=1.0, maximum=12.0)
+    beta: tuple = _range("Growth coefficient β of eq. (9), M_k = M₀·(1 + k·β) (paper: 0.1–0.3).",
+                         minimum=0.0, maximum=2.0)
+    m_max: int = option("int", "Most branches per node, M_k ≤ M_max (paper: 8–12). Null: the library's.",
+                        default=None, nullable=True, minimum=1, maximum=32)
+    canopy_m2: tuple = _range("Horizontal canopy projection S_i of eq. (10) (paper: arbors 5–15 m², shrubs "
+                              "1–3 m²): the spacing of placement, and the range each grown plant is "
+                              "checked against.", "m²", exclusive_minimum=0.0, maximum=1000.0)
+    ideal_slope_deg: float = option(
+        "float", "Ideal slope α₀ of eq. (14) (paper: 10° for arbors). Null: the library's.",
+        default=None, nullable=True, unit="deg", minimum=0.0, maximum=60.0)
+    tip_radius_m: float = option(
+        "float", "Radius of the finest twigs; thicker branches follow the pipe model. Null: the library's.",
+        default=None, nullable=True, unit="m", exclusive_minimum=0.0, maximum=1.0)
+    leaf_size_m: float = option(
+        "float", "Edge of one leaf card (a cluster of leaves at a twig tip); 0: leafless. Null: the library's.",
+        default=None, nullable=True, unit="m", minimum=0.0, maximum=5.0)
+    bark_colour: str = option("str", "Bark colour, sRGB hex '#rrggbb'. Null: the library's.",
+                              default=None, nullable=True)
+    leaf_colour: str = option("str", "Leaf (or lawn) colour, sRGB hex '#rrggbb'. Null: the library's.",
+                              default=None, nullable=True)
+
+    @rule("l0_m", "r", "lmin_m", "theta0_deg", "delta_deg", "m0", "beta", "canopy_m2")
+    def _ranges_ordered(v):
+        return [((key,), f"the range must be [low, high], got [{lo:g}, {hi:g}]")
+                for key in PAPER_RANGES for lo, hi in [getattr(v, key) or (0, 0)] if lo > hi]
+
+    @rule("bark_colour", "leaf_colour")
+    def _hex_colours(v):
+        import re
+
+        return [((key,), f"expected an sRGB colour '#rrggbb', got {getattr(v, key)!r}")
+                for key in ("bark_colour", "leaf_colour")
+                if getattr(v, key) is not None and not re.fullmatch(r"#[0-9a-fA-F]{6}", getattr(v, key))]
+
+
+@dataclass(frozen=True)
+class VegetationConfig:
+    """Vegetation: the paper's L-system arbors and shrubs (II.C, eq. (7)–(10), (14)), placed by
+    slope class (III.B.2) with blue-noise spacing, up to a coverage target."""
+
+    enabled: bool = option("bool", "Grow and place vegetation.", default=True)
+    species: tuple = section_list(
+        SpeciesConfig, "Species to plant (library names, overrides or new species). Empty: every "
+        "library species.", max_items=64)
+    coverage: float = option(
+        "float", "Target vegetation coverage C (eq. (10)) over the site: the share of the ground under "
+        "canopies, overlaps counted once. Placement stops when it is reached.", default=0.35,
+        minimum=0.0, maximum=1.0, recommended=(0.1, 0.6),
+        source="paper IV.A: leisure < 30 %, youth 40 %")
+    canopy_overlap: float = option(
+        "float", "How far neighbouring canopies may overlap: plants stand at least (1 − overlap) · (rᵢ + rⱼ) "
+        "apart, rᵢ the canopy radius √(Sᵢ/π).", default=0.2, minimum=0.0, maximum=0.9)
+    flat_slope_deg: float = option(
+        "float", "Below this slope: lawn and arbors (paper III.B.2: 10°).", default=10.0, unit="deg",
+        minimum=0.0, maximum=90.0)
+    steep_slope_deg: float = option(
+        "float", "Above this slope: drought-tolerant shrubs only (paper III.B.2: 25°). Between the two the "
+        "shrub share rises linearly from flat_shrub_share to 1.", default=25.0, unit="deg",
+        minimum=0.0, maximum=90.0)
+    flat_shrub_share: float = option(
+        "float", "Share of shrubs among the plants on flat ground (the paper's rule: 0).", default=0.0,
+        minimum=0.0, maximum=1.0)
+    k_slope: float = option(
+        "float", "Adaptation coefficient k of eq. (14), θ = θ₀ + k·(α − α₀).", default=0.15,
+        minimum=0.0, maximum=2.0, recommended=(0.1, 0.2), source="paper II.E")
+    k_eco_deg: float = option(
+        "float", "Ecological coefficient k_eco of eq. (8-1), θ_eco = θ + k_eco·(D_terrain − 1.3).",
+        default=6.5, unit="deg", minimum=0.0, maximum=30.0, recommended=(5.0, 8.0), source="paper II.C (8-1)")
+    variants: int = option(
+        "int", "Distinct grown plants (meshes) per species and angle class; plants share them.",
+        default=3, minimum=1, maximum=16)
+    angle_step_deg: float = option(
+        "float", "Width of the angle classes: plants whose eq. (8-1) + (14) adjustment falls in one class "
+        "share its variants (grown at the class centre).", default=2.0, unit="deg",
+        exclusive_minimum=0.0, maximum=45.0)
+    max_symbols: int = option(
+        "int", "Cap on L-system modules of all variants together; growth beyond it is an error naming the "
+        "species and iteration.", default=20_000_000, minimum=1000, maximum=500_000_000)
+    exclude: tuple = section_list(
+        MaskConfig, "Areas where nothing is planted (paths, buildings, open social space).", max_items=256)
+
+    @rule("flat_slope_deg", "steep_slope_deg")
+    def _slope_order(v):
+        if v.steep_slope_deg < v.flat_slope_deg:
+            return [(("steep_slope_deg",), f"must not be below flat_slope_deg ({v.flat_slope_deg:g}°)")]
+        return []
+
+    @rule("species")
+    def _species_known_or_complete(v):
+        from ..plants import species_problems
+
+        return species_problems(v.species)
+
+
 UNITY_SIZES = tuple(2 ** n + 1 for n in range(5, 13))            # 33 … 4097 (Unity's heightmap resolutions)
 UNREAL_SIZES = (127, 253, 505, 1009, 2017, 4033, 8129)            # Unreal's recommended landscape sizes
 
@@ -348,13 +486,14 @@ class ProjectConfig:
     site: SiteConfig = section(SiteConfig, "Site size and grid.")
     terrain: TerrainConfig = section(TerrainConfig, "Terrain stage.")
     materials: MaterialsConfig = section(MaterialsConfig, "Materials and splat weights.")
+    vegetation: VegetationConfig = section(VegetationConfig, "Vegetation stage.")
     output: OutputConfig = section(OutputConfig, "Output files.")
 
     @rule("name")
     def _name_not_blank(v):
         return [(("name",), "must not be empty")] if not v.name.strip() else []
 
-    @rule("site", "terrain")
+    @rule("site", "terrain", "vegetation")
     def _polygons_are_simple_and_on_site(v):
         from .polygons import polygon_problems
 
@@ -362,6 +501,8 @@ class ProjectConfig:
         sources = [(("terrain", "layers", i, "mask", "polygon"), layer.mask)
                    for i, layer in enumerate(v.terrain.layers)]
         sources += [(("terrain", "post", i, "mask", "polygon"), op.mask) for i, op in enumerate(v.terrain.post)]
+        if v.vegetation is not None:
+            sources += [(("vegetation", "exclude", i, "polygon"), m) for i, m in enumerate(v.vegetation.exclude)]
         for path, mask in sources:
             if mask is not None:
                 out += [(path, message) for message in polygon_problems(mask.polygon, v.site.width_m, v.site.depth_m)]

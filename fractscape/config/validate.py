@@ -133,6 +133,10 @@ class _Validator:
         elif kind == "vec2":
             if isinstance(value, list) and len(value) == 2:
                 numbers = [self.leaf(_NUMBER, item, path + (i,)) for i, item in enumerate(value)]
+                if any(n is INVALID for n in numbers):
+                    return INVALID
+                # a vec2 with limits (a parameter range) checks each end against them
+                numbers = [self.in_range(spec, n, path + (i,)) for i, n in enumerate(numbers)]
                 return INVALID if any(n is INVALID for n in numbers) else tuple(numbers)
         elif kind in ("int", "float"):
             number_ok = isinstance(value, int) if kind == "int" else isinstance(value, (int, float))

@@ -1,0 +1,232 @@
+"""Parallel rewriting of parametric L-systems (ABOP ch. 1.10; thesis 2.2, 4.1).
+
+Strings are arrays, not Python text: a module is a symbol code (``sym``, int32), up to
+:data:`MAX_PARAMS` numeric parameters (``par``, float64) and their count (``npar``, int8).
+Many plants are rewritten at once: their strings lie end to end, plant ``p`` occupying
+``offsets[p]:offsets[p + 1]`` (CSR). One derivation step is two kernels, each a ``prange``
+over plants: :func:`count_step` measures every plant's next string, the caller takes the
+prefix sum (and checks the symbol cap), then :func:`write_step` writes each plant into its
+own slice. A plant never writes outside its slice, so the step is race-free, and every
+random choice is a hash of (plant seed, iteration, module position, draw), so the result
+does not depend on the thread count.
+
+Grammar arrays (built by :mod:`fractscape.lsystem` from the productions' text):
+
+* ``first[g, s]``, ``count[g, s]``: the productions of grammar ``g`` whose predecessor is
+  symbol ``s`` are ``first … first + count − 1``, in declaration order;
+* per production ``p``: ``pred_npar[p]`` formal parameters, ``weight[p]`` (stochastic
+  weight), condition code ``cond[p, 0]:cond[p, 1]`` (empty: always true), successor modules
+  ``succ[p, 0]:succ[p, 1]``;
+* per successor module ``m``: ``succ_sym[m]``, ``succ_npar[m]`` and for each parameter
+  ``i`` its code ``succ_expr[m, i, 0]:succ_expr[m, i, 1]``;
+* ``op``, ``arg``: the code of every expression, in reverse Polish notation (see ``OP_*``).
+
+Among the productions of a module's symbol whose parameter count matches and whose
+condition holds, one is chosen with probability proportional to its weight (ABOP's
+stochastic productions); none: the module is copied unchanged (the identity production).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import prange
+
+from .._jit import helper, kernel
+from .._rng import hash4, uniform01
+
+MAX_PARAMS = 4
+STACK = 32          # deepest expression stack the compiler admits
+
+# expression opcodes (reverse Polish): push a constant or a parameter, then operators
+OP_CONST, OP_PARAM = 0, 1
+OP_ADD, OP_SUB, OP_MUL, OP_DIV, OP_POW = 2, 3, 4, 5, 6
+OP_NEG, OP_NOT = 7, 8
+OP_LT, OP_LE, OP_GT, OP_GE, OP_EQ, OP_NE, OP_AND, OP_OR = 9, 10, 11, 12, 13, 14, 15, 16
+OP_RAND = 17                                   # uniform on [−1, 1): ξ of eq. (8)
+OP_SQRT, OP_SIN, OP_COS, OP_ABS, OP_FLOOR, OP_EXP, OP_LOG = 18, 19, 20, 21, 22, 23, 24
+OP_MIN, OP_MAX = 25, 26
+
+_STREAM_CHOICE = 0x4C53_0001
+_STREAM_RAND = 0x4C53_0002
+_CONDITION_DRAWS = 1 << 20      # rand() in a condition draws apart from the successor's
+
+
+@helper()
+def evaluate(op, arg, start, end, params, npar, seed, iteration, position, draw, stack):
+    """Value of the expression ``op/arg[start:end]`` for a module with ``params``.
+
+    ``draw`` numbers the ``rand()`` calls of one module's rewriting so that each call
+    gets its own deviate; returns (value, next draw). ``stack`` is scratch of length STACK.
+    """
+    top = 0
+    for k in range(start, end):
+        o = op[k]
+        if o == OP_CONST:
+            stack[top] = arg[k]
+            top += 1
+        elif o == OP_PARAM:
+            i = int(arg[k])
+            stack[top] = params[i] if i < npar else 0.0
+            top += 1
+        elif o == OP_RAND:
+            h = hash4(seed, _STREAM_RAND + iteration, position, draw)
+            draw += 1
+            stack[top] = 2.0 * uniform01(h) - 1.0
+            top += 1
+        elif o <= OP_POW or (OP_LT <= o <= OP_OR) or o >= OP_MIN:
+            b = stack[top - 1]
+            a = stack[top - 2]
+            top -= 1
+            if o == OP_ADD:
+                r = a + b
+            elif o == OP_SUB:
+                r = a - b
+            elif o == OP_MUL:
+                r = a * b
+            elif o == OP_DIV:
+                r = a / b
+            elif o == OP_POW:
+                r = a ** b
+            elif o == OP_LT:
+                r = 1.0 if a < b else 0.0
+            elif o == OP_LE:
+                r = 1.0 if a <= b else 0.0
+            elif o == OP_GT:
+                r = 1.0 if a > b else 0.0
+            elif o == OP_GE:
+                r = 1.0 if a >= b else 0.0
+            elif o == OP_EQ:
+                r = 1.0 if a == b else 0.0
+            elif o == OP_NE:
+                r = 1.0 if a != b else 0.0
+            elif o == OP_AND:
+                r = 1.0 if (a != 0.0 and b != 0.0) else 0.0
+            elif o == OP_OR:
+                r = 1.0 if (a != 0.0 or b != 0.0) else 0.0
+            elif o == OP_MIN:
+                r = min(a, b)
+            else:
+                r = max(a, b)
+            stack[top - 1] = r
+        else:
+            a = stack[top - 1]
+            if o == OP_NEG:
+                r = -a
+            elif o == OP_NOT:
+                r = 1.0 if a == 0.0 else 0.0
+            elif o == OP_SQRT:
+                r = math.sqrt(a)
+            elif o == OP_SIN:
+                r = math.sin(a)
+            elif o == OP_COS:
+                r = math.cos(a)
+            elif o == OP_ABS:
+                r = abs(a)
+            elif o == OP_FLOOR:
+                r = math.floor(a)
+            elif o == OP_EXP:
+                r = math.exp(a)
+            else:
+                r = math.log(a)
+            stack[top - 1] = r
+    return stack[0], draw
+
+
+@helper()
+def choose_production(s, params, npar, g, first, count, pred_npar, weight, cond, op, arg,
+                      seed, iteration, position, stack):
+    """Index of the production applied to one module, or −1 for the identity."""
+    n = count[g, s]
+    if n == 0:
+        return -1
+    p0 = first[g, s]
+    total = 0.0
+    only = -1
+    matches = 0
+    for p in range(p0, p0 + n):
+        if pred_npar[p] != npar:
+            continue
+        ok = True
+        if cond[p, 1] > cond[p, 0]:
+            value, _ = evaluate(op, arg, cond[p, 0], cond[p, 1], params, npar, seed, iteration, position,
+                                      _CONDITION_DRAWS, stack)
+            ok = value != 0.0
+        if ok:
+            total += weight[p]
+            matches += 1
+            only = p
+    if matches <= 1:
+        return only
+    u = uniform01(hash4(seed, _STREAM_CHOICE + iteration, position, 0)) * total
+    acc = 0.0
+    for p in range(p0, p0 + n):
+        if pred_npar[p] != npar:
+            continue
+        ok = True
+        if cond[p, 1] > cond[p, 0]:
+            value, _ = evaluate(op, arg, cond[p, 0], cond[p, 1], params, npar, seed, iteration, position,
+                                      _CONDITION_DRAWS, stack)
+            ok = value != 0.0
+        if ok:
+            acc += weight[p]
+            if u < acc:
+                return p
+            only = p
+    return only
+
+
+@kernel(parallel=True)
+def count_step(sym, par, npar, offsets, plant_grammar, plant_seed, plant_active, iteration,
+               first, count, pred_npar, weight, cond, succ, op, arg, out_counts):
+    """Length of every plant's string after one more derivation step (into ``out_counts``)."""
+    for p in prange(offsets.size - 1):
+        a, b = offsets[p], offsets[p + 1]
+        if not plant_active[p]:
+            out_counts[p] = b - a
+            continue
+        g = plant_grammar[p]
+        stack = np.empty(STACK, dtype=np.float64)
+        total = 0
+        for j in range(a, b):
+            q = choose_production(sym[j], par[j], npar[j], g, first, count, pred_npar, weight, cond,
+                                  op, arg, plant_seed[p], iteration, j - a, stack)
+            total += 1 if q < 0 else succ[q, 1] - succ[q, 0]
+        out_counts[p] = total
+
+
+@kernel(parallel=True)
+def write_step(sym, par, npar, offsets, plant_grammar, plant_seed, plant_active, iteration,
+               first, count, pred_npar, weight, cond, succ, succ_sym, succ_npar, succ_expr, op, arg,
+               new_offsets, new_sym, new_par, new_npar):
+    """Write every plant's next string into ``new_*[new_offsets[p]:new_offsets[p + 1]]``."""
+    for p in prange(offsets.size - 1):
+        a, b = offsets[p], offsets[p + 1]
+        k = new_offsets[p]
+        g = plant_grammar[p]
+        seed = plant_seed[p]
+        stack = np.empty(STACK, dtype=np.float64)
+        for j in range(a, b):
+            q = -1
+            if plant_active[p]:
+                q = choose_production(sym[j], par[j], npar[j], g, first, count, pred_npar, weight, cond,
+                                      op, arg, seed, iteration, j - a, stack)
+            if q < 0:
+                new_sym[k] = sym[j]
+                new_npar[k] = npar[j]
+                new_par[k, :] = par[j, :]
+                k += 1
+                continue
+            draw = 0
+            for m in range(succ[q, 0], succ[q, 1]):
+                new_sym[k] = succ_sym[m]
+                new_npar[k] = succ_npar[m]
+                for i in range(MAX_PARAMS):
+                    if i < succ_npar[m]:
+                        value, draw = evaluate(op, arg, succ_expr[m, i, 0], succ_expr[m, i, 1], par[j], npar[j],
+                                               seed, iteration, j - a, draw, stack)
+                        new_par[k, i] = value
+                    else:
+                        new_par[k, i] = 0.0
+                k += 1

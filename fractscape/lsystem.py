@@ -1,0 +1,496 @@
+"""L-systems: grammar text → integer arrays → derived strings → turtle geometry.
+
+Three stages, as L-Py separates them (STYLE.md 7): :func:`derive_many` rewrites (Numba,
+:mod:`fractscape.kernels.lsystem`), :func:`interpret_many` walks the strings with a 3D
+turtle (:mod:`fractscape.kernels.turtle`), and the caller turns the segments into meshes
+or polylines.
+
+Grammar text follows "The Algorithmic Beauty of Plants" (ABOP, Prusinkiewicz &
+Lindenmayer 1990): modules are one character with optional parameters, ``F(l*r, w)``;
+productions read ``pred : condition -> successor`` (condition optional), and a stochastic
+production carries its weight in the arrow, ``F -(0.33)-> F[+F]F``. Expressions use the
+predecessor's formal parameters, the grammar's constants, numbers, ``+ - * / **``,
+comparisons, ``and or not``, ``sqrt sin cos abs floor exp log min max`` and ``rand()``,
+a uniform deviate on [−1, 1) (ξ of the paper's eq. (8)), keyed by plant, iteration,
+position and draw so that derivations do not depend on threads.
+
+Examples (the thesis's systems, 2.2 and 4.1, as ABOP writes them)::
+
+    >>> koch = LSystem("F", ["F -> F+F--F+F"])
+    >>> koch.derive(2).text()
+    'F+F--F+F+F+F--F+F--F+F--F+F+F+F--F+F'
+"""
+
+from __future__ import annotations
+
+import ast
+import math
+import re
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import FractscapeError
+
+MAX_PARAMS = 4            # kernels.lsystem.MAX_PARAMS (kept here so parsing needs no Numba)
+STACK = 32
+N_SYMBOLS = 128
+DEFAULT_MAX_SYMBOLS = 50_000_000
+
+#: ABOP's turtle symbols and what they do (kernels.turtle's A_* codes)
+TURTLE_ACTIONS = {"F": 1, "f": 2, "+": 3, "-": 4, "&": 5, "^": 6, "\\": 7, "/": 8, "|": 9,
+                  "[": 10, "]": 11, "!": 12, "L": 13, "$": 14}
+ACTION_NAMES = {"draw": 1, "move": 2, "yaw_left": 3, "yaw_right": 4, "pitch_down": 5, "pitch_up": 6,
+                "roll_left": 7, "roll_right": 8, "turn_around": 9, "push": 10, "pop": 11, "width": 12,
+                "leaf": 13, "vertical": 14}
+_TYPOGRAPHIC = str.maketrans({"−": "-", "–": "-", "∧": "^", "→": ">", " ": " "})
+_FUNCTIONS = {"sqrt": 18, "sin": 19, "cos": 20, "abs": 21, "floor": 22, "exp": 23, "log": 24}
+_BINARY = {ast.Add: 2, ast.Sub: 3, ast.Mult: 4, ast.Div: 5, ast.Pow: 6}
+_COMPARE = {ast.Lt: 9, ast.LtE: 10, ast.Gt: 11, ast.GtE: 12, ast.Eq: 13, ast.NotEq: 14}
+OP_CONST, OP_PARAM, OP_NEG, OP_NOT, OP_AND, OP_OR, OP_RAND, OP_MIN, OP_MAX = 0, 1, 7, 8, 15, 16, 17, 25, 26
+
+
+class LSystemError(FractscapeError, ValueError):
+    """A grammar that cannot be parsed, or a derivation that outgrows its cap."""
+
+    exit_code = 2
+
+
+# --- parsing -------------------------------------------------------------------------------
+
+def _split_modules(text: str, where: str) -> list[tuple[str, list[str]]]:
+    """'F(l*r,2)+X' → [('F', ['l*r', '2']), ('+', []), ('X', [])]."""
+    out = []
+    i = 0
+    text = text.translate(_TYPOGRAPHIC)
+    while i < len(text):
+        ch = text[i]
+        if ch.isspace():
+            i += 1
+            continue
+        if ch in "()," or ord(ch) >= N_SYMBOLS or not ch.isprintable():
+            raise LSystemError(f"{where}: unexpected {ch!r} at character {i + 1}; a module is one ASCII "
+                               "character with optional (parameters)")
+        i += 1
+        args: list[str] = []
+        if i < len(text) and text[i] == "(":
+            depth, start, i = 1, i + 1, i + 1
+            current = start
+            while i < len(text) and depth:
+                if text[i] == "(":
+                    depth += 1
+                elif text[i] == ")":
+                    depth -= 1
+                elif text[i] == "," and depth == 1:
+                    args.append(text[current:i])
+                    current = i + 1
+                i += 1
+            if depth:
+                raise LSystemError(f"{where}: unclosed '(' after {ch!r}")
+            args.append(text[current:i - 1])
+            if any(not a.strip() for a in args):
+                raise LSystemError(f"{where}: empty parameter in {ch}({text[start:i - 1]})")
+            if len(args) > MAX_PARAMS:
+                raise LSystemError(f"{where}: {ch!r} has {len(args)} parameters; at most {MAX_PARAMS}")
+        out.append((ch, args))
+    return out
+
+
+class _Compiler:
+    """Compiles an expression to reverse Polish (opcode, argument) pairs."""
+
+    def __init__(self, formals: list[str], constants: dict[str, float], where: str):
+        self.formals = formals
+        self.constants = constants
+        self.where = where
+        self.code: list[tuple[int, float]] = []
+        self.depth = 0
+        self.deepest = 0
+
+    def _push(self, op: int, value: float = 0.0) -> None:
+        self.code.append((op, float(value)))
+        self.depth += 1
+        self.deepest = max(self.deepest, self.depth)
+
+    def _op(self, op: int, pops: int) -> None:
+        self.code.append((op, 0.0))
+        self.depth -= pops - 1
+
+    def compile(self, text: str) -> list[tuple[int, float]]:
+        source = text.translate(_TYPOGRAPHIC).strip()
+        try:
+            tree = ast.parse(source, mode="eval")
+        except SyntaxError:
+            raise LSystemError(f"{self.where}: cannot read the expression {source!r}") from None
+        self._node(tree.body, source)
+        if self.deepest > STACK:
+            raise LSystemError(f"{self.where}: expression {source!r} nests deeper than {STACK}")
+        return self.code
+
+    def _node(self, node, source: str) -> None:
+        if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)) and not isinstance(node.value, bool):
+            self._push(OP_CONST, node.value)
+        elif isinstance(node, ast.Name):
+            if node.id in self.formals:
+                self._push(OP_PARAM, self.formals.index(node.id))
+            elif node.id in self.constants:
+                self._push(OP_CONST, self.constants[node.id])
+            elif node.id == "pi":
+                self._push(OP_CONST, math.pi)
+            else:
+                known = ", ".join(self.formals + sorted(self.constants)) or "none"
+                raise LSystemError(f"{self.where}: unknown name {node.id!r} in {source!r} "
+                                   f"(parameters and constants: {known})")
+        elif isinstance(node, ast.BinOp) and type(node.op) in _BINARY:
+            self._node(node.left, source)
+            self._node(node.right, source)
+            self._op(_BINARY[type(node.op)], 2)
+        elif isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.USub, ast.UAdd, ast.Not)):
+            self._node(node.operand, source)
+            if isinstance(node.op, ast.USub):
+                self._op(OP_NEG, 1)
+            elif isinstance(node.op, ast.Not):
+                self._op(OP_NOT, 1)
+        elif isinstance(node, ast.Compare) and all(type(o) in _COMPARE for o in node.ops):
+            # a < b < c is (a < b) and (b < c)
+            left = node.left
+            for i, (op, right) in enumerate(zip(node.ops, node.comparators)):
+                self._node(left, source)
+                self._node(right, source)
+                self._op(_COMPARE[type(op)], 2)
+                if i:
+                    self._op(OP_AND, 2)
+                left = right
+        elif isinstance(node, ast.BoolOp):
+            self._node(node.values[0], source)
+            for value in node.values[1:]:
+                self._node(value, source)
+                self._op(OP_AND if isinstance(node.op, ast.And) else OP_OR, 2)
+        elif isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and not node.keywords:
+            name, args = node.func.id, node.args
+            if name == "rand" and not args:
+                self._push(OP_RAND)
+            elif name in _FUNCTIONS and len(args) == 1:
+                self._node(args[0], source)
+                self._op(_FUNCTIONS[name], 1)
+            elif name in ("min", "max") and len(args) >= 2:
+                self._node(args[0], source)
+                for a in args[1:]:
+                    self._node(a, source)
+                    self._op(OP_MIN if name == "min" else OP_MAX, 2)
+            else:
+                raise LSystemError(f"{self.where}: unknown function {name}() with {len(args)} "
+                                   f"argument(s) in {source!r}")
+        else:
+            raise LSystemError(f"{self.where}: {source!r} is not an arithmetic expression "
+                               "(numbers, parameters, + - * / **, comparisons, and/or/not, functions)")
+
+
+@dataclass(frozen=True)
+class Production:
+    predecessor: str
+    formals: tuple[str, ...]
+    condition: list                 # RPN code, empty = true
+    weight: float
+    successor: list                 # [(symbol, [code per parameter])]
+    text: str
+
+
+def parse_production(text: str, constants: dict[str, float], where: str = "production") -> Production:
+    """``pred(a, b) : cond -> successor`` or ``pred -(w)-> successor`` (ABOP's notation)."""
+    src = text.translate(_TYPOGRAPHIC)
+    weight = 1.0
+    arrow = re.search(r"-\(([^()]*)\)->", src)
+    if arrow and (src.find("->") < 0 or arrow.start() < src.find("->")):
+        head, w_text, successor = src[:arrow.start()], arrow.group(1), src[arrow.end():]
+        try:
+            weight = float(_Compiler([], constants, where).compile(w_text)[0][1]) if w_text.strip() else 1.0
+        except (IndexError, LSystemError):
+            raise LSystemError(f"{where}: the weight in -({w_text})-> must be a number") from None
+        if not weight > 0 or not math.isfinite(weight):
+            raise LSystemError(f"{where}: the weight in -({w_text})-> must be positive")
+    elif "->" in src:
+        head, successor = src.split("->", 1)
+    else:
+        raise LSystemError(f"{where}: expected 'predecessor -> successor', got {text!r}")
+    condition_text = None
+    if ":" in head:
+        head, condition_text = head.split(":", 1)
+    pred = _split_modules(head, where)
+    if len(pred) != 1:
+        raise LSystemError(f"{where}: the predecessor must be one module, got {head.strip()!r}")
+    symbol, formals = pred[0][0], [f.strip() for f in pred[0][1]]
+    for f in formals:
+        if not f.isidentifier():
+            raise LSystemError(f"{where}: formal parameter {f!r} of {symbol!r} must be a name")
+    if len(set(formals)) != len(formals):
+        raise LSystemError(f"{where}: repeated formal parameter in {symbol}({', '.join(formals)})")
+    condition = []
+    if condition_text is not None and condition_text.strip() not in ("", "*"):
+        condition = _Compiler(formals, constants, where).compile(condition_text)
+    modules = [(s, [_Compiler(formals, constants, where).compile(a) for a in args])
+               for s, args in _split_modules(successor, where)]
+    return Production(symbol, tuple(formals), condition, weight, modules, text)
+
+
+def _constant_module(symbol: str, args: list[str], constants: dict, where: str):
+    values = []
+    for a in args:
+        code = _Compiler([], constants, where).compile(a)
+        if any(op in (OP_PARAM, OP_RAND) for op, _ in code):
+            raise LSystemError(f"{where}: axiom parameters must be constants, got {a!r}")
+        values.append(_evaluate_python(code))
+    return symbol, values
+
+
+def _evaluate_python(code) -> float:
+    """Evaluate constant RPN code (axiom parameters) in Python."""
+    import operator as o
+
+    binary = {2: o.add, 3: o.sub, 4: o.mul, 5: o.truediv, 6: o.pow, 9: o.lt, 10: o.le, 11: o.gt, 12: o.ge,
+              13: o.eq, 14: o.ne, 15: lambda a, b: bool(a) and bool(b), 16: lambda a, b: bool(a) or bool(b),
+              25: min, 26: max}
+    unary = {7: o.neg, 8: o.not_, 18: math.sqrt, 19: math.sin, 20: math.cos, 21: abs, 22: math.floor,
+             23: math.exp, 24: math.log}
+    stack: list[float] = []
+    for op, arg in code:
+        if op == OP_CONST:
+            stack.append(arg)
+        elif op in binary:
+            b, a = stack.pop(), stack.pop()
+            stack.append(float(binary[op](a, b)))
+        else:
+            stack.append(float(unary[op](stack.pop())))
+    return stack[0]
+
+
+@dataclass
+class LSystem:
+    """An L-system: axiom, productions, constants and how the turtle reads its symbols.
+
+    Parameters
+    ----------
+    axiom : str
+        Modules with constant parameters, e.g. ``"A(0, 3.0)"``.
+    productions : list of str
+        ABOP notation (module docstring).
+    constants : dict, optional
+        Names usable in every expression.
+    actions : dict, optional
+        Extra turtle meanings, ``{"A": "draw", "B": "move"}`` (names of :data:`ACTION_NAMES`);
+        a symbol mapped to ``"none"`` is ignored by the turtle.
+    name : str
+        Used in error messages (the species).
+    """
+
+    axiom: str
+    productions: list
+    constants: dict = field(default_factory=dict)
+    actions: dict = field(default_factory=dict)
+    name: str = "L-system"
+
+    def __post_init__(self):
+        self.compiled = [parse_production(p, self.constants, f"{self.name}: production {i + 1}")
+                         for i, p in enumerate(self.productions)]
+        self.axiom_modules = [_constant_module(s, a, self.constants, f"{self.name}: axiom")
+                              for s, a in _split_modules(self.axiom, f"{self.name}: axiom")]
+        if not self.axiom_modules:
+            raise LSystemError(f"{self.name}: the axiom is empty")
+        table = np.zeros(N_SYMBOLS, dtype=np.int8)
+        for ch, a in TURTLE_ACTIONS.items():
+            table[ord(ch)] = a
+        for ch, meaning in self.actions.items():
+            if len(ch) != 1 or ord(ch) >= N_SYMBOLS:
+                raise LSystemError(f"{self.name}: actions: {ch!r} is not one ASCII symbol")
+            if meaning != "none" and meaning not in ACTION_NAMES:
+                raise LSystemError(f"{self.name}: actions: {meaning!r} is not one of "
+                                   f"{', '.join(sorted(ACTION_NAMES))}, none")
+            table[ord(ch)] = 0 if meaning == "none" else ACTION_NAMES[meaning]
+        self.action_table = table
+
+    def derive(self, iterations: int, *, seed: int = 0, max_symbols: int = DEFAULT_MAX_SYMBOLS) -> "Strings":
+        """The string after ``iterations`` derivation steps (one plant)."""
+        return derive_many([self], np.zeros(1, np.int64), np.array([iterations]), np.array([seed]),
+                           max_symbols=max_symbols)
+
+
+# --- packing and running --------------------------------------------------------------------
+
+@dataclass
+class Strings:
+    """Derived strings of many plants, end to end (plant p: ``offsets[p]:offsets[p+1]``)."""
+
+    offsets: np.ndarray      # int64 (plants + 1,)
+    sym: np.ndarray          # int32
+    par: np.ndarray          # float64 (n, MAX_PARAMS)
+    npar: np.ndarray         # int8
+    grammar: np.ndarray      # int64 (plants,) index into the systems
+    action: np.ndarray       # int8 (systems, N_SYMBOLS)
+
+    def lengths(self) -> np.ndarray:
+        return np.diff(self.offsets)
+
+    def text(self, plant: int = 0, *, digits: int = 6) -> str:
+        """The string of one plant in ABOP notation (parameters rounded to ``digits``)."""
+        a, b = self.offsets[plant], self.offsets[plant + 1]
+        parts = []
+        for s, n, row in zip(self.sym[a:b], self.npar[a:b], self.par[a:b]):
+            ch = chr(s)
+            if n:
+                ch += "(" + ",".join(f"{round(float(v), digits):g}" for v in row[:n]) + ")"
+            parts.append(ch)
+        return "".join(parts)
+
+
+def _pack(systems: list[LSystem]):
+    first = np.zeros((len(systems), N_SYMBOLS), np.int64)
+    count = np.zeros((len(systems), N_SYMBOLS), np.int64)
+    prods, ops, args = [], [], []
+    succ_sym, succ_npar, succ_expr = [], [], []
+
+    def emit(code):
+        start = len(ops)
+        for op, arg in code:
+            ops.append(op)
+            args.append(arg)
+        return start, len(ops)
+
+    for g, system in enumerate(systems):
+        order = sorted(range(len(system.compiled)), key=lambda i: (ord(system.compiled[i].predecessor), i))
+        for i in order:
+            p = system.compiled[i]
+            s = ord(p.predecessor)
+            if count[g, s] == 0:
+                first[g, s] = len(prods)
+            count[g, s] += 1
+            cond = emit(p.condition)
+            s0 = len(succ_sym)
+            for symbol, codes in p.successor:
+                succ_sym.append(ord(symbol))
+                succ_npar.append(len(codes))
+                succ_expr.append([emit(c) for c in codes] + [(0, 0)] * (MAX_PARAMS - len(codes)))
+            prods.append((len(p.formals), p.weight, cond, (s0, len(succ_sym))))
+    n = len(prods)
+    return dict(
+        first=first, count=count,
+        pred_npar=np.array([p[0] for p in prods], np.int64).reshape(n),
+        weight=np.array([p[1] for p in prods], np.float64).reshape(n),
+        cond=np.array([p[2] for p in prods], np.int64).reshape(n, 2),
+        succ=np.array([p[3] for p in prods], np.int64).reshape(n, 2),
+        succ_sym=np.array(succ_sym, np.int32), succ_npar=np.array(succ_npar, np.int64),
+        succ_expr=np.array(succ_expr, np.int64).reshape(len(succ_sym), MAX_PARAMS, 2),
+        op=np.array(ops, np.int64), arg=np.array(args, np.float64))
+
+
+def derive_many(systems: list[LSystem], grammar, iterations, seeds, *, max_symbols: int = DEFAULT_MAX_SYMBOLS,
+                labels: list[str] | None = None, check_stop=None) -> Strings:
+    """Derive many plants at once: plant p uses ``systems[grammar[p]]`` for ``iterations[p]`` steps.
+
+    Raises :class:`LSystemError` naming the plant's system (or ``labels[p]``) and the
+    iteration as soon as the plants together would exceed ``max_symbols`` modules.
+    ``check_stop`` (optional) is called between iterations (a cancelled run stops there).
+    """
+    from .kernels import lsystem as k
+
+    grammar = np.ascontiguousarray(grammar, np.int64)
+    iterations = np.asarray(iterations, np.int64)
+    seeds = np.ascontiguousarray(seeds, np.int64)
+    g = _pack(systems)
+    heads = []
+    for p in range(grammar.size):
+        heads.extend(systems[grammar[p]].axiom_modules)
+    lengths = [len(systems[i].axiom_modules) for i in grammar]
+    offsets = np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64)
+    sym = np.array([ord(s) for s, _ in heads], np.int32)
+    npar = np.array([len(v) for _, v in heads], np.int8)
+    par = np.zeros((len(heads), MAX_PARAMS))
+    for i, (_, values) in enumerate(heads):
+        par[i, :len(values)] = values
+    counts = np.empty(grammar.size, np.int64)
+    for it in range(int(iterations.max(initial=0))):
+        if check_stop is not None:
+            check_stop()
+        active = iterations > it
+        k.count_step(sym, par, npar, offsets, grammar, seeds, active, it, g["first"], g["count"], g["pred_npar"],
+                     g["weight"], g["cond"], g["succ"], g["op"], g["arg"], counts)
+        total = int(counts.sum())
+        if total > max_symbols:
+            worst = int(np.argmax(counts))
+            label = labels[worst] if labels else systems[grammar[worst]].name
+            raise LSystemError(
+                f"{label}: the L-system grows to {int(counts[worst]):,} symbols at iteration {it + 1} "
+                f"({total:,} for all plants together), more than max_symbols = {max_symbols:,}; "
+                "use fewer iterations or raise the cap")
+        new_offsets = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+        new_sym = np.empty(total, np.int32)
+        new_par = np.empty((total, MAX_PARAMS))
+        new_npar = np.empty(total, np.int8)
+        k.write_step(sym, par, npar, offsets, grammar, seeds, active, it, g["first"], g["count"], g["pred_npar"],
+                     g["weight"], g["cond"], g["succ"], g["succ_sym"], g["succ_npar"], g["succ_expr"], g["op"],
+                     g["arg"], new_offsets, new_sym, new_par, new_npar)
+        offsets, sym, par, npar = new_offsets, new_sym, new_par, new_npar
+    action = np.stack([s.action_table for s in systems]) if systems else np.zeros((0, N_SYMBOLS), np.int8)
+    return Strings(offsets, sym, par, npar, grammar, action)
+
+
+@dataclass
+class Geometry:
+    """Turtle output of many plants; per-plant slices by ``seg_offsets`` and ``leaf_offsets``.
+
+    Positions are in each plant's own frame (its base at the origin); ``seg_parent`` and
+    ``leaf_parent`` are indices within the plant (−1: none).
+    """
+
+    seg_offsets: np.ndarray
+    seg_start: np.ndarray     # (S, 3)
+    seg_end: np.ndarray       # (S, 3)
+    seg_width: np.ndarray     # (S,) the turtle's width (a radius, metres for plants)
+    seg_order: np.ndarray     # (S,) branch order: open brackets
+    seg_depth: np.ndarray     # (S,) segments from the base, itself included
+    seg_parent: np.ndarray    # (S,)
+    leaf_offsets: np.ndarray
+    leaf_pos: np.ndarray
+    leaf_dir: np.ndarray
+    leaf_up: np.ndarray
+    leaf_size: np.ndarray
+    leaf_parent: np.ndarray
+
+    def plant(self, p: int) -> dict:
+        """The arrays of plant ``p`` (views)."""
+        a, b = self.seg_offsets[p], self.seg_offsets[p + 1]
+        c, d = self.leaf_offsets[p], self.leaf_offsets[p + 1]
+        return {"start": self.seg_start[a:b], "end": self.seg_end[a:b], "width": self.seg_width[a:b],
+                "order": self.seg_order[a:b], "depth": self.seg_depth[a:b], "parent": self.seg_parent[a:b],
+                "leaf_pos": self.leaf_pos[c:d], "leaf_dir": self.leaf_dir[c:d], "leaf_up": self.leaf_up[c:d],
+                "leaf_size": self.leaf_size[c:d], "leaf_parent": self.leaf_parent[c:d]}
+
+
+#: the turtle's starting frame for plants: heading up, left west→… (H × L = U)
+UPRIGHT = (np.array([0.0, 0.0, 1.0]), np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0]))
+#: the frame for plane curves in x–y: heading east, left north, up out of the plane
+PLANAR = (np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0]), np.array([0.0, 0.0, 1.0]))
+
+
+def interpret_many(strings: Strings, *, step, angle_deg, width=0.0, width_factor: float = 0.7,
+                   frame=UPRIGHT) -> Geometry:
+    """Turtle geometry of every plant; ``step``, ``angle_deg``, ``width`` per plant or scalar."""
+    from .kernels import turtle as t
+
+    plants = strings.grammar.size
+    per_plant = [np.broadcast_to(np.asarray(v, np.float64), (plants,)).copy() for v in (step, angle_deg, width)]
+    n_seg = np.empty(plants, np.int64)
+    n_leaf = np.empty(plants, np.int64)
+    deepest = np.empty(plants, np.int64)
+    t.count_geometry(strings.sym, strings.offsets, strings.grammar, strings.action, n_seg, n_leaf, deepest)
+    seg_offsets = np.concatenate([[0], np.cumsum(n_seg)]).astype(np.int64)
+    leaf_offsets = np.concatenate([[0], np.cumsum(n_leaf)]).astype(np.int64)
+    S, L = int(seg_offsets[-1]), int(leaf_offsets[-1])
+    out = Geometry(seg_offsets, np.empty((S, 3)), np.empty((S, 3)), np.empty(S), np.empty(S, np.int64),
+                   np.empty(S, np.int64), np.empty(S, np.int64), leaf_offsets, np.empty((L, 3)), np.empty((L, 3)),
+                   np.empty((L, 3)), np.empty(L), np.empty(L, np.int64))
+    h, lv, u = (np.asarray(v, np.float64) for v in frame)
+    t.interpret(strings.sym, strings.par, strings.npar, strings.offsets, strings.grammar, strings.action,
+                per_plant[0], per_plant[1], per_plant[2], float(width_factor), h, lv, u, seg_offsets,
+                leaf_offsets, deepest, out.seg_start, out.seg_end, out.seg_width, out.seg_order, out.seg_depth,
+                out.seg_parent, out.leaf_pos, out.leaf_dir, out.leaf_up, out.leaf_size, out.leaf_parent)
+    return out

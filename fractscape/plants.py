@@ -1,0 +1,283 @@
+"""The species library and the paper's arbor/shrub model as parametric L-system productions.
+
+The paper's branching model (II.C) for one plant variant:
+
+* branch length L_k = L₀ · r^k (eq. (7)), k = 0 the trunk; a branch shorter than L_min
+  is not grown, so the last level is K = ⌊ln(L_min/L₀) / ln r⌋;
+* branch angle θ = θ₀ + δ·ξ, ξ uniform on [−1, 1] (eq. (8)), drawn per branch;
+* ecological adjustment θ_eco = θ + k_eco · (D_terrain − 1.3) (eq. (8-1)) and terrain–slope
+  coordination θ₀ → θ₀ + k · (α − α₀) (eq. (14)); both shift θ₀ by one per-plant offset
+  Δθ = k·(α − α₀) + k_eco·(D − 1.3), so θ = θ₀ + Δθ + δ·ξ;
+* branches per node M_k = M₀ · (1 + k·β) (eq. (9)), rounded half up and capped at M_max.
+
+As productions (one per level j, so that M_j children can be written out)::
+
+    A(k, l) : k == j -> F(l) /(137.5) [/(0·360/M_j) &(θ₀ + Δθ + δ·rand()) A(k+1, l·r)] … (M_j times)
+    A(k, l) : k == K -> F(l) L(leaf)
+
+with the axiom A(0, L₀). The roll of 137.5° (the golden angle) between levels keeps the
+branches of successive levels from lining up. Radii follow the pipe model
+(:func:`fractscape.kernels.turtle.pipe_radii`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+LIBRARY_FILE = Path(__file__).resolve().parent / "data" / "species.yaml"
+GOLDEN_ANGLE_DEG = 137.50776405003785
+#: the paper's silhouette dimensions (III.B.2)
+TARGET_DIMENSION = {"arbor": 1.3, "shrub": 1.6}
+#: keys every plant species needs; lawn and ground cover need only their colour
+PLANT_KEYS = ("kind", "drought_tolerant", "l0_m", "r", "lmin_m", "theta0_deg", "delta_deg", "m0", "beta",
+              "m_max", "canopy_m2", "ideal_slope_deg", "tip_radius_m", "leaf_size_m", "bark_colour", "leaf_colour")
+AREA_KEYS = ("kind", "leaf_colour")
+
+
+@lru_cache(maxsize=1)
+def library() -> dict:
+    """The shipped species library: name → SpeciesConfig (validated like a project file)."""
+    from .config.fields import section_list
+    from .config.model import SpeciesConfig
+    from .config.validate import build
+    from .config.yaml_loader import parse_document
+
+    @dataclass(frozen=True)
+    class Library:
+        species: tuple = section_list(SpeciesConfig, "species", max_items=1000)
+
+    doc = parse_document(LIBRARY_FILE.read_bytes(), file=str(LIBRARY_FILE))
+    config, _ = build(Library, doc)
+    return {s.name: s for s in config.species}
+
+
+def required_keys(kind: str | None) -> tuple[str, ...]:
+    return AREA_KEYS if kind in ("lawn", "groundcover") else PLANT_KEYS
+
+
+def merge_species(entry) -> object:
+    """A project's species entry over the library entry of the same name (given keys win)."""
+    base = library().get(entry.name)
+    if base is None:
+        return entry
+    given = {f.name: getattr(entry, f.name) for f in dataclasses.fields(entry)
+             if getattr(entry, f.name) is not None}
+    return dataclasses.replace(base, **given)
+
+
+def species_problems(entries) -> list:
+    """Rule for ``vegetation.species``: known or complete, and each name once."""
+    out = []
+    seen = set()
+    for i, entry in enumerate(entries):
+        if entry.name in seen:
+            out.append((("species", i, "name"), f"{entry.name!r} is listed twice"))
+        seen.add(entry.name)
+        merged = merge_species(entry)
+        missing = [k for k in required_keys(merged.kind) if getattr(merged, k) is None]
+        if missing:
+            known = ", ".join(sorted(library()))
+            out.append((("species", i), f"{entry.name!r} is not in the species library ({known}); a new "
+                                        f"species needs {', '.join(missing)}"))
+    return out
+
+
+def resolved_species(config) -> list:
+    """The species a vegetation section plants, library values filled in."""
+    entries = config.species or tuple(library().values())
+    return [merge_species(e) for e in entries]
+
+
+def srgb_hex_to_linear(colour: str) -> np.ndarray:
+    """'#rrggbb' (sRGB) → linear RGB floats (IEC 61966-2-1), the values glTF colours hold."""
+    c = np.array([int(colour[i:i + 2], 16) for i in (1, 3, 5)]) / 255.0
+    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+
+
+def branches_per_level(m0: int, beta: float, m_max: int, levels: int) -> list[int]:
+    """M_k = M₀ · (1 + k·β) of eq. (9), rounded half up (⌊x + ½⌋), at least 1, at most M_max."""
+    return [max(1, min(m_max, int(math.floor(m0 * (1.0 + k * beta) + 0.5)))) for k in range(levels)]
+
+
+def last_level(l0: float, r: float, lmin: float) -> int:
+    """K, the last k with L_k = L₀·r^k ≥ L_min (eq. (7)'s stopping rule); 0 if the trunk is short."""
+    if l0 < lmin:
+        return 0
+    return int(math.floor(math.log(lmin / l0) / math.log(r) + 1e-12))
+
+
+@dataclass(frozen=True)
+class VariantParams:
+    """The drawn parameters of one grown plant variant (recorded in the report)."""
+
+    species: str
+    kind: str
+    variant: int
+    angle_class: int
+    seed: int
+    l0_m: float
+    r: float
+    lmin_m: float
+    theta0_deg: float
+    delta_deg: float
+    m0: int
+    beta: float
+    m_max: int
+    delta_theta_deg: float       # Δθ of eq. (8-1) + (14) at the centre of its angle class
+    leaf_size_m: float
+    tip_radius_m: float
+
+    @property
+    def levels(self) -> int:
+        return last_level(self.l0_m, self.r, self.lmin_m)
+
+    @property
+    def branches(self) -> list[int]:
+        """M_k for k = 0 … K − 1 (the trunk's M₀ first)."""
+        return branches_per_level(self.m0, self.beta, self.m_max, self.levels)
+
+    def lsystem(self):
+        """The variant as a parametric L-system (module docstring)."""
+        from .lsystem import LSystem
+
+        theta = f"{self.theta0_deg + self.delta_theta_deg!r} + {self.delta_deg!r} * rand()"
+        productions = []
+        for j, m in enumerate(self.branches):
+            children = "".join(f"[/({i * 360.0 / m!r}) &({theta}) A(k + 1, l * {self.r!r})]" for i in range(m))
+            productions.append(f"A(k, l) : k == {j} -> F(l) /({GOLDEN_ANGLE_DEG!r}) {children}")
+        productions.append(f"A(k, l) : k == {self.levels} -> F(l) L({self.leaf_size_m!r})")
+        return LSystem(f"A(0, {self.l0_m!r})", productions, name=self.species)
+
+    def expected_segments(self) -> list[int]:
+        """Branches per level k = 0 … K: 1, M₀, M₀·M₁, … (the closed form of eq. (9)'s tree)."""
+        counts = [1]
+        for m in self.branches:
+            counts.append(counts[-1] * m)
+        return counts
+
+
+def draw_variant(species, *, variant: int, angle_class: int, delta_theta_deg: float, seed: int) -> VariantParams:
+    """Draw one variant's parameters uniformly from the species' ranges (hash-keyed by ``seed``)."""
+    from ._rng import uniform_py
+
+    def pick(key: str, slot: int) -> float:
+        lo, hi = getattr(species, key)
+        return lo + (hi - lo) * uniform_py(seed, 0x5BEC, slot, 0)
+
+    m_lo, m_hi = species.m0
+    m_choices = list(range(int(math.ceil(m_lo)), int(math.floor(m_hi)) + 1)) or [int(round(m_lo))]
+    m0 = m_choices[min(len(m_choices) - 1, int(pick("m0", 6) - m_lo) if m_hi > m_lo else 0)]
+    return VariantParams(
+        species=species.name, kind=species.kind, variant=variant, angle_class=angle_class, seed=seed,
+        l0_m=pick("l0_m", 1), r=pick("r", 2), lmin_m=pick("lmin_m", 3), theta0_deg=pick("theta0_deg", 4),
+        delta_deg=pick("delta_deg", 5), m0=m0, beta=pick("beta", 7), m_max=species.m_max,
+        delta_theta_deg=delta_theta_deg, leaf_size_m=species.leaf_size_m, tip_radius_m=species.tip_radius_m)
+
+
+@dataclass
+class GrownVariant:
+    """A variant's geometry (plant frame: x east, y north, z up, base at the origin) and measures."""
+
+    params: VariantParams
+    seg_start: np.ndarray
+    seg_end: np.ndarray
+    radius: np.ndarray            # pipe-model radius of each segment, metres
+    end_radius: np.ndarray        # radius at the segment's far end (its thickest child's, or its own)
+    depth: np.ndarray
+    order: np.ndarray
+    leaf_pos: np.ndarray
+    leaf_dir: np.ndarray
+    leaf_up: np.ndarray
+    height_m: float = 0.0
+    canopy_area_m2: float = 0.0
+    canopy_radius_m: float = 0.0
+    silhouette: dict | None = None
+
+    def segments_per_level(self) -> list[int]:
+        return np.bincount(self.depth - 1, minlength=self.params.levels + 1).tolist()
+
+
+def grow_variants(variants: list[VariantParams], *, max_symbols: int, check_stop=None) -> list[GrownVariant]:
+    """Derive, interpret and measure every variant at once (Numba, ``prange`` over plants)."""
+    from .kernels.turtle import pipe_radii
+    from .lsystem import UPRIGHT, derive_many, interpret_many
+
+    if not variants:
+        return []
+    systems = [v.lsystem() for v in variants]
+    strings = derive_many(systems, np.arange(len(variants)), [v.levels + 1 for v in variants],
+                          [v.seed for v in variants], max_symbols=max_symbols, check_stop=check_stop,
+                          labels=[f"vegetation species {v.species!r} (variant {v.variant})" for v in variants])
+    geometry = interpret_many(strings, step=1.0, angle_deg=0.0, frame=UPRIGHT)
+    radius = np.empty(geometry.seg_start.shape[0])
+    pipe_radii(geometry.seg_offsets, geometry.seg_parent, np.array([v.tip_radius_m for v in variants]), radius)
+    grown = []
+    for p, params in enumerate(variants):
+        g = geometry.plant(p)
+        a = geometry.seg_offsets[p]
+        r = radius[a:a + len(g["start"])]
+        end_r = np.full_like(r, 0.0)
+        # a segment ends as thick as its thickest child, so tubes taper smoothly
+        np.maximum.at(end_r, g["parent"][g["parent"] >= 0], r[g["parent"] >= 0])
+        end_r = np.where(end_r > 0, end_r, r * 0.7)
+        grown.append(_measure(GrownVariant(params, g["start"].copy(), g["end"].copy(), r, end_r, g["depth"].copy(),
+                                           g["order"].copy(), g["leaf_pos"].copy(), g["leaf_dir"].copy(),
+                                           g["leaf_up"].copy())))
+    return grown
+
+
+def _measure(v: GrownVariant) -> GrownVariant:
+    from scipy.spatial import ConvexHull
+
+    half = 0.5 * v.params.leaf_size_m
+    points = np.concatenate([v.seg_start, v.seg_end, v.leaf_pos + v.leaf_dir * 2 * half])
+    v.height_m = float(points[:, 2].max())
+    xy = points[:, :2]
+    if v.params.leaf_size_m > 0 and len(v.leaf_pos):
+        # the leaf cards widen the crown by half a card on every side
+        ring = np.stack([np.cos(np.linspace(0, 2 * np.pi, 8, endpoint=False)),
+                         np.sin(np.linspace(0, 2 * np.pi, 8, endpoint=False))], axis=1) * half
+        xy = (v.leaf_pos[:, None, :2] + ring[None]).reshape(-1, 2)
+        xy = np.concatenate([xy, points[:, :2]])
+    try:
+        v.canopy_area_m2 = float(ConvexHull(xy).volume)
+    except Exception:          # all points on a line (a single stem): no area
+        v.canopy_area_m2 = 0.0
+    v.canopy_radius_m = math.sqrt(v.canopy_area_m2 / math.pi)
+    v.silhouette = silhouette_dimension(v)
+    return v
+
+
+SILHOUETTE_PIXELS = 512
+
+
+def silhouette_dimension(v: GrownVariant, *, pixels: int = SILHOUETTE_PIXELS) -> dict:
+    """Box-counting dimension (eq. (13)) of the plant's side view (x–z) drawn as 1-pixel lines.
+
+    The plant's larger extent spans ``pixels``; boxes of 2 … pixels/8 pixels (powers of two),
+    so the fit spans the branching structure, not the pixel grid or the whole outline.
+    """
+    from .analysis.dimension import box_counting_dimension
+    from .kernels.raster import draw_lines
+
+    pts = np.concatenate([v.seg_start, v.seg_end])
+    lo = pts[:, [0, 2]].min(axis=0)
+    extent = float(max(np.ptp(pts[:, 0]), np.ptp(pts[:, 2]), 1e-9))
+    scale = (pixels - 1) / extent
+    mask = np.zeros((pixels, pixels), dtype=bool)
+    x0 = (v.seg_start[:, 0] - lo[0]) * scale
+    x1 = (v.seg_end[:, 0] - lo[0]) * scale
+    z0 = (pixels - 1) - (v.seg_start[:, 2] - lo[1]) * scale
+    z1 = (pixels - 1) - (v.seg_end[:, 2] - lo[1]) * scale
+    draw_lines(mask, x0, z0, x1, z1)
+    sizes = np.array([2 ** k for k in range(1, int(math.log2(pixels // 8)) + 1)])
+    result = box_counting_dimension(mask, sizes=sizes)
+    return {"dimension": float(result.dimension), "r_squared": float(result.r2),
+            "box_px": [int(sizes[0]), int(sizes[-1])], "image_px": pixels,
+            "target": TARGET_DIMENSION.get(v.params.kind)}
