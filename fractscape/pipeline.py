@@ -38,8 +38,9 @@ from .io.report import REPORT_FORMAT_VERSION, file_digest, write_report
 from .resources import check_memory
 from .stages.materials import ALBEDO_LINEAR, MATERIALS, MaterialsStage
 from .stages.terrain import TerrainStage
+from .stages.vegetation import VegetationStage
 
-STAGES = (TerrainStage(), MaterialsStage())
+STAGES = (TerrainStage(), MaterialsStage(), VegetationStage())
 
 SLOPE_CLASS_COLOURS = ["#2b8a3e", "#8ccf6f", "#f2e394", "#e8913a", "#b0302a"]
 
@@ -56,6 +57,7 @@ class Context:
     metrics: dict[str, dict] = field(default_factory=dict)
     timings_s: dict[str, float] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)   # found while generating (not config warnings)
+    objects: dict = field(default_factory=dict)         # non-grid results (the placed plants)
     _derived: dict = field(default_factory=dict)
 
     def derived(self, key: str, make: Callable[[], object]):
@@ -100,6 +102,16 @@ def _write_height_y_exr(ctx: Context, path: Path) -> None:
               compression=ctx.config.output.exr_compression, threads=ctx.threads)
 
 
+def _preview_plants(ctx: Context) -> dict | None:
+    plants = ctx.objects.get("plants")
+    if plants is None:
+        return None
+    colour = {name: s.leaf_colour for name, s in plants.species_info.items()}
+    return {"x": plants.x, "y": plants.y, "radius": [plants.variants[v].canopy_radius_m for v in plants.variant],
+            "colour": [colour[n] for n in plants.species],
+            "legend": {f"{n} ({plants.species.count(n)})": colour[n] for n in colour if n in set(plants.species)}}
+
+
 def _write_preview(ctx: Context, path: Path) -> None:
     c, m = ctx.config, ctx.metrics["terrain"]
     slope = m["slope_deg"]
@@ -110,7 +122,7 @@ def _write_preview(ctx: Context, path: Path) -> None:
         title=f"{c.name} — {ctx.grid.width_m:g} × {ctx.grid.depth_m:g} m, cell {ctx.grid.cell_size_m:g} m",
         subtitle=(f"elevation {m['height_m']['min']:.2f}–{m['height_m']['max']:.2f} m · slope p50 "
                   f"{slope['p50']:.1f}°, p95 {slope['p95']:.1f}° · {100 * slope['share_under_8']:.0f} % "
-                  f"under 8° · seed {c.seed}"))
+                  f"under 8° · seed {c.seed}"), plants=_preview_plants(ctx))
 
 
 def _albedo(ctx: Context) -> np.ndarray:
@@ -145,11 +157,7 @@ def _write_mesh(ctx: Context, path: Path) -> dict:
     if budget is not None and len(mesh.faces) > budget:
         ctx.warnings.append(f"output.mesh_max_triangles: decimation stopped at {len(mesh.faces)} triangles, "
                             f"above the budget of {budget} (the outline needs them)")
-    c = ctx.config
-    write_glb(path, mesh, extras={"fractscape_version": __version__, "project": c.name, "seed": str(c.seed),
-                                  "config_sha256": ctx.project.sha256, "frame": "X east, Y up, Z south; metres",
-                                  "origin_m": list(ctx.grid.origin_m), "crs": c.site.crs},
-              generator=f"fractscape {__version__}")
+    write_glb(path, mesh, extras=_glb_extras(ctx), generator=f"fractscape {__version__}")
     return {"vertices": int(len(mesh.vertices)), "triangles": int(len(mesh.faces)),
             "decimated": bool(len(mesh.faces) < 2 * (ctx.grid.rows - 1) * (ctx.grid.columns - 1)),
             "frame": "X east, Y up, Z south (glTF); metres; vertices at cell centres"}
@@ -203,6 +211,85 @@ def _write_unreal(ctx: Context, path: Path) -> dict:
             **unreal_scales(g.width_m, g.depth_m, size, q[1], q[2])}
 
 
+def _glb_extras(ctx: Context) -> dict:
+    c = ctx.config
+    return {"fractscape_version": __version__, "project": c.name, "seed": str(c.seed),
+            "config_sha256": ctx.project.sha256, "frame": "X east, Y up, Z south; metres",
+            "origin_m": list(ctx.grid.origin_m), "crs": c.site.crs}
+
+
+def _write_vegetation_glb(ctx: Context, path: Path) -> dict:
+    from .io.vegetation_gltf import plant_mesh, write_vegetation_glb
+    from .plants import srgb_hex_to_linear
+    from .stages.vegetation import variant_name
+
+    plants = ctx.objects["plants"]
+    variants = []
+    for v in plants.variants:
+        s = plants.species_info[v.params.species]
+        mesh = plant_mesh(v.seg_start, v.seg_end, v.radius, v.end_radius, v.leaf_pos, v.leaf_dir, v.leaf_up,
+                          leaf_size_m=v.params.leaf_size_m, bark_rgb_linear=srgb_hex_to_linear(s.bark_colour),
+                          leaf_rgb_linear=srgb_hex_to_linear(s.leaf_colour))
+        variants.append({"name": variant_name(v.params), "mesh": mesh,
+                         "material": {"name": v.params.species, "roughness": 0.9, "double_sided": True},
+                         "extras": {"species": v.params.species, "seed": str(v.params.seed),
+                                    "height_m": v.height_m, "canopy_area_m2": v.canopy_area_m2}})
+    table = {
+        "variant": plants.variant, "position_m": np.stack([plants.x, plants.y, plants.z], axis=-1),
+        "yaw_rad": plants.yaw_rad, "name": [f"plant_{i + 1:05d}" for i in range(len(plants))],
+        "extras": [{"id": i + 1, "species": n} for i, n in enumerate(plants.species)]}
+    info = write_vegetation_glb(path, variants, table, extras=_glb_extras(ctx), generator=f"fractscape {__version__}")
+    return {**info, "instancing": "plants are nodes sharing one mesh per variant (no EXT_mesh_gpu_instancing)"}
+
+
+PLANT_COLUMNS = ["id", "species", "x_m", "y_m", "z_m", "height_m", "canopy_radius_m", "rotation_deg", "zone",
+                 "variant", "slope_deg", "delta_theta_deg"]
+
+
+def _write_plants_csv(ctx: Context, path: Path) -> dict:
+    from .io.tables import write_csv
+
+    write_csv(path, ctx.metrics["vegetation"]["plant_table"], PLANT_COLUMNS)
+    return {"rows": len(ctx.objects["plants"]), "frame": "site metres: x east, y north; z terrain height at the base",
+            "rotation": "degrees counter-clockwise from east, seen from above"}
+
+
+SCHEDULE_COLUMNS = ["zone", "species", "botanical_name", "kind", "count", "area_m2", "mean_height_m",
+                    "mean_canopy_m2", "drought_tolerant"]
+
+
+def planting_schedule(ctx: Context) -> list[dict]:
+    """Count per species per zone (arbors, shrubs) and area per lawn / ground cover: the nursery list."""
+    plants = ctx.objects["plants"]
+    rows = []
+    for zone in sorted(set(plants.zone)) or ["site"]:
+        for s in ctx.objects["species"]:
+            if s.kind in ("lawn", "groundcover"):
+                continue
+            pick = [i for i in range(len(plants)) if plants.species[i] == s.name and plants.zone[i] == zone]
+            if not pick:
+                continue
+            grown = [plants.variants[plants.variant[i]] for i in pick]
+            rows.append({"zone": zone, "species": s.name, "botanical_name": s.botanical_name, "kind": s.kind,
+                         "count": len(pick), "mean_height_m": round(float(np.mean([g.height_m for g in grown])), 2),
+                         "mean_canopy_m2": round(float(np.mean([g.canopy_area_m2 for g in grown])), 2),
+                         "drought_tolerant": bool(s.drought_tolerant)})
+    for s in ctx.objects["species"]:
+        if s.kind in ("lawn", "groundcover"):
+            rows.append({"zone": "site", "species": s.name, "botanical_name": s.botanical_name, "kind": s.kind,
+                         "area_m2": round(ctx.metrics["vegetation"]["areas_m2"].get(s.name, 0.0), 1),
+                         "drought_tolerant": bool(s.drought_tolerant)})
+    return rows
+
+
+def _write_schedule(ctx: Context, path: Path) -> dict:
+    from .io.tables import write_csv
+
+    rows = planting_schedule(ctx)
+    write_csv(path, rows, SCHEDULE_COLUMNS)
+    return {"rows": len(rows)}
+
+
 @dataclass(frozen=True)
 class Output:
     name: str
@@ -229,6 +316,13 @@ OUTPUTS = (
            _write_albedo, enabled=lambda config: config.output.maps),
     Output("terrain.glb", "mesh", "glTF 2.0 terrain mesh, metres, Y up, albedo texture",
            _write_mesh, enabled=lambda config: config.output.mesh),
+    Output("vegetation.glb", "vegetation_mesh",
+           "glTF 2.0 plants: one mesh per grown variant, one node per plant (metres, Y up)",
+           _write_vegetation_glb, enabled=lambda config: config.vegetation.enabled),
+    Output("plants.csv", "plant_table", "one row per plant: species, position, height, canopy, rotation, zone",
+           _write_plants_csv, enabled=lambda config: config.vegetation.enabled),
+    Output("planting_schedule.csv", "planting_schedule", "count per species per zone, lawn and ground cover areas",
+           _write_schedule, enabled=lambda config: config.vegetation.enabled),
     Output("height16.png", "heightmap_png16", "16-bit greyscale heightmap, range in the report",
            _write_png16, enabled=lambda config: config.output.heightmap_png16),
     Output("height.r16", "heightmap_raw", "raw little-endian uint16 heightmap, range in the report",

@@ -30,6 +30,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .config.model import PLANT_KINDS  # noqa: F401  (re-exported for the stage)
+
 LIBRARY_FILE = Path(__file__).resolve().parent / "data" / "species.yaml"
 GOLDEN_ANGLE_DEG = 137.50776405003785
 #: the paper's silhouette dimensions (III.B.2)

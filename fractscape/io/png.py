@@ -19,7 +19,8 @@ def _elevation_cmap():
 
 def write_preview(path: str | Path, *, height: np.ndarray, classes: np.ndarray,
                   class_labels: list[str], class_colours: list[str], cell_size_m: float,
-                  title: str, subtitle: str = "", vertical_exaggeration: float = 2.0) -> None:
+                  title: str, subtitle: str = "", vertical_exaggeration: float = 2.0,
+                  plants: dict | None = None) -> None:
     """Write a two-panel preview PNG.
 
     Parameters
@@ -27,6 +28,9 @@ def write_preview(path: str | Path, *, height: np.ndarray, classes: np.ndarray,
     height : ndarray (rows, cols), metres, row 0 north
     classes : ndarray (rows, cols) of int, index into ``class_labels``
     class_labels, class_colours : one per class; the legend shows each class's share
+    plants : dict, optional
+        Canopies drawn on the elevation panel: ``x``, ``y``, ``radius`` (metres, arrays),
+        ``colour`` (one '#rrggbb' per plant) and ``legend`` ({label: colour}).
     cell_size_m : float
         Cell edge in metres (sets the axes and the hillshade's true gradients).
     """
@@ -58,6 +62,19 @@ def write_preview(path: str | Path, *, height: np.ndarray, classes: np.ndarray,
     bar = fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax_h, shrink=0.85)
     bar.set_label("elevation (m)")
     ax_h.set_title(f"Elevation, hillshade ×{vertical_exaggeration:g}", fontsize=10)
+    if plants is not None and len(plants["x"]):
+        from matplotlib.collections import PatchCollection
+        from matplotlib.patches import Circle
+
+        circles = [Circle((x, y), r) for x, y, r in zip(plants["x"], plants["y"], plants["radius"])]
+        ax_h.add_collection(PatchCollection(circles, facecolors=plants["colour"], edgecolors="0.1",
+                                            linewidths=0.3, alpha=0.85))
+        ax_h.set_xlim(0.0, width_m)
+        ax_h.set_ylim(0.0, depth_m)
+        ax_h.legend(handles=[Patch(facecolor=c, edgecolor="0.3", label=label)
+                             for label, c in plants["legend"].items()],
+                    loc="upper left", bbox_to_anchor=(0.0, -0.12), ncol=3, fontsize=7, frameon=False,
+                    title="plants (canopy to scale)", title_fontsize=7)
 
     n = len(class_labels)
     ax_c.imshow(classes, extent=extent, origin="upper", interpolation="nearest",

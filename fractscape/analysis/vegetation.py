@@ -1,0 +1,41 @@
+"""Vegetation measures: coverage (paper eq. (10)) and species diversity (paper Table 5)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def coverage_sum(canopy_areas_m2, total_area_m2: float) -> float:
+    """C = Σ S_i / S_total of eq. (10), as the paper writes it: overlaps count twice (can exceed 1)."""
+    return float(np.sum(canopy_areas_m2) / total_area_m2) if total_area_m2 > 0 else 0.0
+
+
+def coverage_union(cover_share: np.ndarray, weights: np.ndarray | None = None) -> float:
+    """Share of the ground under at least one canopy (overlaps once): the mean of the
+    per-cell canopy cover, over the cells where ``weights`` (a zone mask) is set."""
+    if weights is None:
+        return float(cover_share.mean())
+    total = float(weights.sum())
+    return float((cover_share * weights).sum() / total) if total > 0 else 0.0
+
+
+def shannon_index(counts) -> dict:
+    """Shannon diversity H = −Σ pᵢ ln pᵢ over individuals per species, with richness and evenness.
+
+    Returns H in nats and in bits (log₂), species richness S (species with at least one
+    plant) and Pielou's evenness J = H / ln S (undefined, None, for S < 2). The paper's
+    H ≈ 2.87 (Table 5) for at most 8 species can only be bits: ln 8 ≈ 2.08 (docs/vegetation.md).
+
+    >>> round(shannon_index([10, 10, 10, 10])["bits"], 6)
+    2.0
+    """
+    c = np.asarray([n for n in counts if n > 0], dtype=np.float64)
+    richness = int(c.size)
+    if richness == 0:
+        return {"nats": 0.0, "bits": 0.0, "richness": 0, "evenness": None, "individuals": 0}
+    p = c / c.sum()
+    h = float(-(p * np.log(p)).sum())
+    return {"nats": h, "bits": h / math.log(2.0), "richness": richness,
+            "evenness": h / math.log(richness) if richness > 1 else None, "individuals": int(c.sum())}

@@ -1,0 +1,103 @@
+"""Blue-noise plant placement: hash-keyed candidates, greedy Poisson-disk acceptance, canopy cover.
+
+Candidates are one jittered point per cell of a fine lattice, each carrying uniform
+deviates keyed by (seed, lattice row, lattice column, slot), so any tile of the lattice can
+be made alone. Acceptance walks the candidates in the order of their priority deviate and
+keeps one when no kept plant stands closer than ``factor · (rᵢ + rⱼ)`` (a Poisson-disk
+set with per-species radii; Bridson-style dart throwing made order-independent of
+threads by the fixed priority order). Each kept plant stamps its canopy disk into a
+sub-cell cover raster, and acceptance stops once ``target`` sub-cells are covered.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import prange
+
+from .._jit import helper, kernel
+from .._rng import hash4, uniform01
+
+N_DEVIATES = 8       # x jitter, y jitter, keep, category, species, variant, priority, yaw
+
+
+@kernel(parallel=True)
+def candidate_deviates(lattice_rows, lattice_cols, seed, out):
+    """``out[i * lattice_cols + j, k]`` = uniform deviate k of lattice cell (i, j)."""
+    for i in prange(lattice_rows):
+        for j in range(lattice_cols):
+            n = i * lattice_cols + j
+            for k in range(N_DEVIATES):
+                out[n, k] = uniform01(hash4(seed, 0x504C_0000 + k, i, j))
+
+
+@helper()
+def stamp_disk(cover, px, py, r, depth_m, sub_m):
+    """Set the sub-cells of ``cover`` whose centres lie within r of (px, py); returns how many were new."""
+    sub_rows, sub_cols = cover.shape
+    c0 = max(0, int((px - r) / sub_m))
+    c1 = min(sub_cols - 1, int((px + r) / sub_m))
+    r0 = max(0, int((depth_m - py - r) / sub_m))
+    r1 = min(sub_rows - 1, int((depth_m - py + r) / sub_m))
+    new = 0
+    for rr in range(r0, r1 + 1):
+        cy = depth_m - (rr + 0.5) * sub_m
+        for cc in range(c0, c1 + 1):
+            cx = (cc + 0.5) * sub_m
+            if cover[rr, cc] == 0 and (cx - px) ** 2 + (cy - py) ** 2 <= r * r:
+                cover[rr, cc] = 1
+                new += 1
+    return new
+
+
+@kernel()
+def accept_plants(x, y, radius, order, factor, bucket_m, width_m, depth_m, cover, sub_m, target, accepted):
+    """Greedy Poisson-disk acceptance in ``order`` with canopy stamping; returns covered sub-cells.
+
+    ``cover`` (rows·s, cols·s) uint8, row 0 north; a plant of canopy radius r at (x, y)
+    covers the sub-cells whose centres lie within r of it. Stops when ``target`` sub-cells
+    are covered (target ≤ 0: never stops early).
+    """
+    nbx = max(1, int(math.ceil(width_m / bucket_m)))
+    nby = max(1, int(math.ceil(depth_m / bucket_m)))
+    head = np.full(nbx * nby, -1, dtype=np.int64)
+    nxt = np.full(x.size, -1, dtype=np.int64)
+    covered = 0
+    for n in range(order.size):
+        i = order[n]
+        bx = min(nbx - 1, int(x[i] / bucket_m))
+        by = min(nby - 1, int(y[i] / bucket_m))
+        ok = True
+        for qy in range(max(0, by - 1), min(nby, by + 2)):
+            for qx in range(max(0, bx - 1), min(nbx, bx + 2)):
+                j = head[qy * nbx + qx]
+                while j >= 0:
+                    d = factor * (radius[i] + radius[j])
+                    if (x[i] - x[j]) ** 2 + (y[i] - y[j]) ** 2 < d * d:
+                        ok = False
+                        break
+                    j = nxt[j]
+                if not ok:
+                    break
+            if not ok:
+                break
+        if not ok:
+            continue
+        accepted[i] = True
+        b = by * nbx + bx
+        nxt[i] = head[b]
+        head[b] = i
+        covered += stamp_disk(cover, x[i], y[i], radius[i], depth_m, sub_m)
+        if target > 0 and covered >= target:
+            break
+    return covered
+
+
+@kernel()
+def stamp_disks(x, y, radius, depth_m, cover, sub_m):
+    """Stamp canopy disks (as in :func:`accept_plants`) into ``cover``; returns the sub-cells set."""
+    covered = 0
+    for i in range(x.size):
+        covered += stamp_disk(cover, x[i], y[i], radius[i], depth_m, sub_m)
+    return covered
