@@ -1,6 +1,6 @@
 # Project A of the paper (Table 2): renovation of an old residential community,
 # 8,200 m², 320 households. Core demands: functional upgrading, ecological restoration.
-# Later releases add its zones, vegetation and water to this file.
+# Later releases add its zones and water to this file.
 name: "Community A - old residential community (renovation)"
 seed: 20240101
 
@@ -31,3 +31,19 @@ terrain:
     - {method: perlin, scale: meso, weight: 2.0}      # 10 m undulation, fBm
   post:
     - {op: thermal, talus_deg: 30}                # no slope above 30 degrees
+
+vegetation:
+  # Ecological restoration against a "single vegetation type" (Table 2): the paper's
+  # ecological-zone mix of 3-5 arbor and 2-3 shrub species (IV.A), placed by the slope
+  # rules of III.B.2 (arbors and lawn below 10 degrees, drought-tolerant shrubs above 25).
+  coverage: 0.35
+  species:
+    - {name: camphor, weight: 2}      # evergreen backbone
+    - {name: ginkgo}
+    - {name: zelkova}
+    - {name: japanese_maple}
+    - {name: nandina}                 # drought tolerant: the steep banks
+    - {name: pittosporum}             # drought tolerant
+    - {name: azalea}
+    - {name: zoysia_lawn}
+    - {name: mondo_grass}

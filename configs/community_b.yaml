@@ -31,3 +31,16 @@ terrain:
     - {method: perlin, scale: meso, weight: 2.0}      # 10 m undulation, fBm
   post:
     - {op: thermal, talus_deg: 30}                # no slope above 30 degrees
+
+vegetation:
+  # Cost control (Table 2): fewer, robust species and a lower canopy target; the
+  # slope rules of III.B.2 still decide where arbors and shrubs go.
+  coverage: 0.3
+  species:
+    - {name: camphor, weight: 2}
+    - {name: zelkova}
+    - {name: magnolia}
+    - {name: privet}                  # drought tolerant, cheap hedging shrub
+    - {name: boxwood}
+    - {name: zoysia_lawn}
+    - {name: mondo_grass}

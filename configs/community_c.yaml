@@ -32,3 +32,19 @@ terrain:
     - {method: perlin, scale: meso, weight: 1.5}      # 10 m undulation, fBm
   post:
     - {op: thermal, talus_deg: 28}                # no slope above 28 degrees
+
+vegetation:
+  # Quality and a "natural feel" (Table 2): the fullest mix the paper allows an
+  # ecological zone (5 arbor, 3 shrub species, IV.A) and the youth zone's 40 % cover.
+  coverage: 0.4
+  species:
+    - {name: camphor}
+    - {name: ginkgo}
+    - {name: magnolia}
+    - {name: zelkova}
+    - {name: japanese_maple}
+    - {name: nandina}
+    - {name: pittosporum}
+    - {name: azalea}
+    - {name: zoysia_lawn}
+    - {name: mondo_grass}

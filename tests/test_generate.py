@@ -52,21 +52,22 @@ def test_community_a_end_to_end(tmp_path):
     assert result.exit_code == 0, result.output
     assert sorted(p.name for p in out.iterdir()) == sorted(
         ["terrain.exr", "height_y.exr", "preview.png", "splat.png", "normal.png", "albedo.png", "terrain.glb",
-         "height16.png", "height.r16", "unity_height.r16", "unreal_height.png", "report.json"])
+         "vegetation.glb", "plants.csv", "planting_schedule.csv", "height16.png", "height.r16", "unity_height.r16", "unreal_height.png", "report.json"])
     report = check_report(out)
 
     # the EXR, read back with the OpenEXR bindings themselves
     with OpenEXR.File(str(out / "terrain.exr")) as exr:
         header = dict(exr.header())
         channels = {name: np.array(ch.pixels) for name, ch in exr.channels().items()}
-    assert set(channels) == {"height", "slope", "dimension", "material"}
+    assert set(channels) == {"height", "slope", "dimension", "material", "vegetation"}
     assert channels["height"].shape == (164, 200) and channels["height"].dtype == np.float32
     assert header["fractscape.cell_size_m"] == "0.5"
     assert header["fractscape.seed"] == "20240101"
     assert header["fractscape.width_m"] == "100.0" and header["fractscape.depth_m"] == "82.0"
     assert header["fractscape.origin_m"] == "0.0 0.0"
     assert header["fractscape.units"] == ("height=m;slope=deg;dimension=1;"
-                                          "material=index (0 grass, 1 soil, 2 stone, 3 sand)")
+                                          "material=index (0 grass, 1 soil, 2 stone, 3 sand);"
+                                          "vegetation=share of cell under canopy (0–1)")
     assert header["fractscape.version"] == report["fractscape_version"]
     assert header["compression"] == OpenEXR.ZIP_COMPRESSION
     t = report["parameters"]["terrain"]
@@ -103,7 +104,7 @@ def test_outputs_are_identical_for_one_and_two_threads(tmp_path, write_project):
         report = json.loads((out / "report.json").read_text())
         assert report["run"]["threads"] == threads
         digests.append({p.name: sha256(p) for p in out.iterdir() if p.name != "report.json"})
-    assert digests[0] == digests[1] and len(digests[0]) == 11
+    assert digests[0] == digests[1] and len(digests[0]) == 14
 
 
 def test_overrides_are_recorded_in_the_report(tmp_path, write_project):
