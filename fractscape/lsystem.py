@@ -43,7 +43,7 @@ TURTLE_ACTIONS = {"F": 1, "f": 2, "+": 3, "-": 4, "&": 5, "^": 6, "\\": 7, "/": 
 ACTION_NAMES = {"draw": 1, "move": 2, "yaw_left": 3, "yaw_right": 4, "pitch_down": 5, "pitch_up": 6,
                 "roll_left": 7, "roll_right": 8, "turn_around": 9, "push": 10, "pop": 11, "width": 12,
                 "leaf": 13, "vertical": 14}
-_TYPOGRAPHIC = str.maketrans({"−": "-", "–": "-", "∧": "^", "→": ">", " ": " "})
+_TYPOGRAPHIC = str.maketrans({"−": "-", "–": "-", "∧": "^", "→": "->", " ": " "})
 _FUNCTIONS = {"sqrt": 18, "sin": 19, "cos": 20, "abs": 21, "floor": 22, "exp": 23, "log": 24}
 _BINARY = {ast.Add: 2, ast.Sub: 3, ast.Mult: 4, ast.Div: 5, ast.Pow: 6}
 _COMPARE = {ast.Lt: 9, ast.LtE: 10, ast.Gt: 11, ast.GtE: 12, ast.Eq: 13, ast.NotEq: 14}
@@ -204,8 +204,11 @@ def parse_production(text: str, constants: dict[str, float], where: str = "produ
     if arrow and (src.find("->") < 0 or arrow.start() < src.find("->")):
         head, w_text, successor = src[:arrow.start()], arrow.group(1), src[arrow.end():]
         try:
-            weight = float(_Compiler([], constants, where).compile(w_text)[0][1]) if w_text.strip() else 1.0
-        except (IndexError, LSystemError):
+            code = _Compiler([], constants, where).compile(w_text)
+            if any(op in (OP_PARAM, OP_RAND) for op, _ in code):
+                raise LSystemError(where)
+            weight = _evaluate_python(code)
+        except (LSystemError, ArithmeticError, ValueError):
             raise LSystemError(f"{where}: the weight in -({w_text})-> must be a number") from None
         if not weight > 0 or not math.isfinite(weight):
             raise LSystemError(f"{where}: the weight in -({w_text})-> must be positive")

@@ -134,3 +134,32 @@ def koch_curve_mask(iterations, size):
             x, y = (a + t * (b - a)) * scale
             mask[size - 1 - int(round(y * 0.999 + 1)), int(round(x))] = True
     return mask
+
+
+def rewrite_text(axiom: str, rules: dict[str, str], iterations: int) -> str:
+    """Deterministic, context-free L-system rewriting on Python strings (thesis appendix style)."""
+    s = axiom
+    for _ in range(iterations):
+        s = "".join(rules.get(ch, ch) for ch in s)
+    return s
+
+
+def turtle_2d(text: str, angle_deg: float, *, draw: str = "F", move: str = "f"):
+    """Plane turtle (x east, y north, heading east): list of ((x0, y0), (x1, y1)) drawn segments."""
+    x, y, a = 0.0, 0.0, 0.0
+    stack, out = [], []
+    for ch in text:
+        if ch in draw or ch in move:
+            nx, ny = x + math.cos(math.radians(a)), y + math.sin(math.radians(a))
+            if ch in draw:
+                out.append(((x, y), (nx, ny)))
+            x, y = nx, ny
+        elif ch == "+":
+            a += angle_deg
+        elif ch == "-":
+            a -= angle_deg
+        elif ch == "[":
+            stack.append((x, y, a))
+        elif ch == "]":
+            x, y, a = stack.pop()
+    return out

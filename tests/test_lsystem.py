@@ -1,0 +1,193 @@
+"""The L-system engine: the thesis's classic systems (2.2, 4.1) against closed forms and a
+naive twin, ABOP's parametric and stochastic productions, the 3D turtle, and the cap."""
+
+import math
+
+import numpy as np
+import pytest
+
+from fractscape.lsystem import PLANAR, UPRIGHT, LSystem, LSystemError, derive_many, interpret_many
+from tests.conftest import with_threads
+from tests.naive import rewrite_text, turtle_2d
+
+KOCH = LSystem("F", ["F -> F+F--F+F"], name="Koch curve")
+QUADRATIC_KOCH = LSystem("F", ["F -> F+F-F-F+F"], name="quadratic Koch curve")
+PLANT = LSystem("X", ["X -> F+[[X]-X]-F[-FX]+X", "F -> FF"], name="fractal plant")
+TREE = LSystem("F", ["F -> F[+F][-F]"], name="fractal tree")
+CANTOR = LSystem("A", ["A -> ABA", "B -> BBB"], actions={"A": "draw", "B": "move"}, name="Cantor set")
+
+
+def count(strings, symbol):
+    return int(np.sum(strings.sym == ord(symbol)))
+
+
+@pytest.mark.parametrize("n", range(6))
+def test_classic_string_lengths_and_segment_counts_follow_their_closed_forms(n):
+    # Koch: each F becomes 8 symbols, 4 of them F
+    s = KOCH.derive(n)
+    assert s.lengths()[0] == 1 + 7 * (4 ** n - 1) // 3 and count(s, "F") == 4 ** n
+    # quadratic Koch: 9 symbols, 5 F
+    s = QUADRATIC_KOCH.derive(n)
+    assert s.lengths()[0] == 1 + 2 * (5 ** n - 1) and count(s, "F") == 5 ** n
+    # fractal tree: 9 symbols, 3 F
+    s = TREE.derive(n)
+    assert s.lengths()[0] == 1 + 4 * (3 ** n - 1) and count(s, "F") == 3 ** n
+    # fractal plant: X_n = 4^n, F_n = 3/2 (4^n − 2^n)
+    s = PLANT.derive(n)
+    assert count(s, "X") == 4 ** n and count(s, "F") == 3 * (4 ** n - 2 ** n) // 2
+    # Cantor: 3^n symbols, 2^n of them A
+    s = CANTOR.derive(n)
+    assert s.lengths()[0] == 3 ** n and count(s, "A") == 2 ** n
+
+
+@pytest.mark.parametrize("system, rules, n", [
+    (KOCH, {"F": "F+F--F+F"}, 3), (QUADRATIC_KOCH, {"F": "F+F-F-F+F"}, 3),
+    (PLANT, {"X": "F+[[X]-X]-F[-FX]+X", "F": "FF"}, 4), (TREE, {"F": "F[+F][-F]"}, 4),
+    (CANTOR, {"A": "ABA", "B": "BBB"}, 5)])
+def test_derived_strings_equal_the_naive_rewriter(system, rules, n):
+    assert system.derive(n).text() == rewrite_text(system.axiom, rules, n)
+
+
+def test_thesis_typography_is_read_as_abop_writes_it():
+    assert LSystem("F", ["F → F+F−−F+F"]).derive(2).text() == KOCH.derive(2).text()
+
+
+@pytest.mark.parametrize("system, angle, n", [(KOCH, 60.0, 3), (QUADRATIC_KOCH, 90.0, 3), (PLANT, 25.0, 3),
+                                               (TREE, 25.0, 3)])
+def test_turtle_segments_equal_the_naive_plane_turtle(system, angle, n):
+    strings = system.derive(n)
+    g = interpret_many(strings, step=1.0, angle_deg=angle, frame=PLANAR)
+    expected = np.array(turtle_2d(strings.text(), angle))
+    assert g.seg_start.shape == (len(expected), 3)
+    np.testing.assert_allclose(g.seg_start[:, :2], expected[:, 0], atol=1e-9)
+    np.testing.assert_allclose(g.seg_end[:, :2], expected[:, 1], atol=1e-9)
+    assert np.all(g.seg_start[:, 2] == 0)
+
+
+@pytest.mark.parametrize("system, angle", [(KOCH, 60.0), (QUADRATIC_KOCH, 90.0)])
+def test_koch_curves_span_three_to_the_n_steps(system, angle):
+    for n in range(5):
+        g = interpret_many(system.derive(n), step=1.0, angle_deg=angle, frame=PLANAR)
+        np.testing.assert_allclose(g.seg_end[-1], [3.0 ** n, 0.0, 0.0], atol=1e-7)
+
+
+def test_cantor_set_draws_the_middle_thirds_removed():
+    n = 4
+    g = interpret_many(CANTOR.derive(n), step=1.0, angle_deg=0.0, frame=PLANAR)
+    intervals = [(0, 3 ** n)]
+    for _ in range(n):
+        intervals = [piece for a, b in intervals for piece in ((a, a + (b - a) // 3), (b - (b - a) // 3, b))]
+    drawn = sorted(int(round(x)) for x in g.seg_start[:, 0])
+    assert drawn == sorted(a for a, _ in intervals)
+
+
+def test_parametric_productions_evaluate_conditions_and_parameters():
+    s = LSystem("A(8)", ["A(l) : l >= 1 -> F(l) A(l / 2)", "A(l) : l < 1 -> L"]).derive(6)
+    assert s.text() == "F(8)F(4)F(2)F(1)L"
+    g = interpret_many(s, step=1.0, angle_deg=0.0, frame=UPRIGHT)
+    np.testing.assert_allclose(g.seg_end[-1], [0, 0, 15])          # 8 + 4 + 2 + 1 straight up
+    np.testing.assert_allclose(g.leaf_pos[0], [0, 0, 15])
+
+
+def test_functions_constants_and_chained_comparisons():
+    s = LSystem("A(2, 3)", ["A(x, y) : 1 < x < 3 and not y == 2 -> B(max(x, y) + k, sqrt(16), x ** 2)"],
+                constants={"k": 0.5}).derive(1)
+    assert s.text() == "B(3.5,4,4)"
+
+
+def test_stochastic_choice_follows_the_weights_and_the_seed():
+    system = LSystem("X" * 8000, ["X -(1)-> a", "X -(3)-> b"])
+    s = system.derive(1, seed=11)
+    share_b = count(s, "b") / 8000
+    assert abs(share_b - 0.75) < 0.02
+    assert s.text() == system.derive(1, seed=11).text()
+    assert s.text() != system.derive(1, seed=12).text()
+
+
+def test_rand_gives_the_uniform_perturbation_of_eq_8():
+    s = LSystem("X" * 5000, ["X -> +(40 + 10 * rand())"]).derive(1, seed=3)
+    angles = s.par[:, 0]
+    assert angles.min() >= 30 and angles.max() < 50
+    assert abs(angles.mean() - 40) < 0.5 and abs(angles.std() - 10 / math.sqrt(3)) < 0.2
+
+
+def test_many_plants_at_once_equal_each_alone_for_one_and_two_threads():
+    systems = [PLANT, TREE, LSystem("F", ["F -(1)-> F[+F]F", "F -(1)-> F[-F]F"])]
+    grammar, iterations, seeds = [0, 1, 2, 2], [4, 3, 5, 5], [1, 2, 3, 4]
+
+    def run():
+        return derive_many(systems, grammar, iterations, seeds)
+
+    one, two = with_threads(1, run), with_threads(2, run)
+    assert np.array_equal(one.sym, two.sym) and np.array_equal(one.par, two.par)
+    for p in range(4):
+        alone = systems[grammar[p]].derive(iterations[p], seed=seeds[p])
+        assert one.text(p) == alone.text()
+    assert one.text(2) != one.text(3)          # the seeds differ
+
+
+def test_three_d_turtle_symbols():
+    g = interpret_many(LSystem("F&F", []).derive(0), step=1.0, angle_deg=90.0)
+    np.testing.assert_allclose(g.seg_end[1], [0, -1, 1], atol=1e-12)    # pitched down: horizontal
+    g = interpret_many(LSystem("F|F", []).derive(0), step=1.0, angle_deg=90.0)
+    np.testing.assert_allclose(g.seg_end[1], [0, 0, 0], atol=1e-12)     # turned around
+    g = interpret_many(LSystem("/(90)+(90)F", []).derive(0), step=1.0, angle_deg=0.0)
+    assert abs(g.seg_end[0, 2]) < 1e-12 and math.isclose(np.linalg.norm(g.seg_end[0]), 1.0)
+    g = interpret_many(LSystem("!(0.5)F!F[+F]F", []).derive(0), step=1.0, angle_deg=30.0, width_factor=0.5)
+    assert g.seg_width.tolist() == [0.5, 0.25, 0.25, 0.25]
+    assert g.seg_order.tolist() == [0, 0, 1, 0] and g.seg_depth.tolist() == [1, 2, 3, 3]
+    assert g.seg_parent.tolist() == [-1, 0, 1, 1]
+
+
+def test_vertical_roll_levels_the_left_vector():
+    g = interpret_many(LSystem("&(30)/(40)$F(1)L", []).derive(0), step=1.0, angle_deg=0.0)
+    up = g.leaf_up[0]
+    heading = g.leaf_dir[0]
+    left = np.cross(up, heading)
+    assert abs(left[2]) < 1e-12 and abs(np.dot(up, heading)) < 1e-12
+
+
+def test_pipe_model_keeps_cross_sections():
+    from fractscape.kernels.turtle import pipe_radii
+
+    g = interpret_many(TREE.derive(3), step=1.0, angle_deg=25.0)
+    radius = np.empty(len(g.seg_start))
+    pipe_radii(g.seg_offsets, g.seg_parent, np.array([0.01]), radius)
+    children = {}
+    for k, parent in enumerate(g.seg_parent):
+        children.setdefault(int(parent), []).append(k)
+    for parent, kids in children.items():
+        if parent >= 0:
+            assert math.isclose(radius[parent] ** 2, sum(radius[k] ** 2 for k in kids), rel_tol=1e-12)
+    tips = sum(1 for k in range(len(radius)) if k not in children)
+    assert math.isclose(radius[0], 0.01 * math.sqrt(tips), rel_tol=1e-12)
+
+
+def test_symbol_cap_names_the_system_and_iteration():
+    with pytest.raises(LSystemError, match=r"fractal plant: the L-system grows to [\d,]+ symbols at iteration 6 "
+                                           r".*more than max_symbols = 20,000"):
+        PLANT.derive(8, max_symbols=20_000)
+
+
+@pytest.mark.parametrize("production, message", [
+    ("F", "expected 'predecessor -> successor'"),
+    ("FG -> F", "the predecessor must be one module"),
+    ("A(x) -> F(y)", "unknown name 'y'"),
+    ("A(x) -> F(x +)", "cannot read the expression"),
+    ("A(x) -> F(x.real)", "is not an arithmetic expression"),
+    ("A(x) -> F(foo(x))", "unknown function foo()"),
+    ("A(x, x) -> F", "repeated formal parameter"),
+    ("A -(0)-> F", "must be positive"),
+    ("A -> F(1", "unclosed '('"),
+])
+def test_grammar_errors_say_what_is_wrong(production, message):
+    with pytest.raises(LSystemError, match=re.escape(message)):
+        LSystem("A", [production], name="oak")
+
+
+import re  # noqa: E402
+
+
+def test_weights_may_be_expressions_of_constants():
+    s = LSystem("X" * 6000, ["X -(1/3)-> a", "X -(w)-> b"], constants={"w": 2 / 3}).derive(1, seed=5)
+    assert abs(count(s, "b") / 6000 - 2 / 3) < 0.02
