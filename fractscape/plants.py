@@ -102,6 +102,14 @@ def srgb_hex_to_linear(colour: str) -> np.ndarray:
     return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
 
 
+def angle_offset_deg(slope_deg, terrain_dimension, ideal_slope_deg, *, k_slope: float, k_eco_deg: float):
+    """Δθ = k·(α − α₀) + k_eco·(D_terrain − 1.3): eq. (14)'s shift of θ₀ plus eq. (8-1)'s adjustment.
+
+    Works on scalars and arrays; θ = θ₀ + Δθ + δ·ξ is then the branch angle of eq. (8).
+    """
+    return k_slope * (np.asarray(slope_deg) - ideal_slope_deg) + k_eco_deg * (np.asarray(terrain_dimension) - 1.3)
+
+
 def branches_per_level(m0: int, beta: float, m_max: int, levels: int) -> list[int]:
     """M_k = M₀ · (1 + k·β) of eq. (9), rounded half up (⌊x + ½⌋), at least 1, at most M_max."""
     return [max(1, min(m_max, int(math.floor(m0 * (1.0 + k * beta) + 0.5)))) for k in range(levels)]

@@ -136,7 +136,8 @@ class _Validator:
                 if any(n is INVALID for n in numbers):
                     return INVALID
                 # a vec2 with limits (a parameter range) checks each end against them
-                numbers = [self.in_range(spec, n, path + (i,)) for i, n in enumerate(numbers)]
+                end = dataclasses.replace(spec, kind="float", nullable=False)
+                numbers = [self.in_range(end, n, path + (i,)) for i, n in enumerate(numbers)]
                 return INVALID if any(n is INVALID for n in numbers) else tuple(numbers)
         elif kind in ("int", "float"):
             number_ok = isinstance(value, int) if kind == "int" else isinstance(value, (int, float))

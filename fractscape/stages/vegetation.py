@@ -28,7 +28,8 @@ import numpy as np
 
 from .._rng import derive_seed
 from ..analysis.vegetation import coverage_sum, coverage_union, shannon_index
-from ..plants import PLANT_KINDS, TARGET_DIMENSION, draw_variant, grow_variants, resolved_species
+from ..plants import (PLANT_KINDS, TARGET_DIMENSION, angle_offset_deg, draw_variant, grow_variants,
+                      resolved_species)
 
 #: sub-cells per cell edge of the canopy-cover raster (so cover per cell has 1/16 steps)
 COVER_SUBSAMPLE = 4
@@ -177,7 +178,7 @@ class VegetationStage:
         ok = pick >= 0
         x, y, u, slope, dim, pick = x[ok], y[ok], u[ok], slope[ok], dim[ok], pick[ok]
         alpha0 = np.array([s.ideal_slope_deg for s in plant_species])[pick] if pick.size else np.zeros(0)
-        delta_theta = config.k_slope * (slope - alpha0) + config.k_eco_deg * (dim - 1.3)
+        delta_theta = angle_offset_deg(slope, dim, alpha0, k_slope=config.k_slope, k_eco_deg=config.k_eco_deg)
         angle_class = np.round(delta_theta / config.angle_step_deg).astype(np.int64)
         variant_seed = np.minimum((u[:, 5] * config.variants).astype(np.int64), config.variants - 1)
 
