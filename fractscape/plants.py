@@ -15,6 +15,8 @@ As productions (one per level j, so that M_j children can be written out)::
     A(k, l) : k == j -> F(l) /(137.5) [/(0·360/M_j) &(θ₀ + Δθ + δ·rand()) A(k+1, l·r)] … (M_j times)
     A(k, l) : k == K -> F(l) L(leaf)
 
+(level K − 1 also carries a leaf card after its F, so that the crown is not hollow)
+
 with the axiom A(0, L₀). The roll of 137.5° (the golden angle) between levels keeps the
 branches of successive levels from lining up. Radii follow the pipe model
 (:func:`fractscape.kernels.turtle.pipe_radii`).
@@ -160,7 +162,9 @@ class VariantParams:
         productions = []
         for j, m in enumerate(self.branches):
             children = "".join(f"[/({i * 360.0 / m!r}) &({theta}) A(k + 1, l * {self.r!r})]" for i in range(m))
-            productions.append(f"A(k, l) : k == {j} -> F(l) /({GOLDEN_ANGLE_DEG!r}) {children}")
+            # the last branching level carries leaves too, so the crown is not hollow
+            leaf = f" L({self.leaf_size_m!r})" if j == self.levels - 1 else ""
+            productions.append(f"A(k, l) : k == {j} -> F(l){leaf} /({GOLDEN_ANGLE_DEG!r}) {children}")
         productions.append(f"A(k, l) : k == {self.levels} -> F(l) L({self.leaf_size_m!r})")
         return LSystem(f"A(0, {self.l0_m!r})", productions, name=self.species)
 
