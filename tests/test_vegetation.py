@@ -234,3 +234,10 @@ def test_vegetation_can_be_switched_off(tmp_path):
     assert result.exit_code == 0
     assert not (tmp_path / "o" / "vegetation.glb").exists()
     assert "vegetation" not in json.loads((tmp_path / "o" / "report.json").read_text())["metrics"]
+
+
+def test_species_outside_the_recommended_ranges_warn_and_still_grow():
+    ctx = stage_on(5.0, vegetation="  species: [{name: ginkgo, l0_m: [4.5, 5.0]}]\n")
+    assert any("vegetation species 'ginkgo': l0_m [4.5, 5] leaves the recommended arbor range 2–4" in w
+               for w in ctx.warnings)
+    assert len(ctx.objects["plants"]) > 0

@@ -296,7 +296,8 @@ class MaterialsConfig:
 
 
 SPECIES_KINDS = ("arbor", "shrub", "lawn", "groundcover")
-#: the paper's parameter ranges (II.C, eq. (7)–(10)): (arbor, shrub); outside them is a warning
+#: recommended parameter ranges (arbor, shrub): the paper's (II.C, eq. (7)–(10)), except the shrub
+#: trunk and twig lengths it does not give (ours); outside them is a warning at run time
 PAPER_RANGES = {
     "l0_m": ((2.0, 4.0), (0.3, 1.5)), "r": ((0.6, 0.8), (0.6, 0.8)), "lmin_m": ((0.1, 0.2), (0.05, 0.2)),
     "theta0_deg": ((30.0, 60.0), (45.0, 75.0)), "delta_deg": ((5.0, 15.0), (5.0, 15.0)),

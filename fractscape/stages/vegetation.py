@@ -128,6 +128,23 @@ def choose_species(u_cat, u_species, slope_deg, species: list, config) -> np.nda
     return out
 
 
+def range_warnings(species) -> list[str]:
+    """One line per species parameter outside the recommended range for its kind (the paper's, II.C;
+    shrub trunk and twig lengths, which the paper does not give, ours)."""
+    from ..config.model import PAPER_RANGES
+
+    out = []
+    for s in species:
+        column = 0 if s.kind == "arbor" else 1
+        for key, ranges in PAPER_RANGES.items():
+            lo, hi = ranges[column]
+            a, b = getattr(s, key)
+            if a < lo or b > hi:
+                out.append(f"vegetation species {s.name!r}: {key} [{a:g}, {b:g}] leaves the recommended "
+                           f"{s.kind} range {lo:g}–{hi:g} (docs/vegetation.md); growing it as given")
+    return out
+
+
 class VegetationStage:
     """Adds the grid ``vegetation`` (share of each cell under canopy) and ``ctx.objects['plants']``."""
 
@@ -224,6 +241,7 @@ class VegetationStage:
             x=x[chosen], y=y[chosen], z=bilinear_height(ctx.grids["height"], x[chosen], y[chosen], cell),
             yaw_rad=2.0 * math.pi * u[chosen, 7], slope_deg=slope[chosen],
             delta_theta_deg=delta_theta[chosen], zone=["site"] * int(chosen.size), species_info=info)
+        ctx.warnings.extend(range_warnings(plant_species))
         ctx.objects["plants"] = plants
         ctx.objects["species"] = species
         ctx.metrics["vegetation"] = self._metrics(ctx, plants, species, grown, cover_share, excluded, covered,
