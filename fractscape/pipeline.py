@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import platform
 import time
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
 from typing import Callable
@@ -233,7 +233,9 @@ def _write_vegetation_glb(ctx: Context, path: Path) -> dict:
         variants.append({"name": variant_name(v.params), "mesh": mesh,
                          "material": {"name": v.params.species, "roughness": 0.9, "double_sided": True},
                          "extras": {"species": v.params.species, "seed": str(v.params.seed),
-                                    "height_m": v.height_m, "canopy_area_m2": v.canopy_area_m2}})
+                                    "parameters": {k: val for k, val in asdict(v.params).items() if k != "seed"},
+                                    "height_m": v.height_m, "canopy_area_m2": v.canopy_area_m2,
+                                    "silhouette_dimension": v.silhouette["dimension"]}})
     table = {
         "variant": plants.variant, "position_m": np.stack([plants.x, plants.y, plants.z], axis=-1),
         "yaw_rad": plants.yaw_rad, "name": [f"plant_{i + 1:05d}" for i in range(len(plants))],

@@ -20,6 +20,8 @@ GRID_BYTES_PER_CELL = 240
 PREVIEW_BYTES_PER_CELL = 160
 MESH_BYTES_PER_CELL = 320
 LATTICE_BYTES_PER_POINT = 16
+CANDIDATE_BYTES = 200          # deviates (8 doubles), position, slope, dimension, species, class, radius…
+COVER_BYTES_PER_SUBCELL = 1
 
 
 def estimate_peak_bytes(config) -> dict:
@@ -41,8 +43,26 @@ def estimate_peak_bytes(config) -> dict:
             k_c, _ = lattice_levels(site.width_m, wavelength, site.cell_size_m)
             points = (k_r * 2 ** levels + 1) * (k_c * 2 ** levels + 1)
             parts["lattices"] = max(parts["lattices"], points * LATTICE_BYTES_PER_POINT)
+    parts["vegetation"] = vegetation_bytes(config) if config.vegetation.enabled else 0
     parts["total"] = sum(parts.values())
     return parts
+
+
+def vegetation_bytes(config) -> int:
+    """Candidates of the placement lattice and the canopy-cover raster (the grown plants are small)."""
+    from .plants import resolved_species
+    from .stages.vegetation import COVER_SUBSAMPLE, MAX_COVER_SUBCELLS, candidate_pitch_m
+
+    site = config.site
+    species = [s for s in resolved_species(config.vegetation) if s.kind in ("arbor", "shrub")]
+    if not species:
+        return 0
+    r_min = min(math.sqrt(s.canopy_m2[0] / math.pi) for s in species)
+    pitch = candidate_pitch_m(site.width_m, site.depth_m, r_min, 1.0 - config.vegetation.canopy_overlap)
+    candidates = math.ceil(site.width_m / pitch) * math.ceil(site.depth_m / pitch)
+    cells = site.rows * site.columns
+    subcells = min(cells * COVER_SUBSAMPLE ** 2, max(cells, MAX_COVER_SUBCELLS))
+    return candidates * CANDIDATE_BYTES + subcells * COVER_BYTES_PER_SUBCELL + cells * 8
 
 
 def available_bytes() -> int | None:

@@ -27,6 +27,19 @@ terrain:
   # post:                   # applied in order to the finished terrain
   #   - {op: thermal, talus_deg: 30}                # no slope steeper than 30 degrees
 
+vegetation:                 # L-system arbors and shrubs (paper II.C), placed by slope (III.B.2)
+  coverage: 0.35            # share of the site under canopy (paper: leisure < 30 %, youth 40 %)
+  flat_slope_deg: 10        # below: arbors over lawn
+  steep_slope_deg: 25       # above: drought-tolerant shrubs only
+  species:                  # library names (docs/vegetation.md); keys given here override the library
+    - {name: camphor, weight: 2}
+    - {name: ginkgo}
+    - {name: japanese_maple}
+    - {name: nandina}       # drought tolerant
+    - {name: azalea}
+    - {name: zoysia_lawn}
+  exclude: []               # polygons kept free of plants, e.g. - polygon: [[10, 10], [30, 10], [30, 20]]
+
 output:
   exr_compression: zip      # zip | piz | none (lossless only)
   preview: true             # preview.png: hillshade and slope classes

@@ -31,6 +31,8 @@ from ..analysis.vegetation import coverage_sum, coverage_union, shannon_index
 from ..plants import (PLANT_KINDS, TARGET_DIMENSION, angle_offset_deg, draw_variant, grow_variants,
                       resolved_species)
 
+#: most candidates of one run: a huge site gets a coarser lattice (spacing still holds, packing is looser)
+MAX_CANDIDATES = 4_000_000
 #: sub-cells per cell edge of the canopy-cover raster (so cover per cell has 1/16 steps)
 COVER_SUBSAMPLE = 4
 MAX_COVER_SUBCELLS = 64_000_000
@@ -67,6 +69,12 @@ class Plants:
                          "variant": variant_name(v.params), "slope_deg": round(float(self.slope_deg[i]), 2),
                          "delta_theta_deg": round(float(self.delta_theta_deg[i]), 3)})
         return rows
+
+
+def candidate_pitch_m(width_m: float, depth_m: float, r_min_m: float, factor: float) -> float:
+    """Lattice pitch of the candidates: ½·(1 − overlap)·r_min, so the smallest plants can pack
+    densely, but no finer than MAX_CANDIDATES allow on the site."""
+    return max(0.05, 0.5 * factor * r_min_m, math.sqrt(width_m * depth_m / MAX_CANDIDATES))
 
 
 def variant_name(params) -> str:
@@ -169,9 +177,9 @@ class VegetationStage:
         density = ctx.grids.get("plant_density")
 
         # 1. candidates on a lattice fine enough for the smallest canopy
-        r_min = min((math.sqrt(s.canopy_m2[0] / math.pi) for s in plant_species), default=1.0)
         factor = 1.0 - config.canopy_overlap
-        pitch = max(0.05, 0.5 * factor * r_min)
+        r_min = min((math.sqrt(s.canopy_m2[0] / math.pi) for s in plant_species), default=1.0)
+        pitch = candidate_pitch_m(grid.width_m, grid.depth_m, r_min, factor)
         lat_cols = max(1, int(math.ceil(grid.width_m / pitch)))
         lat_rows = max(1, int(math.ceil(grid.depth_m / pitch)))
         seed = derive_seed(ctx.config.seed, 0x0E6E)
