@@ -66,3 +66,17 @@ def gltf_validator():
     if os.environ.get("CI", "").lower() == "true":
         pytest.fail(message)
     pytest.skip(message)
+
+
+def generate_once(tmp_path_factory, name: str, project_text: str) -> Path:
+    """Generate ``project_text`` into a fresh folder (for module-scoped fixtures); the output folder."""
+    from click.testing import CliRunner
+
+    from fractscape.cli import main
+
+    root = tmp_path_factory.mktemp(name)
+    (root / "p.yaml").write_text(project_text)
+    result = CliRunner().invoke(main, ["generate", str(root / "p.yaml"), "-o", str(root / "o"), "-q"],
+                                catch_exceptions=False)
+    assert result.exit_code == 0, result.output
+    return root / "o"

@@ -17,7 +17,7 @@ from fractscape.io.raw import dequantise_u16, read_r16, resample_to_samples, unr
 from fractscape.kernels.slope import slope_deg
 from fractscape.kernels.surface import surface_normals
 from fractscape.stages.materials import material_weights
-from tests.conftest import gltf_validator
+from tests.conftest import generate_once, gltf_validator
 
 PROJECT = """
 name: exports
@@ -35,12 +35,7 @@ terrain:
 
 @pytest.fixture(scope="module")
 def out(tmp_path_factory):
-    root = tmp_path_factory.mktemp("exports")
-    (root / "p.yaml").write_text(PROJECT)
-    result = CliRunner().invoke(main, ["generate", str(root / "p.yaml"), "-o", str(root / "o"), "-q"],
-                                catch_exceptions=False)
-    assert result.exit_code == 0, result.output
-    return root / "o"
+    return generate_once(tmp_path_factory, "exports", PROJECT)
 
 
 def report_of(out):

@@ -17,7 +17,7 @@ from fractscape.frame import SiteGrid
 from fractscape.kernels.placement import stamp_disks
 from fractscape.pipeline import Context
 from fractscape.stages.vegetation import VegetationStage, bilinear_height, shrub_share
-from tests.conftest import gltf_validator, with_threads
+from tests.conftest import generate_once, gltf_validator, with_threads
 
 SITE = """
 name: v
@@ -165,12 +165,7 @@ vegetation:
 
 @pytest.fixture(scope="module")
 def out(tmp_path_factory):
-    path = tmp_path_factory.mktemp("veg")
-    (path / "p.yaml").write_text(PROJECT)
-    result = CliRunner().invoke(main, ["generate", str(path / "p.yaml"), "-o", str(path / "o"), "-q"],
-                                catch_exceptions=False)
-    assert result.exit_code == 0, result.output
-    return path / "o"
+    return generate_once(tmp_path_factory, "veg", PROJECT)
 
 
 def test_vegetation_glb_instances_variants_and_passes_the_validator(out):

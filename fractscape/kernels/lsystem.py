@@ -135,6 +135,18 @@ def evaluate(op, arg, start, end, params, npar, seed, iteration, position, draw,
 
 
 @helper()
+def applies(p, params, npar, pred_npar, cond, op, arg, seed, iteration, position, stack):
+    """Whether production ``p`` matches a module: same parameter count and its condition holds."""
+    if pred_npar[p] != npar:
+        return False
+    if cond[p, 1] <= cond[p, 0]:
+        return True
+    value, _ = evaluate(op, arg, cond[p, 0], cond[p, 1], params, npar, seed, iteration, position,
+                        _CONDITION_DRAWS, stack)
+    return value != 0.0
+
+
+@helper()
 def choose_production(s, params, npar, g, first, count, pred_npar, weight, cond, op, arg,
                       seed, iteration, position, stack):
     """Index of the production applied to one module, or −1 for the identity."""
@@ -146,14 +158,7 @@ def choose_production(s, params, npar, g, first, count, pred_npar, weight, cond,
     only = -1
     matches = 0
     for p in range(p0, p0 + n):
-        if pred_npar[p] != npar:
-            continue
-        ok = True
-        if cond[p, 1] > cond[p, 0]:
-            value, _ = evaluate(op, arg, cond[p, 0], cond[p, 1], params, npar, seed, iteration, position,
-                                      _CONDITION_DRAWS, stack)
-            ok = value != 0.0
-        if ok:
+        if applies(p, params, npar, pred_npar, cond, op, arg, seed, iteration, position, stack):
             total += weight[p]
             matches += 1
             only = p
@@ -162,18 +167,10 @@ def choose_production(s, params, npar, g, first, count, pred_npar, weight, cond,
     u = uniform01(hash4(seed, _STREAM_CHOICE + iteration, position, 0)) * total
     acc = 0.0
     for p in range(p0, p0 + n):
-        if pred_npar[p] != npar:
-            continue
-        ok = True
-        if cond[p, 1] > cond[p, 0]:
-            value, _ = evaluate(op, arg, cond[p, 0], cond[p, 1], params, npar, seed, iteration, position,
-                                      _CONDITION_DRAWS, stack)
-            ok = value != 0.0
-        if ok:
+        if applies(p, params, npar, pred_npar, cond, op, arg, seed, iteration, position, stack):
             acc += weight[p]
             if u < acc:
                 return p
-            only = p
     return only
 
 
