@@ -1,6 +1,7 @@
 """Reproduce the vegetation figures quoted in docs/vegetation.md.
 
-    python bench/vegetation_checks.py
+    python bench/vegetation_checks.py            # everything (generates the three communities)
+    python bench/vegetation_checks.py --quick    # the species table and the paper's extremes only
 
 Prints, per library species: the grown variants' levels K, branches M_k, segments, height,
 canopy projection against the species range and silhouette dimension against the paper's
@@ -25,14 +26,11 @@ sys.path.insert(0, str(ROOT))
 from fractscape.plants import (TARGET_DIMENSION, branches_per_level, draw_variant, grow_variants,  # noqa: E402
                                last_level, library)
 
-VARIANTS = 6
-
-
-def species_table() -> None:
+def species_table(variants: int = 6) -> None:
     lib = library()
     plants = [s for s in lib.values() if s.kind in ("arbor", "shrub")]
     variants = [draw_variant(s, variant=v, angle_class=0, delta_theta_deg=0.0, seed=1000 * i + v)
-                for i, s in enumerate(plants) for v in range(VARIANTS)]
+                for i, s in enumerate(plants) for v in range(variants)]
     grown = grow_variants(variants, max_symbols=50_000_000)
     print(f"| species | kind | K | segments | height m | canopy m² (range) | silhouette D (target) |")
     print("|---|---|---|---|---|---|---|")
@@ -74,6 +72,8 @@ def communities() -> None:
 
 
 if __name__ == "__main__":
-    species_table()
+    quick = "--quick" in sys.argv[1:]
+    species_table(2 if quick else 6)
     paper_extremes()
-    communities()
+    if not quick:
+        communities()

@@ -166,6 +166,40 @@ def startup(config, *, repeats: int = 3, progress=lambda line: None) -> dict:
     return out
 
 
+def lsystem_forest(plants: int, iterations: int):
+    """Derive and interpret a forest: ``plants`` stochastic fractal plants (two weighted variants of
+    X's production, a seed each) at ``iterations``; returns the turtle geometry."""
+    from ..lsystem import PLANAR, LSystem, derive_many, interpret_many
+
+    system = LSystem("X", ["X -(1)-> F+[[X]-X]-F[-FX]+X", "X -(1)-> F-[[X]+X]+F[+FX]-X", "F -> FF"],
+                     name="stochastic fractal plant")
+    strings = derive_many([system], np.zeros(plants, np.int64), np.full(plants, iterations), np.arange(plants))
+    return interpret_many(strings, step=1.0, angle_deg=25.0, frame=PLANAR)
+
+
+def lsystem_scaling(*, threads: int, repeats: int = 3, progress=lambda line: None) -> dict:
+    """L-system cost against plant count (16 … 256 at 6 iterations) and iterations (4 … 7, 16 plants):
+    fitted exponents of time ∝ plants^k and time per segment."""
+    from .. import _jit
+
+    _jit.set_threads(threads)
+    out = {}
+    for label, cases in (("plants", [(p, 6) for p in (16, 64, 256)]), ("iterations", [(16, i) for i in (4, 5, 6, 7)])):
+        points = []
+        for plants, iterations in cases:
+            timing, g = time_call(f"L-system {plants} plants × {iterations} it",
+                                  lambda: lsystem_forest(plants, iterations), repeats=repeats, threads=threads)
+            segments = int(g.seg_start.shape[0])
+            points.append({"plants": plants, "iterations": iterations, "segments": segments,
+                           "median_s": timing.median_s, "ns_per_segment": 1e9 * timing.median_s / segments})
+            progress(f"  L-system {plants:4d} plants × {iterations} iterations: {segments:,} segments, "
+                     f"{timing.median_s * 1e3:.1f} ms, {points[-1]['ns_per_segment']:.1f} ns/segment")
+        x = [p[label] for p in points] if label == "plants" else [p["segments"] for p in points]
+        out[label] = {"points": points, "exponent": float(np.polyfit(np.log(x), np.log([p["median_s"] for p in points]), 1)[0]),
+                      "exponent_of": "plants" if label == "plants" else "segments"}
+    return out
+
+
 def run_bench(*, threads: int, size=(1920, 1080), n_max: int = 300, repeats: int = 5,
               quick: bool = False, progress=lambda line: None) -> dict:
     """Run every case; returns the figures (the --json document)."""
@@ -262,6 +296,21 @@ def run_bench(*, threads: int, size=(1920, 1080), n_max: int = 300, repeats: int
     mask = height > 1.0
     at(threads, "box counting (occupied)", lambda: box_counting_dimension(mask))
     at(threads, "box counting (boundary, porespy sizes)", lambda: box_counting_dimension(mask, mode="boundary"))
+
+    # L-system rewriting + turtle for a forest, 1 and N threads, against Python strings
+    plants, iterations = (16, 5) if quick else (64, 6)
+    l1, g1 = at(1, f"L-system forest: {plants} plants × {iterations} it", lambda: lsystem_forest(plants, iterations))
+    ln, gn = at(threads, f"L-system forest: {plants} plants × {iterations} it", lambda: lsystem_forest(plants, iterations))
+    checks["L-system forest identical for 1 and N threads"] = (digest(g1.seg_start) == digest(gn.seg_start)
+                                                              and digest(g1.seg_end) == digest(gn.seg_end))
+    ratios["L-system forest: N threads vs 1"] = l1.median_s / ln.median_s
+    ln.extra["segments"] = int(gn.seg_start.shape[0])
+    py, segments = at(1, f"pure-Python L-system plant × {iterations} it (one plant)",
+                      lambda: baselines.python_lsystem_plant(iterations), reps=1)
+    ratios["L-system forest: N threads vs pure Python strings"] = py.median_s * plants / ln.median_s
+    one = lsystem_forest(1, iterations)
+    checks["L-system segment count equals the closed form 3/2 (4^n − 2^n)"] = (
+        one.seg_start.shape[0] == len(segments) == 3 * (4 ** iterations - 2 ** iterations) // 2)
     _jit.set_threads(threads)
     return {"machine": machine(), "settings": {"size": list(size), "n_max": n_max, "repeats": repeats,
                                                "threads": threads, "quick": quick},

@@ -79,3 +79,31 @@ def python_diamond_square(size, roughness, seed=0):
         step //= 2
         displacement *= roughness
     return grid
+
+
+def python_lsystem_plant(iterations: int, angle_deg: float = 25.0) -> list:
+    """The fractal plant (X → F+[[X]−X]−F[−FX]+X, F → FF) rewritten on Python strings and walked
+    with a plane turtle: the thesis appendix's approach. Returns the segments."""
+    import math
+
+    rules = {"X": "F+[[X]-X]-F[-FX]+X", "F": "FF"}
+    s = "X"
+    for _ in range(iterations):
+        s = "".join(rules.get(ch, ch) for ch in s)
+    x = y = 0.0
+    a = 90.0
+    stack, segments = [], []
+    for ch in s:
+        if ch == "F":
+            nx, ny = x + math.cos(math.radians(a)), y + math.sin(math.radians(a))
+            segments.append((x, y, nx, ny))
+            x, y = nx, ny
+        elif ch == "+":
+            a += angle_deg
+        elif ch == "-":
+            a -= angle_deg
+        elif ch == "[":
+            stack.append((x, y, a))
+        elif ch == "]":
+            x, y, a = stack.pop()
+    return segments

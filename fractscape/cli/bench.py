@@ -43,6 +43,11 @@ def bench_command(threads, size, n_max, repeats, quick, json_file, scaling, conf
         click.echo("scaling (time ∝ pixels^k):")
         result["scaling"] = measure_scaling(threads=n, size=(cols, rows), n_max=n_max, progress=click.echo)
         click.echo(f"  fitted exponent k = {result['scaling']['exponent']:.3f} (1 is linear)")
+        from ..benchmark import lsystem_scaling
+        click.echo("L-system scaling (time ∝ plants^k, time ∝ segments^k):")
+        result["lsystem_scaling"] = lsystem_scaling(threads=n, repeats=1 if quick else 3, progress=click.echo)
+        click.echo(f"  exponents: plants {result['lsystem_scaling']['plants']['exponent']:.3f}, "
+                   f"segments {result['lsystem_scaling']['iterations']['exponent']:.3f} (1 is linear)")
     if configs:
         from ..benchmark import pipeline_timings, startup
         result["pipeline"] = pipeline_timings(configs, threads=n, repeats=1 if quick else 3, progress=click.echo)
