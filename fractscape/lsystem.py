@@ -8,7 +8,9 @@ or polylines.
 Grammar text follows "The Algorithmic Beauty of Plants" (ABOP, Prusinkiewicz &
 Lindenmayer 1990): modules are one character with optional parameters, ``F(l*r, w)``;
 productions read ``pred : condition -> successor`` (condition optional), and a stochastic
-production carries its weight in the arrow, ``F -(0.33)-> F[+F]F``. Expressions use the
+production carries its weight in the arrow, ``F -(0.33)-> F[+F]F``. Productions are tried in
+the order written: the first matching deterministic one applies (so a specific condition
+listed before a general one wins), or a draw by weight among the matching stochastic ones. Expressions use the
 predecessor's formal parameters, the grammar's constants, numbers, ``+ - * / **``,
 comparisons, ``and or not``, ``sqrt sin cos abs floor exp log min max`` and ``rand()``,
 a uniform deviate on [−1, 1) (ξ of the paper's eq. (8)), keyed by plant, iteration,
@@ -191,7 +193,7 @@ class Production:
     predecessor: str
     formals: tuple[str, ...]
     condition: list                 # RPN code, empty = true
-    weight: float
+    weight: float                   # 0: deterministic; > 0: stochastic, written -(w)->
     successor: list                 # [(symbol, [code per parameter])]
     text: str
 
@@ -199,7 +201,7 @@ class Production:
 def parse_production(text: str, constants: dict[str, float], where: str = "production") -> Production:
     """``pred(a, b) : cond -> successor`` or ``pred -(w)-> successor`` (ABOP's notation)."""
     src = text.translate(_TYPOGRAPHIC)
-    weight = 1.0
+    weight = 0.0                        # deterministic
     arrow = re.search(r"-\(([^()]*)\)->", src)
     if arrow and (src.find("->") < 0 or arrow.start() < src.find("->")):
         head, w_text, successor = src[:arrow.start()], arrow.group(1), src[arrow.end():]
@@ -242,7 +244,10 @@ def _constant_module(symbol: str, args: list[str], constants: dict, where: str):
         code = _Compiler([], constants, where).compile(a)
         if any(op in (OP_PARAM, OP_RAND) for op, _ in code):
             raise LSystemError(f"{where}: axiom parameters must be constants, got {a!r}")
-        values.append(_evaluate_python(code))
+        try:
+            values.append(_evaluate_python(code))
+        except (ArithmeticError, ValueError):
+            raise LSystemError(f"{where}: cannot evaluate the axiom parameter {a!r}") from None
     return symbol, values
 
 
@@ -418,12 +423,14 @@ def derive_many(systems: list[LSystem], grammar, iterations, seeds, *, max_symbo
                      g["weight"], g["cond"], g["succ"], g["op"], g["arg"], counts)
         total = int(counts.sum())
         if total > max_symbols:
-            worst = int(np.argmax(counts))
-            label = labels[worst] if labels else systems[grammar[worst]].name
+            names = labels if labels else [systems[i].name for i in grammar]
+            share: dict[str, int] = {}
+            for name, n in zip(names, counts.tolist()):
+                share[name] = share.get(name, 0) + n
+            worst = max(share, key=lambda name: (share[name], name))
             raise LSystemError(
-                f"{label}: the L-system grows to {int(counts[worst]):,} symbols at iteration {it + 1} "
-                f"({total:,} for all plants together), more than max_symbols = {max_symbols:,}; "
-                "use fewer iterations or raise the cap")
+                f"{worst}: the L-systems grow to {total:,} symbols at iteration {it + 1} ({share[worst]:,} of "
+                f"them from {worst}), more than max_symbols = {max_symbols:,}; use fewer iterations or raise the cap")
         new_offsets = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
         new_sym = np.empty(total, np.int32)
         new_par = np.empty((total, MAX_PARAMS))

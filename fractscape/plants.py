@@ -163,9 +163,10 @@ class VariantParams:
         for j, m in enumerate(self.branches):
             children = "".join(f"[/({i * 360.0 / m!r}) &({theta}) A(k + 1, l * {self.r!r})]" for i in range(m))
             # the last branching level carries leaves too, so the crown is not hollow
-            leaf = f" L({self.leaf_size_m!r})" if j == self.levels - 1 else ""
+            leaf = f" L({self.leaf_size_m!r})" if j == self.levels - 1 and self.leaf_size_m > 0 else ""
             productions.append(f"A(k, l) : k == {j} -> F(l){leaf} /({GOLDEN_ANGLE_DEG!r}) {children}")
-        productions.append(f"A(k, l) : k == {self.levels} -> F(l) L({self.leaf_size_m!r})")
+        tip = f" L({self.leaf_size_m!r})" if self.leaf_size_m > 0 else ""       # 0: leafless (winter)
+        productions.append(f"A(k, l) : k == {self.levels} -> F(l){tip}")
         return LSystem(f"A(0, {self.l0_m!r})", productions, name=self.species)
 
     def expected_segments(self) -> list[int]:
@@ -176,6 +177,16 @@ class VariantParams:
         return counts
 
 
+def draw_whole(bounds, u: float) -> int:
+    """A whole number of branches M₀ drawn uniformly (deviate ``u`` ∈ [0, 1)) among the integers in
+    [low, high]; a range holding none gives ⌊low + ½⌋ (rounded half up, as M_k is)."""
+    lo, hi = bounds
+    choices = list(range(int(math.ceil(lo)), int(math.floor(hi)) + 1))
+    if not choices:
+        return int(math.floor(lo + 0.5))
+    return choices[min(len(choices) - 1, int(u * len(choices)))]
+
+
 def draw_variant(species, *, variant: int, angle_class: int, delta_theta_deg: float, seed: int) -> VariantParams:
     """Draw one variant's parameters uniformly from the species' ranges (hash-keyed by ``seed``)."""
     from ._rng import uniform_py
@@ -184,9 +195,7 @@ def draw_variant(species, *, variant: int, angle_class: int, delta_theta_deg: fl
         lo, hi = getattr(species, key)
         return lo + (hi - lo) * uniform_py(seed, 0x5BEC, slot, 0)
 
-    m_lo, m_hi = species.m0
-    m_choices = list(range(int(math.ceil(m_lo)), int(math.floor(m_hi)) + 1)) or [int(round(m_lo))]
-    m0 = m_choices[min(len(m_choices) - 1, int(pick("m0", 6) - m_lo) if m_hi > m_lo else 0)]
+    m0 = draw_whole(species.m0, uniform_py(seed, 0x5BEC, 6, 0))
     return VariantParams(
         species=species.name, kind=species.kind, variant=variant, angle_class=angle_class, seed=seed,
         l0_m=pick("l0_m", 1), r=pick("r", 2), lmin_m=pick("lmin_m", 3), theta0_deg=pick("theta0_deg", 4),
@@ -227,7 +236,7 @@ def grow_variants(variants: list[VariantParams], *, max_symbols: int, check_stop
     systems = [v.lsystem() for v in variants]
     strings = derive_many(systems, np.arange(len(variants)), [v.levels + 1 for v in variants],
                           [v.seed for v in variants], max_symbols=max_symbols, check_stop=check_stop,
-                          labels=[f"vegetation species {v.species!r} (variant {v.variant})" for v in variants])
+                          labels=[f"vegetation species {v.species!r}" for v in variants])
     geometry = interpret_many(strings, step=1.0, angle_deg=0.0, frame=UPRIGHT)
     radius = np.empty(geometry.seg_start.shape[0])
     pipe_radii(geometry.seg_offsets, geometry.seg_parent, np.array([v.tip_radius_m for v in variants]), radius)

@@ -131,8 +131,16 @@ def test_three_d_turtle_symbols():
     np.testing.assert_allclose(g.seg_end[1], [0, -1, 1], atol=1e-12)    # pitched down: horizontal
     g = interpret_many(LSystem("F|F", []).derive(0), step=1.0, angle_deg=90.0)
     np.testing.assert_allclose(g.seg_end[1], [0, 0, 0], atol=1e-12)     # turned around
+    # UPRIGHT frame: H = +z, L = +x, U = +y. + turns H towards L, & towards −U (ABOP's "down")
+    g = interpret_many(LSystem("+(90)F", []).derive(0), step=1.0, angle_deg=0.0)
+    np.testing.assert_allclose(g.seg_end[0], [1, 0, 0], atol=1e-12)
+    g = interpret_many(LSystem("&(90)F", []).derive(0), step=1.0, angle_deg=0.0)
+    np.testing.assert_allclose(g.seg_end[0], [0, -1, 0], atol=1e-12)
+    # \ rolls L towards −U, / towards +U; a yaw after the roll shows where L went
+    g = interpret_many(LSystem("\\(90)+(90)F", []).derive(0), step=1.0, angle_deg=0.0)
+    np.testing.assert_allclose(g.seg_end[0], [0, -1, 0], atol=1e-12)
     g = interpret_many(LSystem("/(90)+(90)F", []).derive(0), step=1.0, angle_deg=0.0)
-    assert abs(g.seg_end[0, 2]) < 1e-12 and math.isclose(np.linalg.norm(g.seg_end[0]), 1.0)
+    np.testing.assert_allclose(g.seg_end[0], [0, 1, 0], atol=1e-12)
     g = interpret_many(LSystem("!(0.5)F!F[+F]F", []).derive(0), step=1.0, angle_deg=30.0, width_factor=0.5)
     assert g.seg_width.tolist() == [0.5, 0.25, 0.25, 0.25]
     assert g.seg_order.tolist() == [0, 0, 1, 0] and g.seg_depth.tolist() == [1, 2, 3, 3]
@@ -164,9 +172,12 @@ def test_pipe_model_keeps_cross_sections():
 
 
 def test_symbol_cap_names_the_system_and_iteration():
-    with pytest.raises(LSystemError, match=r"fractal plant: the L-system grows to [\d,]+ symbols at iteration 6 "
-                                           r".*more than max_symbols = 20,000"):
+    with pytest.raises(LSystemError, match=r"fractal plant: the L-systems grow to [\d,]+ symbols at iteration 6 "
+                                           r"\([\d,]+ of them from fractal plant\), more than max_symbols = 20,000"):
         PLANT.derive(8, max_symbols=20_000)
+    # many plants: the system contributing most is named
+    with pytest.raises(LSystemError, match=r"^fractal plant: .* of them from fractal plant"):
+        derive_many([TREE, PLANT], [0, 1, 0], [4, 8, 4], [1, 2, 3], max_symbols=20_000)
 
 
 @pytest.mark.parametrize("production, message", [
@@ -191,3 +202,19 @@ import re  # noqa: E402
 def test_weights_may_be_expressions_of_constants():
     s = LSystem("X" * 6000, ["X -(1/3)-> a", "X -(w)-> b"], constants={"w": 2 / 3}).derive(1, seed=5)
     assert abs(count(s, "b") / 6000 - 2 / 3) < 0.02
+
+
+def test_the_first_matching_deterministic_production_applies():
+    s = LSystem("A(1)" * 8, ["A(x) : x > 0.5 -> C", "A(x) : x > 0 -> B"]).derive(1)
+    assert s.text() == "C" * 8
+    s = LSystem("A(1)" * 8, ["A(x) : x > 0 -> B", "A(x) : x > 0.5 -> C"]).derive(1)
+    assert s.text() == "B" * 8
+    # a stochastic group that matches first draws only among its own members
+    s = LSystem("A" * 4000, ["A -(1)-> B", "A -(1)-> C", "A -> D"]).derive(1, seed=2)
+    assert count(s, "D") == 0 and abs(count(s, "B") / 4000 - 0.5) < 0.03
+
+
+@pytest.mark.parametrize("axiom", ["A(1/0)", "A(sqrt(-1))", "A(10**400)"])
+def test_axiom_parameters_that_cannot_be_evaluated_are_grammar_errors(axiom):
+    with pytest.raises(LSystemError, match="cannot evaluate the axiom parameter"):
+        LSystem(axiom, [], name="oak")

@@ -108,8 +108,9 @@ def test_library_defaults_grow_towards_the_papers_silhouette_dimensions():
         assert abs(np.mean(dims) - TARGET_DIMENSION[kind]) < 0.05, (kind, dims)
         assert all(abs(d - TARGET_DIMENSION[kind]) < 0.15 for d in dims)
         assert all(g.silhouette["r_squared"] > 0.98 for g in grown)
-    shrubs = [g for g in grown if g.params.kind == "shrub"]
-    assert all(1.0 <= g.canopy_area_m2 <= 3.0 for g in shrubs)
+    for g in grown:        # the crowns grow inside the species' projection (inside the paper's 5–15 / 1–3 m²)
+        lo, hi = lib[g.params.species].canopy_m2
+        assert lo <= g.canopy_area_m2 <= hi, (g.params.species, g.canopy_area_m2)
 
 
 def test_silhouette_dimension_of_a_straight_stem_is_one():
@@ -173,3 +174,19 @@ def test_bad_species_entries_get_one_clear_line(entry, message):
     with pytest.raises(ConfigError) as err:
         parse_project(PROJECT + "    " + entry + "\n", file="p.yaml")
     assert message in str(err.value)
+
+
+def test_whole_branch_counts_are_drawn_over_the_whole_range():
+    from fractscape.plants import draw_whole
+
+    draws = [draw_whole((2, 4), (i + 0.5) / 300) for i in range(300)]
+    assert {d: draws.count(d) for d in (2, 3, 4)} == {2: 100, 3: 100, 4: 100}
+    assert draw_whole((2, 3), 0.99) == 3 and draw_whole((2.5, 2.5), 0.3) == 3 and draw_whole((3.5, 3.5), 0.3) == 4
+    s = library()["camphor"]
+    for seed in range(20):
+        assert s.m0[0] <= draw_variant(s, variant=0, angle_class=0, delta_theta_deg=0.0, seed=seed).m0 <= s.m0[1]
+
+
+def test_a_leafless_species_grows_without_leaf_cards():
+    g = grow_variants([variant(leaf_size_m=0.0)], max_symbols=10**6)[0]
+    assert len(g.leaf_pos) == 0 and len(g.seg_start) == sum(variant().expected_segments())

@@ -81,10 +81,34 @@ def test_plants_keep_their_spacing_and_reach_the_coverage_target():
     assert np.isclose(cov["union"], ctx.grids["vegetation"].mean())
 
 
-def test_a_target_beyond_the_space_warns_and_says_what_was_reached():
+def test_a_target_beyond_the_space_warns_and_says_why():
     ctx = stage_on(5.0, vegetation="  coverage: 1.0\n")
     assert not ctx.metrics["vegetation"]["coverage"]["reached"]
-    assert any("below the target 100%" in w for w in ctx.warnings)
+    assert any("below the target 100%: the rest is full at the required spacing" in w for w in ctx.warnings)
+    ctx = stage_on(5.0, vegetation="  species: [{name: nandina}, {name: boxwood}]\n")
+    assert any("100% of it has no listed species allowed on its slope" in w for w in ctx.warnings)
+    ctx = stage_on(5.0, vegetation="  species: [{name: zoysia_lawn}]\n")
+    assert any("no arbor or shrub species is listed" in w for w in ctx.warnings)
+    assert len(ctx.objects["plants"]) == 0
+
+
+def test_the_density_grid_sets_plants_per_area():
+    def run(coverage):
+        project = parse_project(SITE + f"vegetation: {{coverage: {coverage}, species: [{{name: boxwood}}],"
+                                       " flat_shrub_share: 1}\n")
+        grid = SiteGrid.from_site(project.config.site)
+        ctx = Context(project=project, grid=grid)
+        ctx.grids.update(slope=np.full(grid.shape, 5.0), height=np.zeros(grid.shape),
+                         dimension=np.full(grid.shape, 1.3))
+        ctx.grids["plant_density"] = np.ones(grid.shape)
+        ctx.grids["plant_density"][:, :40] = 0.25       # the western half: a quarter of the density
+        VegetationStage().run(ctx)
+        x = ctx.objects["plants"].x
+        return np.count_nonzero(x < 20), np.count_nonzero(x >= 20)
+
+    for coverage in (0.1, 1.0):                            # before and after the ground fills up
+        west, east = run(coverage)
+        assert 0.15 < west / east < 0.4, (coverage, west, east)
 
 
 def test_nothing_grows_on_excluded_ground():
@@ -212,14 +236,16 @@ def test_exr_has_the_canopy_cover_channel(out):
 
 def test_runaway_growth_stops_with_one_line_naming_the_species(tmp_path):
     text = SITE + """vegetation:
-  max_symbols: 1000
-  species: [{name: camphor}]
+  max_symbols: 3000
+  species: [{name: camphor}, {name: boxwood}]
+  flat_shrub_share: 0.5
 """
     (tmp_path / "p.yaml").write_text(text)
     result = CliRunner().invoke(main, ["generate", str(tmp_path / "p.yaml"), "-o", str(tmp_path / "o"), "-q"])
     assert result.exit_code == 2
-    assert "vegetation species 'camphor'" in result.output and "at iteration" in result.output
-    assert "max_symbols = 1,000" in result.output and "Traceback" not in result.output
+    assert result.output.startswith("p.yaml") or "vegetation species 'boxwood': the L-systems grow to" in result.output
+    assert "of them from vegetation species 'boxwood'), more than max_symbols = 3,000" in result.output
+    assert "Traceback" not in result.output
     assert not (tmp_path / "o").exists()
 
 
@@ -236,3 +262,18 @@ def test_species_outside_the_recommended_ranges_warn_and_still_grow():
     assert any("vegetation species 'ginkgo': l0_m [4.5, 5] leaves the recommended arbor range 2–4" in w
                for w in ctx.warnings)
     assert len(ctx.objects["plants"]) > 0
+
+
+def test_a_leafless_species_is_grown_and_written(tmp_path):
+    (tmp_path / "p.yaml").write_text(SITE + "vegetation: {species: [{name: ginkgo, leaf_size_m: 0}]}\n")
+    result = CliRunner().invoke(main, ["generate", str(tmp_path / "p.yaml"), "-o", str(tmp_path / "o"), "-q"])
+    assert result.exit_code == 0, result.output
+    veg = json.loads((tmp_path / "o" / "report.json").read_text())["metrics"]["vegetation"]
+    assert veg["plants"] > 0 and all(v["leaves"] == 0 for v in veg["variants"])
+
+
+def test_crowns_outside_the_species_projection_warn():
+    ctx = stage_on(5.0, vegetation="  species: [{name: ginkgo, canopy_m2: [1, 2]}]\n")
+    assert any(w.startswith("vegetation species 'ginkgo': ") and "outside its canopy_m2 [1, 2]" in w
+               for w in ctx.warnings)
+    assert not any("outside its canopy_m2" in w for w in stage_on(5.0).warnings)

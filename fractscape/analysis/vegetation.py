@@ -36,6 +36,6 @@ def shannon_index(counts) -> dict:
     if richness == 0:
         return {"nats": 0.0, "bits": 0.0, "richness": 0, "evenness": None, "individuals": 0}
     p = c / c.sum()
-    h = float(-(p * np.log(p)).sum())
+    h = max(0.0, float(-(p * np.log(p)).sum()))      # one species: 0, not −0
     return {"nats": h, "bits": h / math.log(2.0), "richness": richness,
             "evenness": h / math.log(richness) if richness > 1 else None, "individuals": int(c.sum())}

@@ -344,8 +344,9 @@ class SpeciesConfig:
     m_max: int = option("int", "Most branches per node, M_k ≤ M_max (paper: 8–12). Null: the library's.",
                         default=None, nullable=True, minimum=1, maximum=32)
     canopy_m2: tuple = _range("Horizontal canopy projection S_i of eq. (10) (paper: arbors 5–15 m², shrubs "
-                              "1–3 m²): the spacing of placement, and the range each grown plant is "
-                              "checked against.", "m²", exclusive_minimum=0.0, maximum=1000.0)
+                              "1–3 m²) the species should grow: each grown plant's measured crown is checked "
+                              "against it (a warning outside); spacing and coverage use the measured crown.",
+                              "m²", exclusive_minimum=0.0, maximum=1000.0)
     ideal_slope_deg: float = option(
         "float", "Ideal slope α₀ of eq. (14) (paper: 10° for arbors). Null: the library's.",
         default=None, nullable=True, unit="deg", minimum=0.0, maximum=60.0)

@@ -4,97 +4,98 @@
 # L_min 0.1–0.2 m, θ0 30–60°, δ 5–15°, M0 2–4, β 0.1–0.3, canopy 5–15 m²); shrubs use the
 # paper's θ0 45–75° and canopy 1–3 m², with trunk lengths of our own (the paper gives none).
 # Within those ranges the values are tuned towards the paper's silhouette dimensions
-# (arbors D = 1.3, shrubs D = 1.6, III.B.2) and towards canopies inside the stated
-# projections; docs/vegetation.md lists what each measures. Colours are sRGB.
+# (arbors D = 1.3, shrubs D = 1.6, III.B.2) and so that the grown crowns fall inside the
+# stated projections (canopy_m2); docs/vegetation.md lists what each measures
+# (python bench/vegetation_checks.py). Colours are sRGB.
 species:
   - name: ginkgo
     botanical_name: Ginkgo biloba
     kind: arbor
     drought_tolerant: false
-    l0_m: [2.0, 2.3]
-    r: [0.63, 0.65]
-    lmin_m: [0.18, 0.19]
-    theta0_deg: [30, 34]
+    l0_m: [2.0, 2.2]
+    r: [0.6, 0.62]
+    lmin_m: [0.15, 0.15]
+    theta0_deg: [30, 33]
     delta_deg: [5, 8]
     m0: [2, 2]
     beta: [0.18, 0.22]
     m_max: 8
-    canopy_m2: [8, 15]
+    canopy_m2: [6, 13]
     ideal_slope_deg: 10
     tip_radius_m: 0.008
-    leaf_size_m: 0.45
+    leaf_size_m: 0.32
     bark_colour: "#7a6a5c"
     leaf_colour: "#8fb04a"
   - name: camphor
     botanical_name: Cinnamomum camphora
     kind: arbor
     drought_tolerant: false
-    l0_m: [2.0, 2.3]
-    r: [0.63, 0.65]
-    lmin_m: [0.18, 0.19]
-    theta0_deg: [36, 42]
-    delta_deg: [8, 12]
+    l0_m: [2.0, 2.2]
+    r: [0.6, 0.62]
+    lmin_m: [0.15, 0.15]
+    theta0_deg: [33, 37]
+    delta_deg: [5, 8]
     m0: [2, 2]
     beta: [0.18, 0.22]
     m_max: 8
     canopy_m2: [8, 15]
     ideal_slope_deg: 10
     tip_radius_m: 0.007
-    leaf_size_m: 0.5
+    leaf_size_m: 0.32
     bark_colour: "#5e4b3c"
     leaf_colour: "#3f6e2c"
   - name: magnolia
     botanical_name: Magnolia grandiflora
     kind: arbor
     drought_tolerant: false
-    l0_m: [2.0, 2.3]
-    r: [0.63, 0.65]
-    lmin_m: [0.18, 0.19]
-    theta0_deg: [32, 38]
-    delta_deg: [6, 10]
+    l0_m: [2.0, 2.2]
+    r: [0.6, 0.62]
+    lmin_m: [0.15, 0.15]
+    theta0_deg: [31, 35]
+    delta_deg: [5, 8]
     m0: [2, 2]
     beta: [0.18, 0.22]
     m_max: 8
-    canopy_m2: [8, 15]
+    canopy_m2: [6, 13]
     ideal_slope_deg: 10
     tip_radius_m: 0.008
-    leaf_size_m: 0.5
+    leaf_size_m: 0.32
     bark_colour: "#6b6358"
     leaf_colour: "#2e5a2c"
   - name: zelkova
     botanical_name: Zelkova serrata
     kind: arbor
     drought_tolerant: true
-    l0_m: [2.0, 2.3]
-    r: [0.63, 0.65]
-    lmin_m: [0.18, 0.19]
-    theta0_deg: [40, 46]
-    delta_deg: [6, 10]
+    l0_m: [2.0, 2.2]
+    r: [0.6, 0.62]
+    lmin_m: [0.15, 0.15]
+    theta0_deg: [35, 39]
+    delta_deg: [5, 8]
     m0: [2, 2]
     beta: [0.18, 0.22]
     m_max: 8
     canopy_m2: [8, 15]
     ideal_slope_deg: 10
     tip_radius_m: 0.007
-    leaf_size_m: 0.45
+    leaf_size_m: 0.32
     bark_colour: "#857868"
     leaf_colour: "#5f8c3b"
   - name: japanese_maple
     botanical_name: Acer palmatum
     kind: arbor
     drought_tolerant: false
-    l0_m: [2.0, 2.1]
-    r: [0.63, 0.65]
-    lmin_m: [0.18, 0.19]
-    theta0_deg: [44, 50]
-    delta_deg: [8, 14]
+    l0_m: [2.0, 2.2]
+    r: [0.6, 0.62]
+    lmin_m: [0.15, 0.15]
+    theta0_deg: [37, 40]
+    delta_deg: [5, 8]
     m0: [2, 2]
     beta: [0.18, 0.22]
     m_max: 8
-    canopy_m2: [6, 12]
+    canopy_m2: [8, 15]
     ideal_slope_deg: 10
     tip_radius_m: 0.006
-    leaf_size_m: 0.4
+    leaf_size_m: 0.32
     bark_colour: "#5a4a44"
     leaf_colour: "#b2452c"
   - name: boxwood

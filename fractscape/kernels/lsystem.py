@@ -15,15 +15,16 @@ Grammar arrays (built by :mod:`fractscape.lsystem` from the productions' text):
 * ``first[g, s]``, ``count[g, s]``: the productions of grammar ``g`` whose predecessor is
   symbol ``s`` are ``first … first + count − 1``, in declaration order;
 * per production ``p``: ``pred_npar[p]`` formal parameters, ``weight[p]`` (stochastic
-  weight), condition code ``cond[p, 0]:cond[p, 1]`` (empty: always true), successor modules
+  weight; 0 for a deterministic production), condition code ``cond[p, 0]:cond[p, 1]`` (empty: always true), successor modules
   ``succ[p, 0]:succ[p, 1]``;
 * per successor module ``m``: ``succ_sym[m]``, ``succ_npar[m]`` and for each parameter
   ``i`` its code ``succ_expr[m, i, 0]:succ_expr[m, i, 1]``;
 * ``op``, ``arg``: the code of every expression, in reverse Polish notation (see ``OP_*``).
 
-Among the productions of a module's symbol whose parameter count matches and whose
-condition holds, one is chosen with probability proportional to its weight (ABOP's
-stochastic productions); none: the module is copied unchanged (the identity production).
+A module's productions are tried in declaration order (ABOP, cpfg): the first deterministic
+one whose parameter count matches and whose condition holds applies; when the first match is
+stochastic (``weight > 0``), one of the matching stochastic productions is drawn with
+probability proportional to its weight; no match: the module is copied unchanged (identity).
 """
 
 from __future__ import annotations
@@ -149,7 +150,12 @@ def applies(p, params, npar, pred_npar, cond, op, arg, seed, iteration, position
 @helper()
 def choose_production(s, params, npar, g, first, count, pred_npar, weight, cond, op, arg,
                       seed, iteration, position, stack):
-    """Index of the production applied to one module, or −1 for the identity."""
+    """Index of the production applied to one module, or −1 for the identity.
+
+    Productions are tried in declaration order. A deterministic one (weight 0) applies when
+    it is the first that matches; a stochastic one (weight > 0, written ``-(w)->``) that
+    matches first opens a draw among all matching stochastic productions, by weight.
+    """
     n = count[g, s]
     if n == 0:
         return -1
@@ -159,6 +165,10 @@ def choose_production(s, params, npar, g, first, count, pred_npar, weight, cond,
     matches = 0
     for p in range(p0, p0 + n):
         if applies(p, params, npar, pred_npar, cond, op, arg, seed, iteration, position, stack):
+            if weight[p] <= 0.0:
+                if matches == 0:
+                    return p
+                continue
             total += weight[p]
             matches += 1
             only = p
@@ -167,7 +177,8 @@ def choose_production(s, params, npar, g, first, count, pred_npar, weight, cond,
     u = uniform01(hash4(seed, _STREAM_CHOICE + iteration, position, 0)) * total
     acc = 0.0
     for p in range(p0, p0 + n):
-        if applies(p, params, npar, pred_npar, cond, op, arg, seed, iteration, position, stack):
+        if weight[p] > 0.0 and applies(p, params, npar, pred_npar, cond, op, arg, seed, iteration, position,
+                                       stack):
             acc += weight[p]
             if u < acc:
                 return p

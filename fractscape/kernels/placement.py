@@ -3,7 +3,7 @@
 Candidates are one jittered point per cell of a fine lattice, each carrying uniform
 deviates keyed by (seed, lattice row, lattice column, slot), so any tile of the lattice can
 be made alone. Acceptance walks the candidates in the order of their priority deviate and
-keeps one when no kept plant stands closer than ``factor · (rᵢ + rⱼ)`` (a Poisson-disk
+keeps one when no kept plant stands closer than ``factor · (sᵢ + sⱼ)`` (sᵢ its spacing radius) (a Poisson-disk
 set with per-species radii; Bridson-style dart throwing made order-independent of
 threads by the fixed priority order). Each kept plant stamps its canopy disk into a
 sub-cell cover raster, and acceptance stops once ``target`` sub-cells are covered.
@@ -52,8 +52,13 @@ def stamp_disk(cover, px, py, r, depth_m, sub_m):
 
 
 @kernel()
-def accept_plants(x, y, radius, order, factor, bucket_m, width_m, depth_m, cover, sub_m, target, accepted):
+def accept_plants(x, y, spacing, radius, order, factor, bucket_m, width_m, depth_m, cover, sub_m, target,
+                  accepted):
     """Greedy Poisson-disk acceptance in ``order`` with canopy stamping; returns covered sub-cells.
+
+    Plants i and j may not stand closer than ``factor · (spacing[i] + spacing[j])``;
+    ``bucket_m`` must be at least twice the largest ``factor · spacing``. Each kept plant
+    stamps its canopy ``radius``.
 
     ``cover`` (rows·s, cols·s) uint8, row 0 north; a plant of canopy radius r at (x, y)
     covers the sub-cells whose centres lie within r of it. Stops when ``target`` sub-cells
@@ -73,7 +78,7 @@ def accept_plants(x, y, radius, order, factor, bucket_m, width_m, depth_m, cover
             for qx in range(max(0, bx - 1), min(nbx, bx + 2)):
                 j = head[qy * nbx + qx]
                 while j >= 0:
-                    d = factor * (radius[i] + radius[j])
+                    d = factor * (spacing[i] + spacing[j])
                     if (x[i] - x[j]) ** 2 + (y[i] - y[j]) ** 2 < d * d:
                         ok = False
                         break

@@ -137,10 +137,10 @@ def interpret(sym, par, npar, offsets, plant_grammar, action, plant_step, plant_
                     _rotate(h, u, -angle)
                 elif a == A_PITCH_UP:
                     _rotate(h, u, angle)
-                elif a == A_ROLL_LEFT:
-                    _rotate(lv, u, angle)
-                elif a == A_ROLL_RIGHT:
+                elif a == A_ROLL_LEFT:        # ABOP's R_H(δ): L turns towards −U
                     _rotate(lv, u, -angle)
+                elif a == A_ROLL_RIGHT:
+                    _rotate(lv, u, angle)
                 else:
                     _rotate(h, lv, 180.0)
             elif a == A_PUSH:

@@ -3,20 +3,21 @@
 Inputs from earlier stages: ``height``, ``slope`` (eq. (6)) and ``dimension`` (the local
 terrain dimension of eq. (8-1)); optionally ``exclusion`` (1 where nothing may grow: water,
 paths, buildings, open social space — the water and design-layer stages fill it in) and
-``plant_density`` (a per-cell weight in [0, 1] on the candidates). The project's
+``plant_density`` (a per-cell weight d in [0, 1]: plants per area ∝ d). The project's
 ``vegetation.exclude`` polygons are added to the exclusion.
 
 Steps:
 
 1. Candidates: one jittered point per lattice cell, its deviates keyed by position
-   (:mod:`fractscape.kernels.placement`), dropped where excluded or by the density weight.
+   (:mod:`fractscape.kernels.placement`), dropped where excluded (or of density weight 0).
 2. Each candidate's category by its slope α (III.B.2): α > steep_slope_deg: drought-tolerant
    shrubs only; α < flat_slope_deg: arbors (and flat_shrub_share shrubs) over lawn; between,
    the shrub share rises linearly to 1. Then a species by weight, an angle class from
    Δθ = k·(α − α₀) + k_eco·(D − 1.3) (eq. (14) and (8-1)) and one of ``variants`` seeds.
 3. Every (species, angle class, seed) used is grown once (:func:`fractscape.plants.grow_variants`).
-4. Greedy Poisson-disk acceptance in priority order, spacing (1 − overlap)·(rᵢ + rⱼ) from the
-   grown canopies, until the union canopy cover reaches the coverage target.
+4. Greedy Poisson-disk acceptance in priority order, spacing (1 − overlap)·(sᵢ + sⱼ) with
+   s = r/√d from the grown canopy radius r and the density weight d, until the union canopy
+   cover reaches the coverage target.
 """
 
 from __future__ import annotations
@@ -33,6 +34,8 @@ from ..plants import (PLANT_KINDS, TARGET_DIMENSION, angle_offset_deg, draw_vari
 
 #: most candidates of one run: a huge site gets a coarser lattice (spacing still holds, packing is looser)
 MAX_CANDIDATES = 4_000_000
+#: cells of lower density weight get no plants
+MIN_DENSITY = 1e-3
 #: sub-cells per cell edge of the canopy-cover raster (so cover per cell has 1/16 steps)
 COVER_SUBSAMPLE = 4
 MAX_COVER_SUBCELLS = 64_000_000
@@ -136,6 +139,37 @@ def choose_species(u_cat, u_species, slope_deg, species: list, config) -> np.nda
     return out
 
 
+def shortfall_reason(n_plant_species: int, dropped_excluded: int, no_species: int, *, candidates_total: int) -> str:
+    """Why placement stopped below its coverage target, in words."""
+    if n_plant_species == 0:
+        return "no arbor or shrub species is listed (lawn and ground cover are areas)"
+    parts = []
+    if candidates_total == 0:
+        return "the site has no ground to plant"
+    if dropped_excluded:
+        parts.append(f"{dropped_excluded / candidates_total:.0%} of the ground is excluded or has no density")
+    if no_species:
+        parts.append(f"{no_species / candidates_total:.0%} of it has no listed species allowed on its slope "
+                     "(steep ground needs a drought-tolerant shrub, flat ground an arbor)")
+    if dropped_excluded + no_species < candidates_total:
+        parts.append("the rest is full at the required spacing")
+    return "; ".join(parts)
+
+
+def canopy_warnings(plants: Plants) -> list[str]:
+    """One line per species whose grown crowns leave its canopy_m2 range."""
+    out = []
+    for name, s in plants.species_info.items():
+        areas = [v.canopy_area_m2 for v in plants.variants if v.params.species == name]
+        lo, hi = s.canopy_m2
+        outside = [a for a in areas if not lo <= a <= hi]
+        if outside:
+            out.append(f"vegetation species {name!r}: {len(outside)} of {len(areas)} grown variants have crowns of "
+                       f"{min(outside):.1f}–{max(outside):.1f} m², outside its canopy_m2 [{lo:g}, {hi:g}]; "
+                       "spacing and coverage use the grown crowns")
+    return out
+
+
 def range_warnings(species) -> list[str]:
     """One line per species parameter outside the recommended range for its kind (the paper's, II.C;
     shrub trunk and twig lengths, which the paper does not give, ours)."""
@@ -188,11 +222,14 @@ class VegetationStage:
         jj, ii = np.meshgrid(np.arange(lat_cols), np.arange(lat_rows))
         x = (jj.ravel() + u[:, 0]) * pitch
         y = (ii.ravel() + u[:, 1]) * pitch
-        keep = (x < grid.width_m) & (y < grid.depth_m)
-        keep &= ~_sample_nearest(excluded, x, y, cell)
-        if density is not None:
-            keep &= u[:, 2] < _sample_nearest(density, x, y, cell)
-        x, y, u = x[keep], y[keep], u[keep]
+        # plants stand within the cell centres' hull, where the terrain mesh is
+        half = 0.5 * cell
+        on_site = (x >= half) & (x <= grid.width_m - half) & (y >= half) & (y <= grid.depth_m - half)
+        weight = np.ones(x.size) if density is None else np.clip(_sample_nearest(density, x, y, cell), 0.0, 1.0)
+        keep = on_site & ~_sample_nearest(excluded, x, y, cell) & (weight >= MIN_DENSITY)
+        candidates_on_site = int(np.count_nonzero(on_site))
+        dropped_excluded = candidates_on_site - int(np.count_nonzero(keep))
+        x, y, u, weight = x[keep], y[keep], u[keep], weight[keep]
         slope = _sample_nearest(ctx.grids["slope"], x, y, cell)
         dim = _sample_nearest(ctx.grids["dimension"], x, y, cell) if "dimension" in ctx.grids else np.full(x.size, 1.3)
         dim = np.where(np.isfinite(dim), dim, 1.3)
@@ -201,7 +238,8 @@ class VegetationStage:
         pick = choose_species(u[:, 3], u[:, 4], slope, plant_species, config) if plant_species else \
             np.full(x.size, -1)
         ok = pick >= 0
-        x, y, u, slope, dim, pick = x[ok], y[ok], u[ok], slope[ok], dim[ok], pick[ok]
+        no_species = int(np.count_nonzero(~ok))
+        x, y, u, slope, dim, pick, weight = x[ok], y[ok], u[ok], slope[ok], dim[ok], pick[ok], weight[ok]
         alpha0 = np.array([s.ideal_slope_deg for s in plant_species])[pick] if pick.size else np.zeros(0)
         delta_theta = angle_offset_deg(slope, dim, alpha0, k_slope=config.k_slope, k_eco_deg=config.k_eco_deg)
         angle_class = np.round(delta_theta / config.angle_step_deg).astype(np.int64)
@@ -226,13 +264,17 @@ class VegetationStage:
             sub //= 2
         cover = np.zeros((grid.rows * sub, grid.columns * sub), dtype=np.uint8)
         target = int(math.ceil(config.coverage * cover.size))
-        order = np.argsort(u[:, 6], kind="stable")
+        # the density weight d acts twice, so that it holds before and after the ground fills up:
+        # exponential clocks of rate d order the candidates (early plants arrive with intensity ∝ d)
+        # and spacing grows as 1/√d (a full stand holds ∝ d plants per area)
+        order = np.argsort(-np.log1p(-u[:, 6]) / weight, kind="stable")
+        spacing = radius / np.sqrt(weight)
         accepted = np.zeros(x.size, dtype=np.bool_)
-        bucket = max(1e-3, 2.0 * factor * float(radius.max(initial=r_min)))
+        bucket = max(1e-3, 2.0 * factor * float(spacing.max(initial=r_min)))
         covered = 0
         if target > 0 and x.size:
-            covered = accept_plants(x, y, radius, order, factor, bucket, grid.width_m, grid.depth_m, cover,
-                                    cell / sub, target, accepted)
+            covered = accept_plants(x, y, spacing, radius, order, factor, bucket, grid.width_m, grid.depth_m,
+                                    cover, cell / sub, target, accepted)
         cover_share = cover.reshape(grid.rows, sub, grid.columns, sub).mean(axis=(1, 3))
         ctx.grids["vegetation"] = cover_share
 
@@ -250,6 +292,7 @@ class VegetationStage:
             yaw_rad=2.0 * math.pi * u[chosen, 7], slope_deg=slope[chosen],
             delta_theta_deg=delta_theta[chosen], zone=["site"] * int(chosen.size), species_info=info)
         ctx.warnings.extend(range_warnings(plant_species))
+        ctx.warnings.extend(canopy_warnings(plants))
         ctx.objects["plants"] = plants
         ctx.objects["species"] = species
         ctx.metrics["vegetation"] = self._metrics(ctx, plants, species, grown, cover_share, excluded, covered,
@@ -257,7 +300,8 @@ class VegetationStage:
         if target > 0 and covered < target:
             ctx.warnings.append(
                 f"vegetation.coverage: reached {covered / cover.size:.1%} of the site, below the target "
-                f"{config.coverage:.0%}: the plantable ground ran out at the required spacing")
+                f"{config.coverage:.0%}: " + shortfall_reason(len(plant_species), dropped_excluded, no_species,
+                                                              candidates_total=candidates_on_site))
 
     @staticmethod
     def _metrics(ctx, plants: Plants, species, grown, cover_share, excluded, covered, subcells, target,
