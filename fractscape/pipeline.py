@@ -39,8 +39,9 @@ from .resources import check_memory
 from .stages.materials import ALBEDO_LINEAR, MATERIALS, MaterialsStage
 from .stages.terrain import TerrainStage
 from .stages.vegetation import VegetationStage
+from .stages.water import WaterStage, frame_count
 
-STAGES = (TerrainStage(), MaterialsStage(), VegetationStage())
+STAGES = (TerrainStage(), WaterStage(), MaterialsStage(), VegetationStage())
 
 SLOPE_CLASS_COLOURS = ["#2b8a3e", "#8ccf6f", "#f2e394", "#e8913a", "#b0302a"]
 
@@ -112,6 +113,11 @@ def _preview_plants(ctx: Context) -> dict | None:
             "legend": {f"{n} ({plants.species.count(n)})": colour[n] for n in colour if n in set(plants.species)}}
 
 
+def _preview_water(ctx: Context) -> list | None:
+    water = ctx.objects.get("water")
+    return None if water is None else [b["polygon"] for b in water["bodies"]]
+
+
 def _write_preview(ctx: Context, path: Path) -> None:
     c, m = ctx.config, ctx.metrics["terrain"]
     slope = m["slope_deg"]
@@ -122,7 +128,7 @@ def _write_preview(ctx: Context, path: Path) -> None:
         title=f"{c.name} — {ctx.grid.width_m:g} × {ctx.grid.depth_m:g} m, cell {ctx.grid.cell_size_m:g} m",
         subtitle=(f"elevation {m['height_m']['min']:.2f}–{m['height_m']['max']:.2f} m · slope p50 "
                   f"{slope['p50']:.1f}°, p95 {slope['p95']:.1f}° · {100 * slope['share_under_8']:.0f} % "
-                  f"under 8° · seed {c.seed}"), plants=_preview_plants(ctx))
+                  f"under 8° · seed {c.seed}"), plants=_preview_plants(ctx), water=_preview_water(ctx))
 
 
 def _albedo(ctx: Context) -> np.ndarray:
@@ -244,6 +250,45 @@ def _write_vegetation_glb(ctx: Context, path: Path) -> dict:
     return {**info, "instancing": "plants are nodes sharing one mesh per variant (no EXT_mesh_gpu_instancing)"}
 
 
+def _write_water_glb(ctx: Context, path: Path) -> dict:
+    from .io.water_gltf import water_mesh, write_water_glb
+    from .kernels.ripple import ripple_frame
+    from .plants import srgb_hex_to_linear
+
+    water = ctx.objects["water"]
+    displacement = None
+    if ctx.config.water.mesh_ripple:
+        frame = np.zeros(ctx.grid.shape)
+        ripple_frame(water["b_h"], water["phase"], water["amplitude"], water["frequency"], 0.0, frame)
+        from .stages.vegetation import bilinear_height
+
+        displacement = lambda x, y: bilinear_height(frame, x, y, ctx.grid.cell_size_m)  # noqa: E731
+    bodies = []
+    for b in water["bodies"]:
+        body = b["config"]
+        mesh = water_mesh(b["polygon"], b["level_m"], max_edge_m=2 * ctx.grid.cell_size_m if displacement else None,
+                          displacement=displacement)
+        bodies.append({"name": b["name"], "mesh": mesh, "colour_linear": tuple(srgb_hex_to_linear(body.colour)),
+                       "transparency": body.transparency,
+                       "extras": {"level_m": b["level_m"], "kind": body.kind, "target_dimension": body.dimension}})
+    return write_water_glb(path, bodies, extras=_glb_extras(ctx), generator=f"fractscape {__version__}")
+
+
+def _write_ripple_frame(ctx: Context, path: Path, index: int) -> dict:
+    from .kernels.ripple import ripple_frame
+
+    water = ctx.objects["water"]
+    t = index / ctx.config.water.fps
+    frame = np.empty(ctx.grid.shape)
+    ripple_frame(water["b_h"], water["phase"], water["amplitude"], water["frequency"], t, frame)
+    attrs = _exr_attributes(ctx)
+    attrs["fractscape.units"] = "Y=m (ripple height above the water level)"
+    attrs["fractscape.time_s"] = repr(t)
+    write_exr(path, {"Y": frame}, attributes=attrs, compression=ctx.config.output.exr_compression,
+              threads=ctx.threads)
+    return {"time_s": t, "frame": index + 1, "max_abs_m": float(np.abs(frame).max())}
+
+
 PLANT_COLUMNS = ["id", "species", "x_m", "y_m", "z_m", "height_m", "canopy_radius_m", "rotation_deg", "zone",
                  "variant", "slope_deg", "delta_theta_deg"]
 
@@ -318,6 +363,8 @@ OUTPUTS = (
            _write_albedo, enabled=lambda config: config.output.maps),
     Output("terrain.glb", "mesh", "glTF 2.0 terrain mesh, metres, Y up, albedo texture",
            _write_mesh, enabled=lambda config: config.output.mesh),
+    Output("water.glb", "water_mesh", "glTF 2.0 water surfaces at their levels (alpha blend), metres, Y up",
+           _write_water_glb, enabled=lambda config: bool(config.water.bodies)),
     Output("vegetation.glb", "vegetation_mesh",
            "glTF 2.0 plants: one mesh per grown variant, one node per plant (metres, Y up)",
            _write_vegetation_glb, enabled=lambda config: config.vegetation.enabled),
@@ -337,9 +384,18 @@ OUTPUTS = (
 REPORT_NAME = "report.json"
 
 
+def ripple_outputs(config) -> list[Output]:
+    """ripple.0001.exr …: one EXR per frame of eq. (11) (channel Y, metres), when water has frames."""
+    if not (config.water.bodies and config.water.frames):
+        return []
+    return [Output(f"ripple.{i + 1:04d}.exr", "ripple_frame", f"ripple height at t = {i / config.water.fps:g} s (eq. (11))",
+                   lambda ctx, path, i=i: _write_ripple_frame(ctx, path, i))
+            for i in range(frame_count(config.water))]
+
+
 def planned_outputs(config) -> list[Output]:
     """The files a run of ``config`` writes, report excluded."""
-    return [o for o in OUTPUTS if o.enabled(config)]
+    return [o for o in OUTPUTS if o.enabled(config)] + ripple_outputs(config)
 
 
 class Progress:

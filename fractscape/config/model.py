@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 from .fields import option, optional_section, rule, section, section_list
 
@@ -434,6 +435,101 @@ class VegetationConfig:
         return species_problems(v.species)
 
 
+
+#: the paper's ripple ranges per waterscape kind (II.D, eq. (11)): amplitude m, frequency Hz
+RIPPLE_RANGES = {"static": {"amplitude_m": (0.02, 0.05), "frequency_hz": (0.5, 1.0)},
+                 "dynamic": {"amplitude_m": (0.05, 0.1), "frequency_hz": (1.0, 2.0)}}
+
+
+@dataclass(frozen=True)
+class WaterBodyConfig:
+    """A pond or pool (paper II.D): an outline, or a basin placed at low ground, whose shoreline
+    is given a target box-counting dimension (eq. (13)) and whose surface ripples (eq. (11))."""
+
+    name: str = option("str", "Name in the report and the glb; null: water_1, water_2 …", default=None,
+                       nullable=True)
+    outline: tuple = option(
+        "points", "Rough outline [x, y] in site metres; the natural shoreline wanders around it. "
+        "Null: place a basin of area_m2 at the lowest ground.", default=None, nullable=True, unit="m",
+        max_items=5_000)
+    area_m2: float = option(
+        "float", "Automatic placement: a basin of about this area at the lowest ground of the site "
+        "(only without outline).", default=None, nullable=True, unit="m²", exclusive_minimum=0.0)
+    dimension: float = option(
+        "float", "Target box-counting dimension D of the shoreline (eq. (13)); met within ±0.05.",
+        default=1.5, minimum=1.1, maximum=1.7, recommended=(1.2, 1.7),
+        source="paper II.D: 1.5–1.7 (Project C: 1.5 → 1.7); real shorelines measure about 1.2–1.3")
+    roughness_m: float = option(
+        "float", "How far the shoreline may wander from the outline: the fBm amplitude added to the "
+        "signed distance. Null: 12 % of the outline's equivalent radius.", default=None, nullable=True,
+        unit="m", exclusive_minimum=0.0, maximum=1000.0)
+    level_m: float = option(
+        "float", "Water level. Null: the median ground height on the shoreline minus bank_m.",
+        default=None, nullable=True, unit="m", minimum=-500.0, maximum=9000.0)
+    bank_m: tuple = option(
+        "vec2", "Allowed bank height [low, high]: the ground one cell outside the shoreline minus the "
+        "water level (paper III.B.2: 0.3–0.8 m). The terrain is shaped to keep it.",
+        default=(0.3, 0.8), unit="m", minimum=0.0, maximum=20.0)
+    depth_m: float = option("float", "Depth of the bed below the level, reached shelf_m from the shore.",
+                            default=1.0, unit="m", exclusive_minimum=0.0, maximum=100.0)
+    shelf_m: float = option("float", "Width of the shelf over which the bed deepens from the shore.",
+                            default=2.0, unit="m", exclusive_minimum=0.0, maximum=1000.0)
+    kind: str = option("choice", "static (ponds, pools) or dynamic (fountains, streams) waterscape; sets "
+                       "the ripple ranges (paper II.D).", default="static", choices=("static", "dynamic"))
+    amplitude_m: float = option(
+        "float", "Ripple amplitude A of eq. (11). Null: the middle of the kind's range (static "
+        "0.02–0.05 m, dynamic 0.05–0.1 m; a warning outside).", default=None, nullable=True, unit="m",
+        minimum=0.0, maximum=5.0)
+    frequency_hz: float = option(
+        "float", "Ripple frequency f of eq. (11). Null: the middle of the kind's range (static "
+        "0.5–1 Hz, dynamic 1–2 Hz; a warning outside).", default=None, nullable=True, unit="Hz",
+        minimum=0.0, maximum=50.0)
+    ripple_hurst: float = option(
+        "float", "Hurst exponent H of the ripple field B_H (eq. (12)); larger is smoother.", default=0.65,
+        exclusive_minimum=0.0, exclusive_maximum=1.0, recommended=(0.5, 0.8), source="paper II.D")
+    transparency: float = option(
+        "float", "The paper's water transparency (Table 1): 0 opaque … 1 clear; alpha = 1 − transparency.",
+        default=0.55, minimum=0.0, maximum=1.0)
+    colour: str = option("str", "Water colour, sRGB '#rrggbb'.", default="#2f6f8f")
+
+    @rule("outline", "area_m2")
+    def _outline_or_area(v):
+        if (v.outline is None) == (v.area_m2 is None):
+            return [((), "give either outline (a polygon) or area_m2 (automatic placement), not both or neither")]
+        return []
+
+    @rule("bank_m")
+    def _bank_order(v):
+        lo, hi = v.bank_m
+        return [(("bank_m",), f"the range must be [low, high], got [{lo:g}, {hi:g}]")] if lo > hi else []
+
+    @rule("colour")
+    def _hex(v):
+        import re
+
+        return [] if re.fullmatch(r"#[0-9a-fA-F]{6}", v.colour) else \
+            [(("colour",), f"expected an sRGB colour '#rrggbb', got {v.colour!r}")]
+
+
+@dataclass(frozen=True)
+class WaterConfig:
+    """Water bodies (paper II.D): fBm shorelines, carved banks and beds, ripple frames."""
+
+    bodies: tuple = section_list(WaterBodyConfig, "The water bodies.", max_items=32)
+    midpoint: str = option(
+        "choice", "Midpoint displacement of the fBm fields (eq. (12)): standard (mean of the neighbours "
+        "plus N(0,1)·2^(−H·k)) or paper (its printed 1/√2 · sum of two neighbours; docs/water.md).",
+        default="standard", choices=("standard", "paper"))
+    frames: bool = option("bool", "Write the ripple frames ripple.0001.exr … (eq. (11)).", default=True)
+    duration_s: float = option("float", "Simulated time of the ripple frames.", default=2.0, unit="s",
+                               exclusive_minimum=0.0, maximum=60.0, recommended=(0.0, 10.0), source="paper II.D")
+    fps: float = option("float", "Frames per second of the ripple sequence.", default=12.0,
+                        exclusive_minimum=0.0, maximum=120.0)
+    mesh_ripple: bool = option(
+        "bool", "Displace water.glb's surface by the first ripple frame (else flat at the level).",
+        default=False)
+
+
 UNITY_SIZES = tuple(2 ** n + 1 for n in range(5, 13))            # 33 … 4097 (Unity's heightmap resolutions)
 UNREAL_SIZES = (127, 253, 505, 1009, 2017, 4033, 8129)            # Unreal's recommended landscape sizes
 
@@ -488,6 +584,7 @@ class ProjectConfig:
     site: SiteConfig = section(SiteConfig, "Site size and grid.")
     terrain: TerrainConfig = section(TerrainConfig, "Terrain stage.")
     materials: MaterialsConfig = section(MaterialsConfig, "Materials and splat weights.")
+    water: WaterConfig = section(WaterConfig, "Water stage.")
     vegetation: VegetationConfig = section(VegetationConfig, "Vegetation stage.")
     output: OutputConfig = section(OutputConfig, "Output files.")
 
@@ -495,7 +592,7 @@ class ProjectConfig:
     def _name_not_blank(v):
         return [(("name",), "must not be empty")] if not v.name.strip() else []
 
-    @rule("site", "terrain", "vegetation")
+    @rule("site", "terrain", "vegetation", "water")
     def _polygons_are_simple_and_on_site(v):
         from .polygons import polygon_problems
 
@@ -505,6 +602,9 @@ class ProjectConfig:
         sources += [(("terrain", "post", i, "mask", "polygon"), op.mask) for i, op in enumerate(v.terrain.post)]
         if v.vegetation is not None:
             sources += [(("vegetation", "exclude", i, "polygon"), m) for i, m in enumerate(v.vegetation.exclude)]
+        if v.water is not None:
+            sources += [(("water", "bodies", i, "outline"), SimpleNamespace(polygon=b.outline))
+                        for i, b in enumerate(v.water.bodies) if b.outline is not None]
         for path, mask in sources:
             if mask is not None:
                 out += [(path, message) for message in polygon_problems(mask.polygon, v.site.width_m, v.site.depth_m)]

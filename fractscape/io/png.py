@@ -20,7 +20,7 @@ def _elevation_cmap():
 def write_preview(path: str | Path, *, height: np.ndarray, classes: np.ndarray,
                   class_labels: list[str], class_colours: list[str], cell_size_m: float,
                   title: str, subtitle: str = "", vertical_exaggeration: float = 2.0,
-                  plants: dict | None = None) -> None:
+                  plants: dict | None = None, water: list | None = None) -> None:
     """Write a two-panel preview PNG.
 
     Parameters
@@ -31,6 +31,8 @@ def write_preview(path: str | Path, *, height: np.ndarray, classes: np.ndarray,
     plants : dict, optional
         Canopies drawn on the elevation panel: ``x``, ``y``, ``radius`` (metres, arrays),
         ``colour`` (one '#rrggbb' per plant) and ``legend`` ({label: colour}).
+    water : list of (n, 2) arrays, optional
+        Shorelines in site metres, drawn filled on both panels.
     cell_size_m : float
         Cell edge in metres (sets the axes and the hillshade's true gradients).
     """
@@ -62,6 +64,13 @@ def write_preview(path: str | Path, *, height: np.ndarray, classes: np.ndarray,
     bar = fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax_h, shrink=0.85)
     bar.set_label("elevation (m)")
     ax_h.set_title(f"Elevation, hillshade ×{vertical_exaggeration:g}", fontsize=10)
+    if water:
+        from matplotlib.patches import Polygon as PolygonPatch
+
+        for ring in water:
+            for ax in (ax_h, ax_c):
+                ax.add_patch(PolygonPatch(ring, closed=True, facecolor="#3b7fb0", edgecolor="#1d4766",
+                                          linewidth=0.6, alpha=0.85))
     if plants is not None and len(plants["x"]):
         from matplotlib.collections import PatchCollection
         from matplotlib.patches import Circle

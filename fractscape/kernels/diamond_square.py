@@ -15,33 +15,44 @@ import math
 import numpy as np
 from numba import prange
 
-from .._jit import kernel
-from .._rng import uniform_offset
+from .._jit import helper, kernel
+from .._rng import gaussian, uniform_offset
 from ._tile import resolve_tile
 
 
+@helper()
+def _deviate(seed, stream, i, j, normal):
+    """The offset of lattice point (i, j): N(0, 1) if ``normal``, else uniform of variance 1."""
+    if normal:
+        return gaussian(seed, stream, i, j)
+    return uniform_offset(seed, stream, i, j)
+
+
 @kernel(parallel=True)
-def _corners(lattice, step, seed, stream):
+def _corners(lattice, step, seed, stream, normal):
     for a in prange((lattice.shape[0] - 1) // step + 1):
         i = a * step
         for j in range(0, lattice.shape[1], step):
-            lattice[i, j] = uniform_offset(seed, stream, i, j)
+            lattice[i, j] = _deviate(seed, stream, i, j, normal)
 
 
 @kernel(parallel=True)
-def _diamond_step(lattice, step, amplitude, seed, stream):
+def _diamond_step(lattice, step, amplitude, seed, stream, normal, pairs):
     half = step // 2
     n_rows = (lattice.shape[0] - 1) // step
     for a in prange(n_rows):
         i = a * step + half
         for j in range(half, lattice.shape[1] - 1, step):
-            mean = 0.25 * (lattice[i - half, j - half] + lattice[i - half, j + half]
-                           + lattice[i + half, j - half] + lattice[i + half, j + half])
-            lattice[i, j] = mean + amplitude * uniform_offset(seed, stream, i, j)
+            if pairs:      # the paper's eq. (12): (1/√2)·(one diagonal pair)
+                mean = SQRT_HALF * (lattice[i - half, j - half] + lattice[i + half, j + half])
+            else:
+                mean = 0.25 * (lattice[i - half, j - half] + lattice[i - half, j + half]
+                               + lattice[i + half, j - half] + lattice[i + half, j + half])
+            lattice[i, j] = mean + amplitude * _deviate(seed, stream, i, j, normal)
 
 
 @kernel(parallel=True)
-def _square_step(lattice, step, amplitude, seed, stream):
+def _square_step(lattice, step, amplitude, seed, stream, normal, pairs):
     half = step // 2
     rows, cols = lattice.shape
     n_rows = (rows - 1) // half + 1
@@ -49,6 +60,13 @@ def _square_step(lattice, step, amplitude, seed, stream):
         i = a * half
         start = half if (i // half) % 2 == 0 else 0
         for j in range(start, cols, step):
+            if pairs:      # the paper's eq. (12): (1/√2)·(the two ends of the edge halved)
+                if (i // half) % 2 == 0:
+                    ends = lattice[i, j - half] + lattice[i, j + half]
+                else:
+                    ends = lattice[i - half, j] + lattice[i + half, j]
+                lattice[i, j] = SQRT_HALF * ends + amplitude * _deviate(seed, stream, i, j, normal)
+                continue
             total = 0.0
             count = 0
             if i >= half:
@@ -63,7 +81,7 @@ def _square_step(lattice, step, amplitude, seed, stream):
             if j + half < cols:
                 total += lattice[i, j + half]
                 count += 1
-            lattice[i, j] = total / count + amplitude * uniform_offset(seed, stream, i, j)
+            lattice[i, j] = total / count + amplitude * _deviate(seed, stream, i, j, normal)
 
 
 @kernel(parallel=True)
@@ -94,6 +112,9 @@ def _scale(values, lo, inv_range):
             values[i, j] = (values[i, j] - lo) * inv_range
 
 
+SQRT_HALF = 0.7071067811865476
+
+
 def lattice_levels(extent_m: float, wavelength_m: float, cell_size_m: float) -> tuple[int, int]:
     """(coarse squares K, refinement levels L) covering ``extent_m`` with spacing λ/2^L ≤ cell."""
     squares = max(1, math.ceil(extent_m / wavelength_m - 1e-9))
@@ -116,16 +137,48 @@ def diamond_square_lattice(squares_rc: tuple[int, int], levels: int, *, roughnes
         raise ValueError(f"roughness must be in (0, 1), got {roughness!r}")
     if levels < 0 or min(squares_rc) < 1:
         raise ValueError("need levels ≥ 0 and at least one square")
+    return _refine(squares_rc, levels, roughness, seed, stream, normal=False, pairs=False)
+
+
+def _refine(squares_rc, levels: int, roughness: float, seed: int, stream: int, *, normal: bool, pairs: bool):
     step = 1 << levels
     lattice = np.zeros((squares_rc[0] * step + 1, squares_rc[1] * step + 1), dtype=np.float64)
-    _corners(lattice, step, seed, stream)
+    _corners(lattice, step, seed, stream, normal)
     amplitude = 1.0
     while step > 1:
         amplitude *= roughness
-        _diamond_step(lattice, step, amplitude, seed, stream)
-        _square_step(lattice, step, amplitude, seed, stream)
+        _diamond_step(lattice, step, amplitude, seed, stream, normal, pairs)
+        _square_step(lattice, step, amplitude, seed, stream, normal, pairs)
         step //= 2
     return lattice
+
+
+def midpoint_fbm(levels: int, *, hurst: float, seed: int, stream: int = 0, form: str = "standard",
+                 squares_rc: tuple[int, int] = (1, 1)) -> np.ndarray:
+    """A 2-D fractional Brownian field B_H by midpoint displacement (paper eq. (12)), raw lattice.
+
+    Shape (K_r·2^L + 1, K_c·2^L + 1). Corners are N(0, 1); at level k = 1 … L every new
+    point is its neighbours' value plus ε·2^(−H·k), ε ~ N(0, 1) keyed by the point.
+
+    Parameters
+    ----------
+    hurst : float in (−1, 1)
+        H > 0 gives fBm (larger is smoother); H ≤ 0 is no longer fBm: the displacement grows
+        at finer levels and the field tends to white noise (used for shorelines above D ≈ 1.45,
+        docs/water.md).
+    form : {"standard", "paper"}
+        ``standard``: the mean of the 4 (diamond) or 2–4 (square) neighbours, the usual
+        midpoint displacement, whose field has Hurst exponent H. ``paper``: eq. (12) as
+        printed, (1/√2)·(B(x₁, y₁) + B(x₂, y₂)) of one pair of neighbours (a diagonal for
+        the square centres, the edge's two ends for the edge midpoints). Its 1/√2 is not a
+        mean: the pair's sum keeps √2 of their common part, so coarse structure grows by
+        √2 at every level (docs/water.md).
+    """
+    if not -1.0 < hurst < 1.0:
+        raise ValueError(f"hurst must be in (−1, 1), got {hurst!r}")
+    if form not in ("standard", "paper"):
+        raise ValueError(f"form must be 'standard' or 'paper', got {form!r}")
+    return _refine(squares_rc, int(levels), 2.0 ** -hurst, seed, stream, normal=True, pairs=form == "paper")
 
 
 def diamond_square(shape: tuple[int, int], *, cell_size_m: float, wavelength_m: float, roughness: float,

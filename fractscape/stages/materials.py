@@ -5,7 +5,7 @@ Weights per cell (each a smooth step of width ``blend`` around its threshold):
     stone = max(step(slope; stone_slope_deg), step(height share; stone_height_share))
     grass = (1 − stone) · (1 − step(slope; grass_slope_deg)) · (1 − step(height share; grass_height_share))
     soil  = 1 − stone − grass
-    sand  = 0 (set by the water stage on banks, once it exists)
+    sand  = 1 on water and fading out over 1.5 m of shore (when there is water), the others × (1 − sand)
 
 so they sum to one by construction; the class of a cell is the largest weight. Height shares
 run from the lowest point over max(relief, 0.1 m), so a nearly flat site has no "high ground".
@@ -55,6 +55,22 @@ def material_weights(height: np.ndarray, slope_deg: np.ndarray, config) -> np.nd
     return np.stack([grass, soil, stone, sand], axis=-1)
 
 
+#: sand on the shore: the beds and a strip of this width outside the waterline
+SHORE_SAND_M = 1.5
+
+
+def add_shore_sand(weights: np.ndarray, water_mask: np.ndarray, cell_size_m: float) -> np.ndarray:
+    """Sand weight 1 on water cells, fading to 0 over SHORE_SAND_M outside them; the other
+    weights are scaled by (1 − sand), so the four still sum to one."""
+    from scipy.ndimage import distance_transform_edt
+
+    distance = distance_transform_edt(water_mask < 0.5) * cell_size_m
+    sand = np.clip(1.0 - distance / SHORE_SAND_M, 0.0, 1.0)
+    out = weights * (1.0 - sand)[..., None]
+    out[..., 3] = sand
+    return out
+
+
 class MaterialsStage:
     """Adds the grids ``material`` (class index into MATERIALS), ``splat`` (rows, cols, 4) and
     ``normals`` (rows, cols, 3: east, north, up)."""
@@ -67,6 +83,8 @@ class MaterialsStage:
 
     def run(self, ctx) -> None:
         weights = material_weights(ctx.grids["height"], ctx.grids["slope"], ctx.config.materials)
+        if "water_mask" in ctx.grids:
+            weights = add_shore_sand(weights, ctx.grids["water_mask"], ctx.grid.cell_size_m)
         classes = np.argmax(weights, axis=-1)
         ctx.grids["splat"] = weights
         ctx.grids["material"] = classes.astype(np.float64)

@@ -1,0 +1,224 @@
+"""Natural shorelines of a target fractal dimension (paper II.D, eq. (12)–(13)).
+
+Displacing an outline's vertices by midpoint displacement cannot reach D ≥ 1.5 without
+the curve crossing itself; a construction that is simple by design is the level set
+
+    F(x, y) = s(x, y) + σ · B_H(x, y),      shoreline = {F = 0}
+
+of the signed distance s to the outline (negative inside) plus σ (``roughness_m``) times a
+fractional Brownian field B_H of unit standard deviation (midpoint displacement, eq. (12)).
+The whole level set of an fBm surface (every island and lake) has dimension 2 − H, but one
+contour loop, which a shoreline is, has D = (3 − H)/2 (Kondev & Henley 1995), and 1 at
+scales where the ramp s dominates; so H is iterated (secant steps inside a bracket, from
+H = 3 − 2D, and below 0, where the displacement grows at finer levels) until the measured D
+(eq. (13), box counting on the vector shoreline drawn at ``pixels`` across) is within the
+tolerance of the target, or stops rising. Measured here, a loop saturates near D ≈ 1.47:
+targets above that are not reachable by a simple closed curve built this way (docs/water.md). The contour of a continuous field at a regular value is a simple closed
+curve; the outermost one around the outline is kept (islands and detached pools are
+dropped), and ``shapely`` confirms it is simple.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+#: lattice levels of the shoreline field: (2^L + 1)² points over the body's square, L chosen so
+#: that the spacing is about the detail asked for (a quarter of the site's cell), within these
+MIN_LEVELS, MAX_LEVELS = 6, 11
+#: the vector shoreline is rasterised with its longer side over 2^L pixels (one per lattice
+#: spacing) and counted in boxes of BOX_MIN_PX … 2^L / 8 pixels (powers of two): from one site
+#: cell to an eighth of the body
+BOX_MIN_PX = 4
+SHORELINE_PIXELS = 1024
+BOX_RANGE_PX = (4, 128)
+DIMENSION_TOLERANCE = 0.05
+
+
+@dataclass
+class Shoreline:
+    polygon: np.ndarray          # (n, 2) site metres, counter-clockwise, not closed
+    hurst: float                 # H of the fBm field that made it
+    dimension: float             # measured, eq. (13)
+    r2: float
+    iterations: int
+    history: list = field(default_factory=list)     # [(H, D)] tried
+    box_px: tuple = BOX_RANGE_PX
+    pixels: int = SHORELINE_PIXELS
+    pixel_m: float = 0.0
+
+    @property
+    def area_m2(self) -> float:
+        return abs(polygon_area(self.polygon))
+
+    @property
+    def perimeter_m(self) -> float:
+        closed = np.vstack([self.polygon, self.polygon[:1]])
+        return float(np.hypot(*np.diff(closed, axis=0).T).sum())
+
+
+def polygon_area(xy: np.ndarray) -> float:
+    """Signed shoelace area (positive counter-clockwise)."""
+    x, y = xy[:, 0], xy[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+
+
+def shoreline_dimension(polygon: np.ndarray, *, pixels: int = SHORELINE_PIXELS,
+                        box_px: tuple[int, int] = BOX_RANGE_PX) -> tuple[float, float]:
+    """(D, R²) of a closed polyline by box counting (eq. (13)): drawn as 1-pixel lines with its
+    longer side across ``pixels``, boxes of ``box_px[0]`` … ``box_px[1]`` pixels (powers of two)."""
+    from .analysis.dimension import box_counting_dimension
+    from .kernels.raster import draw_lines
+
+    closed = np.vstack([polygon, polygon[:1]])
+    lo = closed.min(axis=0)
+    extent = float(max(np.ptp(closed[:, 0]), np.ptp(closed[:, 1]), 1e-12))
+    scale = (pixels - 1) / extent
+    px = (closed - lo) * scale
+    mask = np.zeros((pixels, pixels), dtype=bool)
+    draw_lines(mask, px[:-1, 0].copy(), (pixels - 1 - px[:-1, 1]).copy(), px[1:, 0].copy(),
+               (pixels - 1 - px[1:, 1]).copy())
+    sizes = [2 ** k for k in range(int(math.log2(box_px[0])), int(math.log2(box_px[1])) + 1)]
+    result = box_counting_dimension(mask, sizes=sizes)
+    return float(result.dimension), float(result.r2)
+
+
+def _square_frame(outline: np.ndarray, margin_m: float, levels: int):
+    """Origin (x0, y0), spacing and point count n of a (2^L + 1)² lattice around the outline."""
+    lo = outline.min(axis=0) - margin_m
+    hi = outline.max(axis=0) + margin_m
+    side = float(max(hi - lo))
+    n = (1 << levels) + 1
+    centre = 0.5 * (lo + hi)
+    spacing = side / n
+    return centre - 0.5 * side, spacing, n
+
+
+def _outer_contour(xs, ys, field_values, inside_point) -> np.ndarray | None:
+    """The zero contour of ``field_values`` that encloses ``inside_point`` with the largest area."""
+    import contourpy
+    from matplotlib.path import Path
+
+    lines = contourpy.contour_generator(xs, ys, field_values, line_type="Separate").lines(0.0)
+    best, best_area = None, 0.0
+    for line in lines:
+        if len(line) < 4 or not np.allclose(line[0], line[-1]):
+            continue
+        ring = line[:-1]
+        area = abs(polygon_area(ring))
+        if area > best_area and Path(ring).contains_point(inside_point):
+            best, best_area = ring, area
+    if best is None:
+        return None
+    return best if polygon_area(best) > 0 else best[::-1]
+
+
+def fractal_shoreline(outline, *, dimension: float, roughness_m: float, seed: int, stream: int,
+                      site_size_m: tuple[float, float], detail_m: float, form: str = "standard",
+                      tolerance: float = DIMENSION_TOLERANCE, max_iterations: int = 10) -> Shoreline:
+    """A simple closed shoreline around ``outline`` (site metres) with box dimension ≈ ``dimension``.
+
+    The shoreline stays at least one lattice spacing inside the site (``site_size_m`` = width,
+    depth). Raises ValueError if no closed shoreline around the outline exists (an outline too
+    small for its roughness).
+    """
+    import shapely
+
+    from .kernels.diamond_square import midpoint_fbm
+    from .kernels.polygon import polygon_inside_and_distance
+
+    outline = np.asarray(outline, dtype=np.float64)
+    margin = 3.0 * roughness_m + 1e-9
+    side = float(max(outline.max(axis=0) - outline.min(axis=0))) + 2 * margin
+    # the field resolves ``detail_m`` (the site's cell / 4): the shoreline's detail is what the grid sees
+    levels = int(min(MAX_LEVELS, max(MIN_LEVELS, math.ceil(math.log2(side / detail_m)))))
+    (x0, y0), spacing, n = _square_frame(outline, margin, levels)
+    pixels = 1 << levels
+    box_px = (BOX_MIN_PX, max(2 * BOX_MIN_PX, pixels // 8))
+    shifted = outline - [x0, y0]
+    inside, distance = polygon_inside_and_distance((n, n), spacing, [tuple(p) for p in shifted])
+    signed = np.where(inside, -distance, distance)
+    xs = x0 + (np.arange(n) + 0.5) * spacing
+    ys = y0 + n * spacing - (np.arange(n) + 0.5) * spacing           # row 0 north
+    gx, gy = np.meshgrid(xs, ys)
+    width, depth = site_size_m
+    # positive (dry) within one spacing of the site's edge, so the shoreline stays on the site
+    edge = np.minimum.reduce([gx, width - gx, gy, depth - gy]) - spacing
+    centroid = outline.mean(axis=0)
+
+    def attempt(hurst: float):
+        b = midpoint_fbm(levels, hurst=hurst, seed=seed, stream=stream, form=form)
+        b = (b - b.mean()) / (b.std() or 1.0)
+        f = np.maximum(signed + roughness_m * b, -edge)
+        ring = _outer_contour(xs, ys, f, centroid)
+        if ring is None:
+            return None, float("nan"), float("nan")
+        if not shapely.Polygon(ring).is_valid:          # a saddle exactly at 0: move the level a hair
+            ring = _outer_contour(xs, ys, f + 1e-9 * roughness_m, centroid)
+            if ring is None or not shapely.Polygon(ring).is_valid:
+                return None, float("nan"), float("nan")
+        d, r2 = shoreline_dimension(ring, pixels=pixels, box_px=box_px)
+        return ring, d, r2
+
+    history = []
+    best = None
+    lo_h, hi_h = -0.95, 0.98                 # D(H) falls as H rises
+    h = min(hi_h, max(lo_h, 3.0 - 2.0 * dimension))     # one contour loop: D = (3 − H)/2
+    prev = None
+    for it in range(1, max_iterations + 1):
+        ring, d, r2 = attempt(h)
+        if ring is None:
+            break
+        history.append((h, d))
+        if best is None or abs(d - dimension) < abs(best[2] - dimension):
+            best = (ring, h, d, r2, it)
+        if abs(d - dimension) <= 0.4 * tolerance:
+            break
+        if len(history) >= 3 and max(x[1] for x in history[-3:]) - min(x[1] for x in history[-3:]) < 0.01:
+            break                     # saturated: the construction reaches no further (docs/water.md)
+        if d > dimension:
+            lo_h = max(lo_h, h)
+        else:
+            hi_h = min(hi_h, h)
+        step = None
+        if prev is not None and prev[1] != d:
+            step = h - (d - dimension) * (h - prev[0]) / (d - prev[1])       # secant
+        prev = (h, d)
+        h_next = step if step is not None and lo_h < step < hi_h else 0.5 * (lo_h + hi_h)
+        if abs(h_next - h) < 1e-4:
+            break
+        h = h_next
+    if best is None:
+        raise ValueError("no closed shoreline encloses the outline; lower roughness_m or enlarge the outline")
+    ring, h, d, r2, it = best
+    return Shoreline(polygon=ring, hurst=h, dimension=d, r2=r2, iterations=len(history), history=history,
+                     box_px=box_px, pixels=pixels, pixel_m=spacing * n / pixels)
+
+
+def basin_outline(height: np.ndarray, cell_size_m: float, area_m2: float, *, margin_m: float,
+                  avoid: np.ndarray | None = None, vertices: int = 48) -> np.ndarray:
+    """A round outline of ``area_m2`` at the lowest ground (the minimum of the terrain smoothed over
+    the basin's radius), kept ``margin_m`` plus its radius from the site's edges and from the cells
+    of ``avoid`` (other water) where it fits."""
+    from scipy.ndimage import distance_transform_edt, gaussian_filter
+
+    rows, cols = height.shape
+    radius = math.sqrt(area_m2 / math.pi)
+    smooth = gaussian_filter(height, sigma=max(1.0, 0.5 * radius / cell_size_m), mode="nearest")
+    keep = (radius + margin_m) / cell_size_m
+    if avoid is not None and avoid.any():
+        smooth = np.where(distance_transform_edt(~avoid) <= keep, np.inf, smooth)
+    r0, r1 = int(math.ceil(keep)), rows - int(math.ceil(keep))
+    c0, c1 = int(math.ceil(keep)), cols - int(math.ceil(keep))
+    if r0 >= r1 or c0 >= c1:                    # the site is too small: centre it
+        r, c = rows // 2, cols // 2
+    else:
+        window = smooth[r0:r1, c0:c1]
+        r, c = np.unravel_index(int(np.argmin(window)), window.shape)
+        r, c = r + r0, c + c0
+    x = (c + 0.5) * cell_size_m
+    y = (rows - r - 0.5) * cell_size_m
+    t = np.linspace(0.0, 2.0 * math.pi, vertices, endpoint=False)
+    return np.stack([x + radius * np.cos(t), y + radius * np.sin(t)], axis=1)

@@ -1,0 +1,228 @@
+"""Water stage: fBm shorelines (paper II.D, eq. (12)–(13)), carved beds and banks (III.B.2),
+and the ripple field of eq. (11), verified by R/S analysis (thesis 1.3.1–1.3.2).
+
+Per body: an outline (given, or a round basin at the lowest ground), a natural shoreline
+around it of the target dimension (:mod:`fractscape.shoreline`), the water level (given, or
+the median ground on the shoreline minus the low end of ``bank_m``), then the terrain:
+
+* inside the shoreline the ground is lowered to the bed, level − depth · min(1, d/shelf)
+  with d the distance from the shore (ground already lower stays);
+* outside, the ground's height above the level is clipped into ``bank_m`` at the shore and
+  the correction fades out over ``BANK_BLEND_M``, so the bank (the ground one cell outside
+  the shoreline minus the level) meets the paper's 0.3–0.8 m.
+
+The stage adds the grids ``water_mask`` (1 on water), ``water_depth`` (m), recomputes
+``slope`` on the carved terrain, marks water and its one-cell rim as ``exclusion`` for the
+vegetation stage, and leaves B_H, φ, A and f for the ripple frames (``ctx.objects``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._rng import derive_seed
+
+BANK_BLEND_M = 3.0
+RS_LINES = 128          # rows + columns of B_H whose increments the R/S check reads
+RS_LENGTH = 512
+#: wavelength of the smooth phase field φ of eq. (11) (a single Perlin octave)
+PHASE_WAVELENGTH_M = 6.0
+
+
+def water_level(height: np.ndarray, shore_ring: np.ndarray, bank_low_m: float) -> float:
+    """The median ground height on the cells just outside the shoreline, minus the lowest bank."""
+    values = height[shore_ring]
+    return float(np.median(values)) - bank_low_m if values.size else float(height.min())
+
+
+def carve(height: np.ndarray, water: np.ndarray, cell_size_m: float, *, level_m: float, bank_m: tuple,
+          depth_m: float, shelf_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """(new height, water depth): the bed inside ``water``, banks clipped into ``bank_m`` outside."""
+    from scipy.ndimage import distance_transform_edt
+
+    d_in = distance_transform_edt(water) * cell_size_m            # from the nearest dry cell
+    d_out = distance_transform_edt(~water) * cell_size_m          # from the nearest water cell
+    lo, hi = bank_m
+    above = height - level_m
+    correction = np.clip(above, lo, hi) - above
+    fade = np.clip(1.0 - (d_out - cell_size_m) / BANK_BLEND_M, 0.0, 1.0)
+    out = np.where(water, height, height + correction * fade)
+    bed = level_m - depth_m * np.minimum(1.0, d_in / shelf_m)
+    out = np.where(water, np.minimum(height, bed), out)
+    depth = np.where(water, level_m - out, 0.0)
+    return out, depth
+
+
+def shore_ring(water: np.ndarray) -> np.ndarray:
+    """Dry cells with a water cell among their 4 neighbours: where the bank is measured."""
+    from scipy.ndimage import binary_dilation
+
+    return binary_dilation(water, structure=np.array([[0, 1, 0], [1, 1, 1], [0, 1, 0]], bool)) & ~water
+
+
+def cells_inside(polygon: np.ndarray, grid) -> np.ndarray:
+    """Cells of the site grid whose centres lie inside ``polygon`` (site metres)."""
+    from matplotlib.path import Path
+
+    r, c = np.mgrid[0:grid.rows, 0:grid.columns]
+    x = (c + 0.5) * grid.cell_size_m
+    y = grid.depth_m - (r + 0.5) * grid.cell_size_m
+    return Path(polygon).contains_points(np.stack([x.ravel(), y.ravel()], axis=1)).reshape(grid.shape)
+
+
+def ripple_warnings(name: str, kind: str, amplitude: float, frequency: float) -> list[str]:
+    from ..config.model import RIPPLE_RANGES
+
+    out = []
+    for key, value, unit in (("amplitude_m", amplitude, "m"), ("frequency_hz", frequency, "Hz")):
+        lo, hi = RIPPLE_RANGES[kind][key]
+        if not lo <= value <= hi:
+            out.append(f"water body {name!r}: {key} {value:g} {unit} is outside the paper's {kind} range "
+                       f"{lo:g}–{hi:g} {unit} (II.D); continuing")
+    return out
+
+
+class WaterStage:
+    """Adds ``water_mask``, ``water_depth``; carves ``height`` and recomputes ``slope``."""
+
+    name = "water"
+    channels = {"water_mask": "1 on water, 0 dry", "water_depth": "m"}
+
+    def enabled(self, config) -> bool:
+        return bool(config.water.bodies)
+
+    def run(self, ctx) -> None:
+        from ..analysis.hurst import rescaled_range_hurst
+        from ..analysis.slope_stats import slope_statistics
+        from ..config.model import RIPPLE_RANGES
+        from ..kernels.diamond_square import midpoint_fbm
+        from ..kernels.noise import fractal_noise
+        from ..kernels.slope import slope_deg
+        from ..shoreline import DIMENSION_TOLERANCE, basin_outline, fractal_shoreline
+
+        config = ctx.config.water
+        grid = ctx.grid
+        cell = grid.cell_size_m
+        height = ctx.grids["height"].copy()
+        shape = grid.shape
+        mask_all = np.zeros(shape, dtype=bool)
+        depth_all = np.zeros(shape)
+        amplitude = np.zeros(shape)
+        frequency = np.zeros(shape)
+        bodies, records = [], []
+        for index, body in enumerate(config.bodies):
+            name = body.name or f"water_{index + 1}"
+            if body.outline is not None:
+                outline = np.asarray(body.outline, dtype=np.float64)
+            else:
+                radius = math.sqrt(body.area_m2 / math.pi)
+                rough = body.roughness_m or 0.12 * radius
+                outline = basin_outline(height, cell, body.area_m2, margin_m=3.0 * rough, avoid=mask_all)
+            equivalent_r = math.sqrt(abs(_area(outline)) / math.pi)
+            roughness = body.roughness_m or 0.12 * equivalent_r
+            shore = fractal_shoreline(outline, dimension=body.dimension, roughness_m=roughness,
+                                      seed=derive_seed(ctx.config.seed, 0x3A7E, index), stream=index,
+                                      site_size_m=(grid.width_m, grid.depth_m), detail_m=cell / 4,
+                                      form=config.midpoint)
+            if abs(shore.dimension - body.dimension) > DIMENSION_TOLERANCE:
+                ctx.warnings.append(
+                    f"water body {name!r}: shoreline dimension {shore.dimension:.3f} misses the target "
+                    f"{body.dimension:g} by more than ±{DIMENSION_TOLERANCE:g}: a simple closed shoreline built "
+                    "as an fBm level set saturates near D ≈ 1.47 (docs/water.md)")
+            water = cells_inside(shore.polygon, grid) & ~mask_all
+            ring = shore_ring(water)
+            level = body.level_m if body.level_m is not None else water_level(height, ring, body.bank_m[0])
+            height, depth = carve(height, water, cell, level_m=level, bank_m=body.bank_m, depth_m=body.depth_m,
+                                  shelf_m=body.shelf_m)
+            bank = height[ring] - level
+            ok = (bank >= body.bank_m[0] - 1e-9) & (bank <= body.bank_m[1] + 1e-9)
+            a = body.amplitude_m if body.amplitude_m is not None else float(np.mean(RIPPLE_RANGES[body.kind]["amplitude_m"]))
+            f = body.frequency_hz if body.frequency_hz is not None else float(np.mean(RIPPLE_RANGES[body.kind]["frequency_hz"]))
+            ctx.warnings.extend(ripple_warnings(name, body.kind, a, f))
+            amplitude[water] = a
+            frequency[water] = f
+            mask_all |= water
+            depth_all += depth
+            bodies.append({"name": name, "polygon": shore.polygon, "level_m": level, "config": body})
+            records.append({
+                "name": name, "kind": body.kind, "placement": "outline" if body.outline is not None else "basin",
+                "level_m": level, "area_m2": float(water.sum() * cell * cell),
+                "shoreline_area_m2": shore.area_m2, "perimeter_m": shore.perimeter_m,
+                "target_area_m2": body.area_m2,
+                "shoreline": {"target_dimension": body.dimension, "dimension": shore.dimension, "r2": shore.r2,
+                              "met": bool(abs(shore.dimension - body.dimension) <= DIMENSION_TOLERANCE),
+                              "tolerance": DIMENSION_TOLERANCE, "field_hurst": shore.hurst,
+                              "iterations": shore.iterations, "box_px": list(shore.box_px),
+                              "box_m": [shore.box_px[0] * shore.pixel_m, shore.box_px[1] * shore.pixel_m],
+                              "image_px": shore.pixels, "vertices": int(len(shore.polygon)),
+                              "roughness_m": roughness, "midpoint": config.midpoint},
+                "bank": {"range_m": list(body.bank_m), "cells": int(ring.sum()),
+                         "share_within": float(ok.mean()) if ok.size else 1.0,
+                         "min_m": float(bank.min()) if bank.size else None,
+                         "max_m": float(bank.max()) if bank.size else None},
+                "depth_m": {"max": float(depth.max()) if water.any() else 0.0,
+                            "mean": float(depth[water].mean()) if water.any() else 0.0},
+                "ripple": {"amplitude_m": a, "frequency_hz": f, "hurst_target": body.ripple_hurst},
+            })
+
+        # the ripple field B_H (one per body's H: cells take their body's) and the phase φ
+        b_h = np.zeros(shape)
+        levels = max(1, math.ceil(math.log2(max(shape))))
+        size = (1 << levels) + 1
+        for index, (body, record) in enumerate(zip(bodies, records)):
+            field = midpoint_fbm(levels, hurst=body["config"].ripple_hurst, seed=derive_seed(ctx.config.seed, 0x81B),
+                                 stream=index, form=config.midpoint)
+            crop = field[:shape[0], :shape[1]]
+            within = cells_inside(body["polygon"], grid) & mask_all
+            peak = float(np.abs(crop[within] - crop[within].mean()).max()) if within.any() else 1.0
+            normalised = (crop - (crop[within].mean() if within.any() else 0.0)) / (peak or 1.0)
+            b_h[within] = normalised[within]
+            # R/S on the increments of RS_LINES rows and as many columns (up to RS_LENGTH long)
+            pick = np.linspace(0, size - 1, RS_LINES // 2).astype(np.int64)
+            length = min(size - 1, RS_LENGTH)
+            increments = np.concatenate([np.diff(field[pick, :length + 1], axis=1),
+                                         np.diff(field[:length + 1, pick], axis=0).T])
+            estimate = rescaled_range_hurst(increments)
+            record["ripple"].update({"hurst_estimated": estimate.hurst, "hurst_raw_rs": estimate.raw_hurst,
+                                     "hurst_r2": estimate.r2, "hurst_method": f"R/S on the increments of {RS_LINES // 2} "
+                                     f"rows and {RS_LINES // 2} columns ({length} long) of the {size}² field, "
+                                     "calibrated by Monte Carlo on exact fGn of the same shape"})
+        # φ: a smooth field wrapped four times round [0, 2π), so it is spatially coherent (sin(… + φ) is
+        # continuous across the wraps) and close to uniform on [0, 2π) as eq. (11) asks
+        smooth = fractal_noise(shape, cell_size_m=cell, wavelength_m=PHASE_WAVELENGTH_M,
+                               seed=derive_seed(ctx.config.seed, 0x9A5E), octaves=1)
+        phase = 2.0 * math.pi * np.mod(4.0 * smooth, 1.0)
+
+        ctx.grids["height"] = height
+        ctx.grids["slope"] = slope_deg(height, cell)
+        ctx.grids["water_mask"] = mask_all.astype(np.float64)
+        ctx.grids["water_depth"] = depth_all
+        from scipy.ndimage import binary_dilation
+
+        rim = binary_dilation(mask_all, iterations=1)
+        ctx.grids["exclusion"] = np.maximum(ctx.grids.get("exclusion", np.zeros(shape)), rim.astype(np.float64))
+        ctx.objects["water"] = {"bodies": bodies, "b_h": b_h, "phase": phase, "amplitude": amplitude,
+                                "frequency": frequency}
+        if "terrain" in ctx.metrics:
+            ctx.metrics["terrain"]["slope_deg"] = slope_statistics(ctx.grids["slope"])
+            ctx.metrics["terrain"]["height_m"] = {"min": float(height.min()), "max": float(height.max()),
+                                                  "mean": float(height.mean()),
+                                                  "range": float(height.max() - height.min())}
+        n_frames = frame_count(config)
+        ctx.metrics["water"] = {"bodies": records, "water_share": float(mask_all.mean()),
+                                "frames": {"count": n_frames if config.frames else 0, "fps": config.fps,
+                                           "duration_s": config.duration_s,
+                                           "formula": "W = A·sin(2πft + φ)·B_H  (eq. (11))"},
+                                "terrain_after_carving": True}
+
+
+def frame_count(config) -> int:
+    """Frames of the ripple sequence: t = 0, 1/fps, … below duration_s (at least one)."""
+    return max(1, int(math.floor(config.duration_s * config.fps + 1e-9)))
+
+
+def _area(xy: np.ndarray) -> float:
+    x, y = xy[:, 0], xy[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))

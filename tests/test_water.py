@@ -1,0 +1,177 @@
+"""Water bodies (paper II.D, III.B.2): shoreline dimension (eq. (13)) by construction, simple
+shorelines, banks within 0.3–0.8 m, ripple frames (eq. (11)), the fBm field (eq. (12)), outputs."""
+
+import json
+import math
+import subprocess
+
+import numpy as np
+import pytest
+import shapely
+from click.testing import CliRunner
+
+from fractscape.cli import main
+from fractscape.config import parse_project
+from fractscape.frame import SiteGrid
+from fractscape.kernels.diamond_square import midpoint_fbm
+from fractscape.kernels.ripple import ripple_frame
+from fractscape.lsystem import PLANAR, LSystem, interpret_many
+from fractscape.pipeline import Context
+from fractscape.shoreline import fractal_shoreline, shoreline_dimension
+from fractscape.stages.water import WaterStage, carve, shore_ring
+from tests.conftest import generate_once, gltf_validator
+
+OUTLINE = np.array([[10.0, 8.0], [30.0, 7.0], [34.0, 18.0], [24.0, 25.0], [9.0, 20.0]])
+
+
+def test_box_counting_reads_one_on_a_line_and_log4_log3_on_the_koch_curve():
+    d, _ = shoreline_dimension(np.array([[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]]))
+    assert d == pytest.approx(1.0, abs=0.05)
+    koch = interpret_many(LSystem("F", ["F -> F+F--F+F"]).derive(6), step=1.0, angle_deg=60.0, frame=PLANAR)
+    curve = np.vstack([koch.seg_start[:, :2], koch.seg_end[-1:, :2]])
+    d, _ = shoreline_dimension(curve, pixels=2048, box_px=(4, 64))
+    assert d == pytest.approx(math.log(4) / math.log(3), abs=0.05)
+
+
+@pytest.mark.parametrize("target", [1.2, 1.3])
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_shorelines_meet_their_target_dimension_and_are_simple(target, seed):
+    s = fractal_shoreline(OUTLINE, dimension=target, roughness_m=1.5, seed=seed, stream=0, site_size_m=(40, 30),
+                          detail_m=0.125)
+    assert abs(s.dimension - target) <= 0.05 and s.r2 > 0.99
+    ring = shapely.Polygon(s.polygon)
+    assert ring.is_valid and shapely.LinearRing(s.polygon).is_simple
+    assert s.polygon[:, 0].min() > 0 and s.polygon[:, 0].max() < 40 and s.polygon[:, 1].max() < 30
+
+
+def test_higher_targets_saturate_and_say_so():
+    """One contour loop of a Gaussian field has D ≤ (3 − H)/2 (Kondev & Henley 1995): the paper's
+    1.5–1.7 is out of reach of a simple closed shoreline built this way (docs/water.md)."""
+    s = fractal_shoreline(OUTLINE, dimension=1.7, roughness_m=1.5, seed=1, stream=0, site_size_m=(40, 30),
+                          detail_m=0.125)
+    assert 1.3 < s.dimension < 1.6 and s.hurst < 0.2
+    assert shapely.Polygon(s.polygon).is_valid
+
+
+def test_midpoint_fbm_recovers_its_hurst_exponent_and_offers_the_papers_form():
+    from fractscape.analysis.dimension import hurst_from_variogram
+
+    for h in (0.3, 0.5, 0.8):
+        assert hurst_from_variogram(midpoint_fbm(9, hurst=h, seed=1)).hurst == pytest.approx(h, abs=0.1)
+    standard, paper = midpoint_fbm(6, hurst=0.5, seed=1), midpoint_fbm(6, hurst=0.5, seed=1, form="paper")
+    assert standard[0, 0] == paper[0, 0] and not np.allclose(standard, paper)
+    with pytest.raises(ValueError, match="form must be"):
+        midpoint_fbm(4, hurst=0.5, seed=1, form="other")
+
+
+def test_banks_are_shaped_into_their_range_on_a_synthetic_slope():
+    rows, cols = 60, 80
+    r, c = np.mgrid[0:rows, 0:cols]
+    height = 0.05 * c + 0.02 * r                      # a tilted plane, 0 … 5 m
+    water = (r - 30) ** 2 + (c - 40) ** 2 < 15 ** 2
+    new, depth = carve(height, water, 0.5, level_m=2.0, bank_m=(0.3, 0.8), depth_m=1.0, shelf_m=2.0)
+    bank = new[shore_ring(water)] - 2.0
+    assert bank.min() >= 0.3 - 1e-12 and bank.max() <= 0.8 + 1e-12
+    assert np.all(depth[water] > 0) and depth[water].max() <= 1.0 + 1e-12 and np.all(depth[~water] == 0)
+    far = (r - 30) ** 2 + (c - 40) ** 2 > (15 + 8) ** 2   # beyond the 3 m blend (6 cells) and the rim
+    assert np.array_equal(new[far], height[far])
+
+
+def test_ripple_frames_stay_within_the_amplitude():
+    rng = np.random.default_rng(1)
+    b = rng.uniform(-1, 1, (50, 60))
+    phase = rng.uniform(0, 2 * math.pi, (50, 60))
+    amp = np.where(rng.uniform(size=(50, 60)) < 0.5, 0.05, 0.0)
+    freq = np.full((50, 60), 0.75)
+    out = np.empty((50, 60))
+    for t in (0.0, 0.37, 1.0, 9.9):
+        ripple_frame(b, phase, amp, freq, t, out)
+        assert np.all(np.abs(out) <= amp + 1e-15) and np.all(out[amp == 0] == 0)
+        np.testing.assert_allclose(out, amp * np.sin(2 * math.pi * 0.75 * t + phase) * b)
+
+
+SITE = """
+name: w
+seed: 4
+site: {width_m: 40, depth_m: 30, cell_size_m: 0.5}
+terrain: {method: layered, dimension: 1.5, layers: [{method: perlin, wavelength_m: 20}]}
+"""
+PROJECT = SITE + """water:
+  duration_s: 1.0
+  fps: 5
+  bodies:
+    - {name: pond, outline: [[10, 8], [30, 7], [34, 18], [24, 25], [9, 20]], dimension: 1.3, transparency: 0.6}
+vegetation: {coverage: 0.3}
+"""
+
+
+@pytest.fixture(scope="module")
+def out(tmp_path_factory):
+    return generate_once(tmp_path_factory, "water", PROJECT)
+
+
+def test_water_outputs_frames_channels_and_report(out):
+    import OpenEXR
+
+    report = json.loads((out / "report.json").read_text())
+    frames = sorted(p.name for p in out.glob("ripple.*.exr"))
+    assert frames == [f"ripple.{i:04d}.exr" for i in range(1, 6)]
+    with OpenEXR.File(str(out / "ripple.0003.exr")) as exr:
+        header = dict(exr.header())
+        y = np.array(exr.channels()["Y"].pixels)
+    assert header["fractscape.time_s"] == "0.4" and y.shape == (60, 80) and np.abs(y).max() <= 0.035 + 1e-7
+    with OpenEXR.File(str(out / "terrain.exr")) as exr:
+        channels = {k: np.array(v.pixels) for k, v in exr.channels().items()}
+    mask, depth = channels["water_mask"], channels["water_depth"]
+    assert set(np.unique(mask)) == {0.0, 1.0} and np.all(depth[mask == 0] == 0) and depth.max() <= 1.0 + 1e-6
+    body = report["metrics"]["water"]["bodies"][0]
+    assert body["shoreline"]["met"] and abs(body["shoreline"]["dimension"] - 1.3) <= 0.05
+    assert body["bank"]["share_within"] == 1.0
+    assert body["area_m2"] == pytest.approx(mask.sum() * 0.25)
+    assert body["ripple"]["hurst_target"] == 0.65 and 0.3 < body["ripple"]["hurst_estimated"] < 0.9
+    # nothing grows on the water or its rim
+    plants = report["metrics"]["vegetation"]["plant_table"]
+    for p in plants:
+        r, c = int((30 - p["y_m"]) / 0.5), int(p["x_m"] / 0.5)
+        assert mask[r, c] == 0
+
+
+def test_water_glb_passes_the_validator_and_blends(out):
+    from fractscape.io.gltf import read_glb
+
+    _, header = read_glb(out / "water.glb")
+    material = header["materials"][0]
+    assert material["alphaMode"] == "BLEND" and material["pbrMetallicRoughness"]["baseColorFactor"][3] == \
+        pytest.approx(0.4)
+    check = subprocess.run(gltf_validator() + [str(out / "water.glb")], capture_output=True, text=True, timeout=120)
+    issues = json.loads(check.stdout)["issues"]
+    assert issues["numErrors"] == 0 and issues["numWarnings"] == 0, issues
+
+
+@pytest.mark.parametrize("body, message", [
+    ("{outline: [[1, 1], [5, 1], [5, 5]], area_m2: 10}", "give either outline (a polygon) or area_m2"),
+    ("{area_m2: 50, dimension: 1.9}", "water.bodies[0].dimension: expected a number ≥ 1.1 and ≤ 1.7, got 1.9"),
+    ("{outline: [[1, 1], [5, 5], [5, 1], [1, 5]]}", "water.bodies[0].outline"),
+    ("{area_m2: 50, bank_m: [0.8, 0.3]}", "the range must be [low, high]"),
+])
+def test_bad_water_bodies_get_one_clear_line(body, message):
+    from fractscape.errors import ConfigError
+
+    with pytest.raises(ConfigError) as err:
+        parse_project(SITE + f"water:\n  bodies:\n    - {body}\n", file="p.yaml")
+    assert message in str(err.value)
+
+
+def test_an_automatic_basin_sits_at_low_ground_and_ripple_ranges_warn():
+    project = parse_project(SITE + "water:\n  bodies:\n    - {area_m2: 60, kind: dynamic, amplitude_m: 0.2}\n")
+    grid = SiteGrid.from_site(project.config.site)
+    ctx = Context(project=project, grid=grid)
+    r, c = np.mgrid[0:grid.rows, 0:grid.columns]
+    ctx.grids["height"] = 0.02 * (c - 60) ** 2 / 60 + 1.0        # a valley along x = 30 m
+    ctx.grids["slope"] = np.zeros(grid.shape)
+    WaterStage().run(ctx)
+    mask = ctx.grids["water_mask"] > 0
+    assert mask.any() and abs((np.flatnonzero(mask.any(axis=0)).mean() + 0.5) * 0.5 - 30) < 3
+    assert any("amplitude_m 0.2 m is outside the paper's dynamic range 0.05–0.1 m" in w for w in ctx.warnings)
+    body = ctx.metrics["water"]["bodies"][0]
+    assert body["placement"] == "basin" and body["shoreline_area_m2"] == pytest.approx(60, rel=0.35)
