@@ -1,6 +1,6 @@
 # Project A of the paper (Table 2): renovation of an old residential community,
 # 8,200 m², 320 households. Core demands: functional upgrading, ecological restoration.
-# Later releases add its zones and water to this file.
+# Later releases add its zones to this file.
 name: "Community A - old residential community (renovation)"
 seed: 20240101
 
@@ -31,6 +31,12 @@ terrain:
     - {method: perlin, scale: meso, weight: 2.0}      # 10 m undulation, fBm
   post:
     - {op: thermal, talus_deg: 30}                # no slope above 30 degrees
+
+water:
+  # Ecological restoration: a small rain-garden pond in the lowest ground, with a natural
+  # shoreline (real shorelines measure D of about 1.2-1.3; docs/water.md).
+  bodies:
+    - {name: rain_garden, area_m2: 120, dimension: 1.3, kind: static, depth_m: 0.6}
 
 vegetation:
   # Ecological restoration against a "single vegetation type" (Table 2): the paper's

@@ -33,6 +33,13 @@ terrain:
   post:
     - {op: thermal, talus_deg: 28}                # no slope above 28 degrees
 
+water:
+  # Quality and a natural feel: a larger pond at the lowest ground. The paper tuned Project C's
+  # shoreline from D = 1.5 to 1.7; a simple closed shoreline built as an fBm level set reaches
+  # about 1.45 (docs/water.md), so the roughest reachable target is set.
+  bodies:
+    - {name: pond, area_m2: 450, dimension: 1.4, kind: static, depth_m: 1.2}
+
 vegetation:
   # Quality and a "natural feel" (Table 2): the fullest mix the paper allows an
   # ecological zone (5 arbor, 3 shrub species, IV.A) and the youth zone's 40 % cover.

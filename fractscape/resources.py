@@ -44,6 +44,7 @@ def estimate_peak_bytes(config) -> dict:
             points = (k_r * 2 ** levels + 1) * (k_c * 2 ** levels + 1)
             parts["lattices"] = max(parts["lattices"], points * LATTICE_BYTES_PER_POINT)
     parts["vegetation"] = vegetation_bytes(config) if config.vegetation.enabled else 0
+    parts["water"] = water_bytes(config) if config.water.bodies else 0
     parts["total"] = sum(parts.values())
     return parts
 
@@ -63,6 +64,30 @@ def vegetation_bytes(config) -> int:
     cells = site.rows * site.columns
     subcells = min(cells * COVER_SUBSAMPLE ** 2, max(cells, MAX_COVER_SUBCELLS))
     return candidates * CANDIDATE_BYTES + subcells * COVER_BYTES_PER_SUBCELL + cells * 8
+
+
+def water_bytes(config) -> int:
+    """The shoreline lattice of the largest body (about 10 float grids of (2^L + 1)², L from the
+    body's square over a quarter cell) and the ripple field and water grids."""
+    from .shoreline import MAX_LEVELS, MIN_LEVELS
+    from .stages.water import ROUGHNESS_SHARE
+
+    site = config.site
+    largest = 0
+    for body in config.water.bodies:
+        if body.outline is not None:
+            xs, ys = zip(*body.outline)
+            size = max(max(xs) - min(xs), max(ys) - min(ys))
+            radius = 0.5 * size
+        else:
+            radius = math.sqrt(body.area_m2 / math.pi)
+            size = 2 * radius
+        roughness = body.roughness_m or ROUGHNESS_SHARE * radius
+        side = size + 6 * roughness
+        levels = min(MAX_LEVELS, max(MIN_LEVELS, math.ceil(math.log2(side / (site.cell_size_m / 4)))))
+        largest = max(largest, ((1 << levels) + 1) ** 2 * 8 * 10)
+    ripple_side = (1 << max(1, math.ceil(math.log2(max(site.rows, site.columns))))) + 1
+    return largest + ripple_side ** 2 * 8 * 2 + site.rows * site.columns * 8 * 6
 
 
 def available_bytes() -> int | None:

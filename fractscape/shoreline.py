@@ -115,6 +115,20 @@ def _outer_contour(xs, ys, field_values, inside_point) -> np.ndarray | None:
     return best if polygon_area(best) > 0 else best[::-1]
 
 
+def simple_part(ring: np.ndarray) -> np.ndarray | None:
+    """The exterior of the largest valid polygon in ``ring`` (counter-clockwise), or None."""
+    import shapely
+
+    fixed = shapely.make_valid(shapely.Polygon(ring))
+    parts = [g for g in getattr(fixed, "geoms", [fixed]) if isinstance(g, shapely.Polygon) and g.area > 0]
+    if not parts:
+        return None
+    exterior = np.asarray(max(parts, key=lambda g: g.area).exterior.coords)[:-1]
+    if not shapely.LinearRing(exterior).is_simple:
+        return None
+    return exterior if polygon_area(exterior) > 0 else exterior[::-1]
+
+
 def fractal_shoreline(outline, *, dimension: float, roughness_m: float, seed: int, stream: int,
                       site_size_m: tuple[float, float], detail_m: float, form: str = "standard",
                       tolerance: float = DIMENSION_TOLERANCE, max_iterations: int = 10) -> Shoreline:
@@ -144,8 +158,11 @@ def fractal_shoreline(outline, *, dimension: float, roughness_m: float, seed: in
     ys = y0 + n * spacing - (np.arange(n) + 0.5) * spacing           # row 0 north
     gx, gy = np.meshgrid(xs, ys)
     width, depth = site_size_m
-    # positive (dry) within one spacing of the site's edge, so the shoreline stays on the site
-    edge = np.minimum.reduce([gx, width - gx, gy, depth - gy]) - spacing
+    # positive (dry) within one spacing of the site's edge and of the lattice's border, so the
+    # shoreline stays on the site and is always a closed loop
+    side_m = n * spacing
+    edge = np.minimum.reduce([gx, width - gx, gy, depth - gy, gx - x0, x0 + side_m - gx, gy - y0,
+                              y0 + side_m - gy]) - spacing
     centroid = outline.mean(axis=0)
 
     def attempt(hurst: float):
@@ -155,9 +172,11 @@ def fractal_shoreline(outline, *, dimension: float, roughness_m: float, seed: in
         ring = _outer_contour(xs, ys, f, centroid)
         if ring is None:
             return None, float("nan"), float("nan")
-        if not shapely.Polygon(ring).is_valid:          # a saddle exactly at 0: move the level a hair
-            ring = _outer_contour(xs, ys, f + 1e-9 * roughness_m, centroid)
-            if ring is None or not shapely.Polygon(ring).is_valid:
+        if not shapely.Polygon(ring).is_valid:
+            # the loop touches itself where the contour passes a lattice saddle: keep the largest
+            # simple part (shapely's make_valid splits it at the touching points)
+            ring = simple_part(ring)
+            if ring is None:
                 return None, float("nan"), float("nan")
         d, r2 = shoreline_dimension(ring, pixels=pixels, box_px=box_px)
         return ring, d, r2
@@ -170,7 +189,8 @@ def fractal_shoreline(outline, *, dimension: float, roughness_m: float, seed: in
     for it in range(1, max_iterations + 1):
         ring, d, r2 = attempt(h)
         if ring is None:
-            break
+            h = 0.5 * (h + hi_h)             # no usable loop at this H: try a smoother field
+            continue
         history.append((h, d))
         if best is None or abs(d - dimension) < abs(best[2] - dimension):
             best = (ring, h, d, r2, it)

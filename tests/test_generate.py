@@ -52,6 +52,7 @@ def test_community_a_end_to_end(tmp_path):
     assert result.exit_code == 0, result.output
     assert sorted(p.name for p in out.iterdir()) == sorted(
         ["terrain.exr", "height_y.exr", "preview.png", "splat.png", "normal.png", "albedo.png", "terrain.glb",
+         "water.glb", *(f"ripple.{i:04d}.exr" for i in range(1, 25)),
          "vegetation.glb", "plants.csv", "planting_schedule.csv", "height16.png", "height.r16", "unity_height.r16", "unreal_height.png", "report.json"])
     report = check_report(out)
 
@@ -59,19 +60,24 @@ def test_community_a_end_to_end(tmp_path):
     with OpenEXR.File(str(out / "terrain.exr")) as exr:
         header = dict(exr.header())
         channels = {name: np.array(ch.pixels) for name, ch in exr.channels().items()}
-    assert set(channels) == {"height", "slope", "dimension", "material", "vegetation"}
+    assert set(channels) == {"height", "slope", "dimension", "material", "vegetation", "water_mask", "water_depth"}
     assert channels["height"].shape == (164, 200) and channels["height"].dtype == np.float32
     assert header["fractscape.cell_size_m"] == "0.5"
     assert header["fractscape.seed"] == "20240101"
     assert header["fractscape.width_m"] == "100.0" and header["fractscape.depth_m"] == "82.0"
     assert header["fractscape.origin_m"] == "0.0 0.0"
-    assert header["fractscape.units"] == ("height=m;slope=deg;dimension=1;"
-                                          "material=index (0 grass, 1 soil, 2 stone, 3 sand);"
+    assert header["fractscape.units"] == ("height=m;slope=deg;dimension=1;water_mask=1 on water, 0 dry;"
+                                          "water_depth=m;material=index (0 grass, 1 soil, 2 stone, 3 sand);"
                                           "vegetation=share of cell under canopy (0–1)")
     assert header["fractscape.version"] == report["fractscape_version"]
     assert header["compression"] == OpenEXR.ZIP_COMPRESSION
     t = report["parameters"]["terrain"]
-    assert t["h_min_m"] <= channels["height"].min() and channels["height"].max() <= t["h_max_m"]
+    dry = channels["water_mask"] == 0          # eq. (5) bounds the terrain; the pond's bed lies below
+    assert t["h_min_m"] <= channels["height"][dry].min() and channels["height"].max() <= t["h_max_m"]
+    body = report["metrics"]["water"]["bodies"][0]
+    wet = channels["height"][~dry]
+    assert wet.min() >= body["level_m"] - report["parameters"]["water"]["bodies"][0]["depth_m"] - 1e-5
+    assert np.allclose(channels["water_depth"][~dry], body["level_m"] - wet, atol=1e-5)
     m = report["metrics"]["terrain"]
     assert channels["height"].max() == pytest.approx(m["height_m"]["max"])
     assert float(channels["slope"].max()) == pytest.approx(m["slope_deg"]["max"], rel=1e-6)

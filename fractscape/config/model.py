@@ -461,7 +461,7 @@ class WaterBodyConfig:
         source="paper II.D: 1.5–1.7 (Project C: 1.5 → 1.7); real shorelines measure about 1.2–1.3")
     roughness_m: float = option(
         "float", "How far the shoreline may wander from the outline: the fBm amplitude added to the "
-        "signed distance. Null: 12 % of the outline's equivalent radius.", default=None, nullable=True,
+        "signed distance. Null: 20 % of the outline's equivalent radius.", default=None, nullable=True,
         unit="m", exclusive_minimum=0.0, maximum=1000.0)
     level_m: float = option(
         "float", "Water level. Null: the median ground height on the shoreline minus bank_m.",

@@ -25,6 +25,8 @@ import numpy as np
 from .._rng import derive_seed
 
 BANK_BLEND_M = 3.0
+#: default roughness_m: this share of the outline's equivalent radius √(area/π)
+ROUGHNESS_SHARE = 0.2
 RS_LINES = 128          # rows + columns of B_H whose increments the R/S check reads
 RS_LENGTH = 512
 #: wavelength of the smooth phase field φ of eq. (11) (a single Perlin octave)
@@ -94,6 +96,7 @@ class WaterStage:
         return bool(config.water.bodies)
 
     def run(self, ctx) -> None:
+        from ..analysis.dimension import hurst_from_variogram
         from ..analysis.hurst import rescaled_range_hurst
         from ..analysis.slope_stats import slope_statistics
         from ..config.model import RIPPLE_RANGES
@@ -118,14 +121,20 @@ class WaterStage:
                 outline = np.asarray(body.outline, dtype=np.float64)
             else:
                 radius = math.sqrt(body.area_m2 / math.pi)
-                rough = body.roughness_m or 0.12 * radius
+                rough = body.roughness_m or ROUGHNESS_SHARE * radius
                 outline = basin_outline(height, cell, body.area_m2, margin_m=3.0 * rough, avoid=mask_all)
             equivalent_r = math.sqrt(abs(_area(outline)) / math.pi)
-            roughness = body.roughness_m or 0.12 * equivalent_r
-            shore = fractal_shoreline(outline, dimension=body.dimension, roughness_m=roughness,
-                                      seed=derive_seed(ctx.config.seed, 0x3A7E, index), stream=index,
-                                      site_size_m=(grid.width_m, grid.depth_m), detail_m=cell / 4,
-                                      form=config.midpoint)
+            roughness = body.roughness_m or ROUGHNESS_SHARE * equivalent_r
+            try:
+                shore = fractal_shoreline(outline, dimension=body.dimension, roughness_m=roughness,
+                                          seed=derive_seed(ctx.config.seed, 0x3A7E, index), stream=index,
+                                          site_size_m=(grid.width_m, grid.depth_m), detail_m=cell / 4,
+                                          form=config.midpoint)
+            except ValueError as exc:
+                from ..errors import ConfigError, Problem
+
+                raise ConfigError([Problem(f"water.bodies[{index}]", f"{name}: {exc}", file=ctx.project.file)]) \
+                    from None
             if abs(shore.dimension - body.dimension) > DIMENSION_TOLERANCE:
                 ctx.warnings.append(
                     f"water body {name!r}: shoreline dimension {shore.dimension:.3f} misses the target "
@@ -186,6 +195,7 @@ class WaterStage:
                                          np.diff(field[:length + 1, pick], axis=0).T])
             estimate = rescaled_range_hurst(increments)
             record["ripple"].update({"hurst_estimated": estimate.hurst, "hurst_raw_rs": estimate.raw_hurst,
+                                     "hurst_variogram": hurst_from_variogram(field).hurst,
                                      "hurst_r2": estimate.r2, "hurst_method": f"R/S on the increments of {RS_LINES // 2} "
                                      f"rows and {RS_LINES // 2} columns ({length} long) of the {size}² field, "
                                      "calibrated by Monte Carlo on exact fGn of the same shape"})
