@@ -36,9 +36,9 @@ terrain:
 water:
   # Quality and a natural feel: a larger pond at the lowest ground. The paper tuned Project C's
   # shoreline from D = 1.5 to 1.7; a simple closed shoreline built as an fBm level set reaches
-  # about 1.45 (docs/water.md), so the roughest reachable target is set.
+  # about 1.5 at most (docs/water.md), so the paper's starting value is set.
   bodies:
-    - {name: pond, area_m2: 450, dimension: 1.4, kind: static, depth_m: 1.2}
+    - {name: pond, area_m2: 450, dimension: 1.5, kind: static, depth_m: 1.2}
 
 vegetation:
   # Quality and a "natural feel" (Table 2): the fullest mix the paper allows an

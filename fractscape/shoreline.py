@@ -12,7 +12,7 @@ contour loop, which a shoreline is, has D = (3 − H)/2 (Kondev & Henley 1995), 
 scales where the ramp s dominates; so H is iterated (secant steps inside a bracket, from
 H = 3 − 2D, and below 0, where the displacement grows at finer levels) until the measured D
 (eq. (13), box counting on the vector shoreline drawn at ``pixels`` across) is within the
-tolerance of the target, or stops rising. Measured here, a loop saturates near D ≈ 1.47:
+tolerance of the target, or stops rising. Measured here, a loop saturates near D ≈ 1.5:
 targets above that are not reachable by a simple closed curve built this way (docs/water.md). The contour of a continuous field at a regular value is a simple closed
 curve; the outermost one around the outline is kept (islands and detached pools are
 dropped), and ``shapely`` confirms it is simple.
@@ -27,7 +27,7 @@ import numpy as np
 
 #: lattice levels of the shoreline field: (2^L + 1)² points over the body's square, L chosen so
 #: that the spacing is about the detail asked for (a quarter of the site's cell), within these
-MIN_LEVELS, MAX_LEVELS = 6, 11
+MIN_LEVELS, MAX_LEVELS = 8, 11        # at least 257² points: box sizes 4, 8, 16, 32 px at the least
 #: the vector shoreline is rasterised with its longer side over 2^L pixels (one per lattice
 #: spacing) and counted in boxes of BOX_MIN_PX … 2^L / 8 pixels (powers of two): from one site
 #: cell to an eighth of the body
@@ -57,6 +57,11 @@ class Shoreline:
     def perimeter_m(self) -> float:
         closed = np.vstack([self.polygon, self.polygon[:1]])
         return float(np.hypot(*np.diff(closed, axis=0).T).sum())
+
+
+def _extent(polygon: np.ndarray) -> float:
+    """The longer side of the polygon's bounding box: what ``shoreline_dimension`` draws over its pixels."""
+    return float(max(np.ptp(polygon[:, 0]), np.ptp(polygon[:, 1]), 1e-12))
 
 
 def polygon_area(xy: np.ndarray) -> float:
@@ -130,12 +135,13 @@ def simple_part(ring: np.ndarray) -> np.ndarray | None:
 
 
 def fractal_shoreline(outline, *, dimension: float, roughness_m: float, seed: int, stream: int,
-                      site_size_m: tuple[float, float], detail_m: float, form: str = "standard",
+                      site_size_m: tuple[float, float], detail_m: float, edge_margin_m: float = 0.0,
+                      form: str = "standard",
                       tolerance: float = DIMENSION_TOLERANCE, max_iterations: int = 10) -> Shoreline:
     """A simple closed shoreline around ``outline`` (site metres) with box dimension ≈ ``dimension``.
 
-    The shoreline stays at least one lattice spacing inside the site (``site_size_m`` = width,
-    depth). Raises ValueError if no closed shoreline around the outline exists (an outline too
+    The shoreline stays ``edge_margin_m`` (and at least one lattice spacing) inside the site
+    (``site_size_m`` = width, depth). Raises ValueError if no closed shoreline around the outline exists (an outline too
     small for its roughness).
     """
     import shapely
@@ -161,9 +167,9 @@ def fractal_shoreline(outline, *, dimension: float, roughness_m: float, seed: in
     # positive (dry) within one spacing of the site's edge and of the lattice's border, so the
     # shoreline stays on the site and is always a closed loop
     side_m = n * spacing
-    edge = np.minimum.reduce([gx, width - gx, gy, depth - gy, gx - x0, x0 + side_m - gx, gy - y0,
-                              y0 + side_m - gy]) - spacing
-    centroid = outline.mean(axis=0)
+    edge = np.minimum.reduce([np.minimum.reduce([gx, width - gx, gy, depth - gy]) - edge_margin_m,
+                              np.minimum.reduce([gx - x0, x0 + side_m - gx, gy - y0, y0 + side_m - gy]) - spacing])
+    centroid = np.asarray(shapely.Polygon(outline).representative_point().coords[0])   # inside, even for a U
 
     def attempt(hurst: float):
         b = midpoint_fbm(levels, hurst=hurst, seed=seed, stream=stream, form=form)
@@ -214,7 +220,7 @@ def fractal_shoreline(outline, *, dimension: float, roughness_m: float, seed: in
         raise ValueError("no closed shoreline encloses the outline; lower roughness_m or enlarge the outline")
     ring, h, d, r2, it = best
     return Shoreline(polygon=ring, hurst=h, dimension=d, r2=r2, iterations=len(history), history=history,
-                     box_px=box_px, pixels=pixels, pixel_m=spacing * n / pixels)
+                     box_px=box_px, pixels=pixels, pixel_m=_extent(ring) / (pixels - 1))
 
 
 def basin_outline(height: np.ndarray, cell_size_m: float, area_m2: float, *, margin_m: float,
@@ -236,7 +242,13 @@ def basin_outline(height: np.ndarray, cell_size_m: float, area_m2: float, *, mar
         r, c = rows // 2, cols // 2
     else:
         window = smooth[r0:r1, c0:c1]
-        r, c = np.unravel_index(int(np.argmin(window)), window.shape)
+        wr, wc = np.mgrid[0:window.shape[0], 0:window.shape[1]]
+        # on flat ground, ties go to the middle of the site rather than its north-west corner
+        off_centre = np.hypot(wr + r0 - rows / 2, wc + c0 - cols / 2)
+        key = np.where(np.isfinite(window), window, np.inf)
+        best = np.flatnonzero(key <= key.min() + 1e-9)
+        pick = best[np.argmin(off_centre.ravel()[best])]
+        r, c = np.unravel_index(int(pick), window.shape)
         r, c = r + r0, c + c0
     x = (c + 0.5) * cell_size_m
     y = (rows - r - 0.5) * cell_size_m

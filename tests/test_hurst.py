@@ -232,7 +232,10 @@ def test_calibrated_mean_of_ten_series_of_100000_is_within_003():
         results = [rescaled_range_hurst(x) for x in series]
         assert all(r.calibrated and r.series == 1 and r.n == 100_000 for r in results)
         mean = np.mean([r.hurst for r in results])
-        assert mean == pytest.approx(h, abs=0.03), (h, mean)
+        assert mean == pytest.approx(h, abs=0.03), (h, mean)     # the tolerance …
+        assert mean == pytest.approx(h, abs=0.012), (h, mean)    # … and what calibration achieves
+        if h == 0.5:            # the plain estimator misses that by more (0.528): calibration matters
+            assert abs(np.mean([r.raw_hurst for r in results]) - h) > 0.015
 
 
 def test_calibrated_mean_of_five_256_by_255_stacks_is_within_002():

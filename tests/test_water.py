@@ -46,11 +46,67 @@ def test_shorelines_meet_their_target_dimension_and_are_simple(target, seed):
 
 def test_higher_targets_saturate_and_say_so():
     """One contour loop of a Gaussian field has D ≤ (3 − H)/2 (Kondev & Henley 1995): the paper's
-    1.5–1.7 is out of reach of a simple closed shoreline built this way (docs/water.md)."""
+    1.7 is out of reach of a simple closed shoreline built this way (docs/water.md)."""
     s = fractal_shoreline(OUTLINE, dimension=1.7, roughness_m=1.5, seed=1, stream=0, site_size_m=(40, 30),
                           detail_m=0.125)
     assert 1.3 < s.dimension < 1.6 and s.hurst < 0.2
     assert shapely.Polygon(s.polygon).is_valid
+    ctx = water_stage_on(flat_height(), "    - {outline: [[10, 8], [30, 7], [34, 18], [24, 25], [9, 20]], "
+                                         "dimension: 1.7}\n")
+    body = ctx.metrics["water"]["bodies"][0]
+    assert not body["shoreline"]["met"] and body["shoreline"]["dimension"] > 1.35
+    assert body["shoreline"]["roughness_m"] > 0.2 * math.sqrt(shapely.Polygon(OUTLINE).area / math.pi)  # retried
+    assert any("misses the target 1.7" in w and "reaches about 1.5 at most" in w for w in ctx.warnings)
+
+
+def flat_height(rows=60, cols=80):
+    r, c = np.mgrid[0:rows, 0:cols]
+    return 1.0 + 0.01 * c + 0.005 * r
+
+
+def water_stage_on(height, bodies_yaml, site=None):
+    project = parse_project((site or SITE) + "water:\n  bodies:\n" + bodies_yaml)
+    grid = SiteGrid.from_site(project.config.site)
+    ctx = Context(project=project, grid=grid)
+    ctx.grids["height"] = height
+    ctx.grids["slope"] = np.zeros(grid.shape)
+    WaterStage().run(ctx)
+    return ctx
+
+
+def test_two_bodies_keep_each_others_beds_and_overlaps_are_refused():
+    from fractscape.errors import ConfigError
+
+    bodies = ("    - {outline: [[4, 4], [15, 4], [15, 26], [4, 26]], dimension: 1.2, roughness_m: 0.6}\n"
+              "    - {outline: [[21, 4], [34, 4], [34, 26], [21, 26]], dimension: 1.2, roughness_m: 0.6}\n")
+    ctx = water_stage_on(flat_height(), bodies)
+    mask, depth, height = ctx.grids["water_mask"] > 0, ctx.grids["water_depth"], ctx.grids["height"]
+    levels = [b["level_m"] for b in ctx.metrics["water"]["bodies"]]
+    assert np.all(height[mask] < max(levels)) and np.all(depth[mask] > 0)
+    overlap = "    - {outline: [[4, 4], [20, 4], [20, 26], [4, 26]]}\n    - {outline: [[12, 4], [34, 4], [34, 26], [12, 26]]}\n"
+    with pytest.raises(ConfigError, match=r"water.bodies\[1\]: water_2: its shoreline overlaps an earlier"):
+        water_stage_on(flat_height(), overlap)
+
+
+def test_a_body_at_the_edge_keeps_a_bank_and_an_empty_body_is_an_error():
+    from fractscape.errors import ConfigError
+
+    ctx = water_stage_on(flat_height(), "    - {outline: [[0.2, 0.2], [15, 0.2], [15, 12], [0.2, 12]]}\n")
+    mask = ctx.grids["water_mask"] > 0
+    assert mask.any() and not (mask[-1].any() or mask[:, 0].any())          # south and west edges stay dry
+    with pytest.raises(ConfigError, match="encloses no cell centre|no closed shoreline"):
+        water_stage_on(flat_height(15, 20), "    - {outline: [[3.1, 3.1], [3.3, 3.1], [3.2, 3.3]], roughness_m: 0.01}\n",
+                       site="name: w\nsite: {width_m: 40, depth_m: 30, cell_size_m: 2}\n")
+
+
+def test_a_level_far_from_the_ground_warns_and_a_tiny_site_still_runs():
+    ctx = water_stage_on(flat_height(), "    - {outline: [[10, 8], [30, 7], [34, 18], [24, 25], [9, 20]], "
+                                        "level_m: 20}\n")
+    assert any("lies far from the ground" in w for w in ctx.warnings)
+    small = water_stage_on(flat_height(20, 24), "    - {area_m2: 20}\n",
+                           site="name: w\nsite: {width_m: 12, depth_m: 10, cell_size_m: 0.5}\n")
+    ripple = small.metrics["water"]["bodies"][0]["ripple"]
+    assert ripple["hurst_estimated"] is None and ripple["hurst_method"].startswith("R/S skipped")
 
 
 def test_midpoint_fbm_recovers_its_hurst_exponent_and_offers_the_papers_form():
@@ -60,6 +116,18 @@ def test_midpoint_fbm_recovers_its_hurst_exponent_and_offers_the_papers_form():
         assert hurst_from_variogram(midpoint_fbm(9, hurst=h, seed=1)).hurst == pytest.approx(h, abs=0.1)
     standard, paper = midpoint_fbm(6, hurst=0.5, seed=1), midpoint_fbm(6, hurst=0.5, seed=1, form="paper")
     assert standard[0, 0] == paper[0, 0] and not np.allclose(standard, paper)
+    # one level by hand: eq. (12) as printed, (1/√2)(pair) + ε·2^(−H)
+    from fractscape._rng import gaussian
+
+    g = np.array([[gaussian(7, 0, i, j) for j in range(3)] for i in range(3)])
+    lattice = midpoint_fbm(1, hurst=0.5, seed=7, form="paper")
+    k = 2 ** -0.5
+    expected_centre = k * (g[0, 0] + g[2, 2]) + k * g[1, 1]
+    assert lattice[1, 1] == pytest.approx(expected_centre, abs=1e-12)
+    assert lattice[0, 1] == pytest.approx(k * (g[0, 0] + g[0, 2]) + k * g[0, 1], abs=1e-12)
+    assert lattice[1, 0] == pytest.approx(k * (g[0, 0] + g[2, 0]) + k * g[1, 0], abs=1e-12)
+    std = midpoint_fbm(1, hurst=0.5, seed=7)
+    assert std[1, 1] == pytest.approx(0.25 * (g[0, 0] + g[0, 2] + g[2, 0] + g[2, 2]) + k * g[1, 1], abs=1e-12)
     with pytest.raises(ValueError, match="form must be"):
         midpoint_fbm(4, hurst=0.5, seed=1, form="other")
 
@@ -128,7 +196,9 @@ def test_water_outputs_frames_channels_and_report(out):
     assert body["shoreline"]["met"] and abs(body["shoreline"]["dimension"] - 1.3) <= 0.05
     assert body["bank"]["share_within"] == 1.0
     assert body["area_m2"] == pytest.approx(mask.sum() * 0.25)
-    assert body["ripple"]["hurst_target"] == 0.65 and 0.3 < body["ripple"]["hurst_estimated"] < 0.9
+    # midpoint fields read about 0.1 low under R/S (docs/water.md); the variogram is the cross-check
+    assert body["ripple"]["hurst_target"] == 0.65 and 0.45 < body["ripple"]["hurst_estimated"] < 0.7
+    assert 0.45 < body["ripple"]["hurst_variogram"] < 0.8
     # nothing grows on the water or its rim
     plants = report["metrics"]["vegetation"]["plant_table"]
     for p in plants:

@@ -308,6 +308,26 @@ def run_bench(*, threads: int, size=(1920, 1080), n_max: int = 300, repeats: int
     py, segments = at(1, f"pure-Python L-system plant × {iterations} it (one plant)",
                       lambda: baselines.python_lsystem_plant(iterations), reps=1)
     ratios["L-system forest: N threads vs pure Python strings"] = py.median_s * plants / ln.median_s
+    # a ripple frame of eq. (11) over the whole grid, against the NumPy expression
+    from ..kernels.ripple import ripple_frame
+
+    rng = np.random.default_rng(1)
+    b_h, phase = rng.uniform(-1.0, 1.0, shape), rng.uniform(0.0, 2 * np.pi, shape)
+    amp, freq = np.full(shape, 0.05), np.full(shape, 0.75)
+    frame = np.empty(shape)
+
+    def ripple():
+        ripple_frame(b_h, phase, amp, freq, 0.4, frame)
+        return frame.copy()
+
+    r1, w1 = at(1, "ripple frame eq. (11)", ripple)
+    rn, wn = at(threads, "ripple frame eq. (11)", ripple)
+    checks["ripple frame identical for 1 and N threads"] = digest(w1) == digest(wn)
+    rnp, wnp = at(1, "NumPy ripple frame (A·sin(2πft + φ)·B)",
+                  lambda: amp * np.sin(2 * np.pi * freq * 0.4 + phase) * b_h)
+    checks["ripple frame equals the NumPy expression"] = bool(np.allclose(wn, wnp, rtol=0, atol=1e-15))
+    ratios["ripple frame: N threads vs NumPy"] = rnp.median_s / rn.median_s
+    ratios["ripple frame: N threads vs 1"] = r1.median_s / rn.median_s
     one = lsystem_forest(1, iterations)
     checks["L-system segment count equals the closed form 3/2 (4^n − 2^n)"] = (
         one.seg_start.shape[0] == len(segments) == 3 * (4 ** iterations - 2 ** iterations) // 2)

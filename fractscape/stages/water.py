@@ -27,22 +27,32 @@ from .._rng import derive_seed
 BANK_BLEND_M = 3.0
 #: default roughness_m: this share of the outline's equivalent radius √(area/π)
 ROUGHNESS_SHARE = 0.2
+#: with the default roughness, a target not reached is tried again this many times rougher
+ROUGHNESS_STEPS = (1.0, 1.6, 2.5)
+#: ground moved by more than this (or water this much deeper than depth_m) warns: a far-off level
+LEVEE_WARN_M = 1.5
 RS_LINES = 128          # rows + columns of B_H whose increments the R/S check reads
 RS_LENGTH = 512
 #: wavelength of the smooth phase field φ of eq. (11) (a single Perlin octave)
 PHASE_WAVELENGTH_M = 6.0
 
 
-def water_level(height: np.ndarray, shore_ring: np.ndarray, bank_low_m: float) -> float:
-    """The median ground height on the cells just outside the shoreline, minus the lowest bank."""
+def water_level(height: np.ndarray, shore_ring: np.ndarray, bank_m: tuple) -> float:
+    """The median ground height on the cells just outside the shoreline, minus the middle of the
+    bank range (so the least ground is moved to bring the banks into it)."""
     values = height[shore_ring]
-    return float(np.median(values)) - bank_low_m if values.size else float(height.min())
+    middle = 0.5 * (bank_m[0] + bank_m[1])
+    return float(np.median(values)) - middle if values.size else float(height.min())
 
 
 def carve(height: np.ndarray, water: np.ndarray, cell_size_m: float, *, level_m: float, bank_m: tuple,
-          depth_m: float, shelf_m: float) -> tuple[np.ndarray, np.ndarray]:
-    """(new height, water depth): the bed inside ``water``, banks clipped into ``bank_m`` outside."""
+          depth_m: float, shelf_m: float, protected: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(new height, water depth): the bed inside ``water``, banks clipped into ``bank_m`` outside;
+    cells of ``protected`` (other bodies' water) are left as they are."""
     from scipy.ndimage import distance_transform_edt
+
+    if not water.any():
+        raise ValueError("the shoreline encloses no cell centre of the grid")
 
     d_in = distance_transform_edt(water) * cell_size_m            # from the nearest dry cell
     d_out = distance_transform_edt(~water) * cell_size_m          # from the nearest water cell
@@ -53,6 +63,8 @@ def carve(height: np.ndarray, water: np.ndarray, cell_size_m: float, *, level_m:
     out = np.where(water, height, height + correction * fade)
     bed = level_m - depth_m * np.minimum(1.0, d_in / shelf_m)
     out = np.where(water, np.minimum(height, bed), out)
+    if protected is not None:
+        out = np.where(protected, height, out)
     depth = np.where(water, level_m - out, 0.0)
     return out, depth
 
@@ -95,6 +107,26 @@ class WaterStage:
     def enabled(self, config) -> bool:
         return bool(config.water.bodies)
 
+    @staticmethod
+    def _shoreline(ctx, index: int, body, outline, roughness: float):
+        """The shoreline and the roughness used: with the default roughness, a target the field cannot
+        reach is retried with a rougher one (ROUGHNESS_STEPS), keeping the closest."""
+        from ..shoreline import DIMENSION_TOLERANCE, fractal_shoreline
+
+        grid = ctx.grid
+        steps = (1.0,) if body.roughness_m is not None else ROUGHNESS_STEPS
+        best = None
+        for factor in steps:
+            shore = fractal_shoreline(outline, dimension=body.dimension, roughness_m=roughness * factor,
+                                      seed=derive_seed(ctx.config.seed, 0x3A7E, index), stream=index,
+                                      site_size_m=(grid.width_m, grid.depth_m), detail_m=grid.cell_size_m / 4,
+                                      edge_margin_m=1.5 * grid.cell_size_m, form=ctx.config.water.midpoint)
+            if best is None or abs(shore.dimension - body.dimension) < abs(best[0].dimension - body.dimension):
+                best = (shore, roughness * factor)
+            if abs(shore.dimension - body.dimension) <= DIMENSION_TOLERANCE or shore.dimension > body.dimension:
+                break
+        return best
+
     def run(self, ctx) -> None:
         from ..analysis.dimension import hurst_from_variogram
         from ..analysis.hurst import rescaled_range_hurst
@@ -103,7 +135,7 @@ class WaterStage:
         from ..kernels.diamond_square import midpoint_fbm
         from ..kernels.noise import fractal_noise
         from ..kernels.slope import slope_deg
-        from ..shoreline import DIMENSION_TOLERANCE, basin_outline, fractal_shoreline
+        from ..shoreline import DIMENSION_TOLERANCE, basin_outline
 
         config = ctx.config.water
         grid = ctx.grid
@@ -126,25 +158,30 @@ class WaterStage:
             equivalent_r = math.sqrt(abs(_area(outline)) / math.pi)
             roughness = body.roughness_m or ROUGHNESS_SHARE * equivalent_r
             try:
-                shore = fractal_shoreline(outline, dimension=body.dimension, roughness_m=roughness,
-                                          seed=derive_seed(ctx.config.seed, 0x3A7E, index), stream=index,
-                                          site_size_m=(grid.width_m, grid.depth_m), detail_m=cell / 4,
-                                          form=config.midpoint)
+                shore, roughness = self._shoreline(ctx, index, body, outline, roughness)
+                water = cells_inside(shore.polygon, grid)
+                if (water & mask_all).any():
+                    raise ValueError("its shoreline overlaps an earlier water body's; move it or merge the two")
+                ring = shore_ring(water) & ~mask_all
+                level = body.level_m if body.level_m is not None else water_level(height, ring, body.bank_m)
+                old = height
+                height, depth = carve(height, water, cell, level_m=level, bank_m=body.bank_m,
+                                      depth_m=body.depth_m, shelf_m=body.shelf_m, protected=mask_all)
             except ValueError as exc:
                 from ..errors import ConfigError, Problem
 
                 raise ConfigError([Problem(f"water.bodies[{index}]", f"{name}: {exc}", file=ctx.project.file)]) \
                     from None
+            moved = float(np.abs(height - old)[~water].max(initial=0.0))
+            if moved > LEVEE_WARN_M or depth.max() > body.depth_m + LEVEE_WARN_M:
+                ctx.warnings.append(
+                    f"water body {name!r}: the level {level:.2f} m lies far from the ground: banks were built or cut "
+                    f"by up to {moved:.1f} m and the water is up to {depth.max():.1f} m deep; check level_m")
             if abs(shore.dimension - body.dimension) > DIMENSION_TOLERANCE:
                 ctx.warnings.append(
                     f"water body {name!r}: shoreline dimension {shore.dimension:.3f} misses the target "
                     f"{body.dimension:g} by more than ±{DIMENSION_TOLERANCE:g}: a simple closed shoreline built "
-                    "as an fBm level set saturates near D ≈ 1.47 (docs/water.md)")
-            water = cells_inside(shore.polygon, grid) & ~mask_all
-            ring = shore_ring(water)
-            level = body.level_m if body.level_m is not None else water_level(height, ring, body.bank_m[0])
-            height, depth = carve(height, water, cell, level_m=level, bank_m=body.bank_m, depth_m=body.depth_m,
-                                  shelf_m=body.shelf_m)
+                    "as an fBm level set reaches about 1.5 at most (docs/water.md)")
             bank = height[ring] - level
             ok = (bank >= body.bank_m[0] - 1e-9) & (bank <= body.bank_m[1] + 1e-9)
             a = body.amplitude_m if body.amplitude_m is not None else float(np.mean(RIPPLE_RANGES[body.kind]["amplitude_m"]))
@@ -193,7 +230,13 @@ class WaterStage:
             length = min(size - 1, RS_LENGTH)
             increments = np.concatenate([np.diff(field[pick, :length + 1], axis=1),
                                          np.diff(field[:length + 1, pick], axis=0).T])
-            estimate = rescaled_range_hurst(increments)
+            try:
+                estimate = rescaled_range_hurst(increments)
+            except ValueError as exc:            # a tiny site: too short for R/S
+                record["ripple"].update({"hurst_estimated": None, "hurst_raw_rs": None, "hurst_r2": None,
+                                         "hurst_variogram": hurst_from_variogram(field).hurst,
+                                         "hurst_method": f"R/S skipped: {exc}"})
+                continue
             record["ripple"].update({"hurst_estimated": estimate.hurst, "hurst_raw_rs": estimate.raw_hurst,
                                      "hurst_variogram": hurst_from_variogram(field).hurst,
                                      "hurst_r2": estimate.r2, "hurst_method": f"R/S on the increments of {RS_LINES // 2} "
