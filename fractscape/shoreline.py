@@ -106,18 +106,24 @@ def _outer_contour(xs, ys, field_values, inside_point) -> np.ndarray | None:
     import contourpy
     from matplotlib.path import Path
 
-    lines = contourpy.contour_generator(xs, ys, field_values, line_type="Separate").lines(0.0)
-    best, best_area = None, 0.0
-    for line in lines:
-        if len(line) < 4 or not np.allclose(line[0], line[-1]):
-            continue
-        ring = line[:-1]
-        area = abs(polygon_area(ring))
-        if area > best_area and Path(ring).contains_point(inside_point):
-            best, best_area = ring, area
-    if best is None:
+    gen = contourpy.contour_generator(xs, ys, field_values, line_type="ChunkCombinedOffset", chunk_size=0)
+    chunk_points, chunk_offsets = gen.lines(0.0)
+    points, offsets = chunk_points[0], chunk_offsets[0]
+    if points is None or len(offsets) < 2:
         return None
-    return best if polygon_area(best) > 0 else best[::-1]
+    starts, ends = offsets[:-1], offsets[1:] - 1
+    closed = np.all(points[starts] == points[ends], axis=1) & (ends - starts >= 4)
+    # shoelace areas of every line at once: Σ x_i·y_{i+1} − x_{i+1}·y_i within each line
+    cross = points[:-1, 0] * points[1:, 1] - points[1:, 0] * points[:-1, 1]
+    cum = np.concatenate([[0.0], np.cumsum(cross)])
+    area = 0.5 * (cum[ends] - cum[starts])
+    for k in np.argsort(-np.abs(area)):
+        if not closed[k]:
+            continue
+        ring = points[starts[k]:ends[k]]
+        if Path(ring).contains_point(inside_point):
+            return ring if area[k] > 0 else ring[::-1]
+    return None
 
 
 def simple_part(ring: np.ndarray) -> np.ndarray | None:

@@ -250,3 +250,17 @@ def test_calibrated_mean_of_five_256_by_255_stacks_is_within_002():
         assert mean == pytest.approx(h, abs=0.02), (h, mean)
         raw = np.mean([r.raw_hurst for r in results])
         assert abs(raw - h) > abs(mean - h)       # here the bias is far larger than the scatter
+
+
+def test_the_calibration_cached_on_disk_equals_a_fresh_one():
+    from fractscape.analysis import hurst
+
+    windows = tuple(int(w) for w in default_windows(200))
+    fresh = hurst._compute_calibration_table(8, 200, windows)
+    hurst._calibration_table.cache_clear()
+    first = hurst._calibration_table(8, 200, windows)          # computes and writes the file
+    hurst._calibration_table.cache_clear()
+    again = hurst._calibration_table(8, 200, windows)          # reads it back
+    for table in (first, again):
+        assert np.array_equal(table.raw_mean, fresh.raw_mean) and np.array_equal(table.raw_sd, fresh.raw_sd)
+        assert table.replicates == fresh.replicates

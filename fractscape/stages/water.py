@@ -78,12 +78,14 @@ def shore_ring(water: np.ndarray) -> np.ndarray:
 
 def cells_inside(polygon: np.ndarray, grid) -> np.ndarray:
     """Cells of the site grid whose centres lie inside ``polygon`` (site metres)."""
-    from matplotlib.path import Path
+    import shapely
 
     r, c = np.mgrid[0:grid.rows, 0:grid.columns]
     x = (c + 0.5) * grid.cell_size_m
     y = grid.depth_m - (r + 0.5) * grid.cell_size_m
-    return Path(polygon).contains_points(np.stack([x.ravel(), y.ravel()], axis=1)).reshape(grid.shape)
+    shape = shapely.Polygon(polygon)
+    shapely.prepare(shape)                     # GEOS's prepared geometry: fast for many points
+    return shapely.contains_xy(shape, x, y)
 
 
 def ripple_warnings(name: str, kind: str, amplitude: float, frequency: float) -> list[str]:
@@ -191,7 +193,7 @@ class WaterStage:
             frequency[water] = f
             mask_all |= water
             depth_all += depth
-            bodies.append({"name": name, "polygon": shore.polygon, "level_m": level, "config": body})
+            bodies.append({"name": name, "polygon": shore.polygon, "level_m": level, "config": body, "mask": water})
             records.append({
                 "name": name, "kind": body.kind, "placement": "outline" if body.outline is not None else "basin",
                 "level_m": level, "area_m2": float(water.sum() * cell * cell),
@@ -221,7 +223,7 @@ class WaterStage:
             field = midpoint_fbm(levels, hurst=body["config"].ripple_hurst, seed=derive_seed(ctx.config.seed, 0x81B),
                                  stream=index, form=config.midpoint)
             crop = field[:shape[0], :shape[1]]
-            within = cells_inside(body["polygon"], grid) & mask_all
+            within = body["mask"]
             peak = float(np.abs(crop[within] - crop[within].mean()).max()) if within.any() else 1.0
             normalised = (crop - (crop[within].mean() if within.any() else 0.0)) / (peak or 1.0)
             b_h[within] = normalised[within]
