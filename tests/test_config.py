@@ -142,7 +142,19 @@ def test_bad_override_is_named_as_such():
         "p.yaml (--set): terrain.n_max: expected an integer ≥ 1 and ≤ 100000, got string 'zero'"]
     assert problems(MINIMAL, ["terrain.nmax=3"]) == [
         "p.yaml (--set): terrain.nmax: unknown key; did you mean 'n_max'?"]
-    assert problems(MINIMAL, ["n_max"]) == ["p.yaml (--set): --set expects key.path=value, got 'n_max'"]
+    assert problems(MINIMAL, ["n_max"]) == [
+        "p.yaml (--set): --set expects key.path=value (list items as key[0]), got 'n_max'"]
+
+
+def test_overrides_reach_into_lists_with_the_paths_errors_print():
+    text = MINIMAL + "water:\n  bodies:\n    - {area_m2: 30}\n"
+    project = parse_project(text, "p.yaml", overrides=["water.bodies[0].dimension=1.25"])
+    assert project.config.water.bodies[0].dimension == 1.25
+    assert project.overrides == [{"key": "water.bodies[0].dimension", "value": 1.25}]
+    assert problems(text, ["water.bodies[2].dimension=1.2"]) == [
+        "p.yaml (--set): water.bodies[2]: water.bodies has 1 entries; cannot set 'water.bodies[2].dimension'"]
+    assert problems(text, ["water.bodies[0].dimension=1.9"]) == [
+        "p.yaml (--set): water.bodies[0].dimension: expected a number ≥ 1.1 and ≤ 1.7, got 1.9"]
 
 
 def test_cross_field_rules_run_even_when_another_key_is_wrong_and_lines_are_in_order():

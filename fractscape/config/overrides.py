@@ -19,9 +19,9 @@ def apply_overrides(doc: Document, assignments: list[str]) -> list[dict]:
         doc.data = {}
     for text in assignments:
         key, sep, raw = text.partition("=")
-        parts = tuple(p.strip() for p in key.split("."))
-        if not sep or not all(parts):
-            problems.append(Problem("", f"--set expects key.path=value, got {text!r}",
+        parts = parse_key(key)
+        if not sep or parts is None:
+            problems.append(Problem("", f"--set expects key.path=value (list items as key[0]), got {text!r}",
                                     file=doc.file, source="--set"))
             continue
         try:
@@ -35,18 +35,60 @@ def apply_overrides(doc: Document, assignments: list[str]) -> list[dict]:
             continue
         node = doc.data
         for i, part in enumerate(parts[:-1]):
-            child = node.get(part)
-            if child is None:
-                child = node[part] = {}
-            if not isinstance(child, dict):
-                problems.append(Problem(".".join(parts[: i + 1]), "is not a section; cannot set "
+            where = _format(parts[: i + 1])
+            if isinstance(part, int):
+                if not isinstance(node, list) or not -len(node) <= part < len(node):
+                    size = f"has {len(node)} entries" if isinstance(node, list) else "is not a list"
+                    problems.append(Problem(where, f"{_format(parts[:i]) or 'the document'} {size}; cannot set "
+                                            f"{key!r}", file=doc.file, source="--set"))
+                    break
+                child = node[part]
+            else:
+                if not isinstance(node, dict):
+                    problems.append(Problem(where, "is not a section; cannot set "
+                                            f"{key!r} inside it", file=doc.file, source="--set"))
+                    break
+                child = node.get(part)
+                if child is None:
+                    child = node[part] = {}
+            if not isinstance(child, (dict, list)):
+                problems.append(Problem(where, "is not a section; cannot set "
                                         f"{key!r} inside it", file=doc.file, source="--set"))
                 break
             node = child
         else:
-            node[parts[-1]] = value
+            last = parts[-1]
+            if isinstance(last, int):
+                if not isinstance(node, list) or not -len(node) <= last < len(node):
+                    problems.append(Problem(key, "no such list entry", file=doc.file, source="--set"))
+                    continue
+            elif not isinstance(node, dict):
+                problems.append(Problem(key, "is not inside a section", file=doc.file, source="--set"))
+                continue
+            node[last] = value
             doc.sources[parts] = "--set"
             applied.append({"key": key, "value": value})
     if problems:
         raise ConfigError(problems)
     return applied
+
+
+def parse_key(key: str) -> tuple | None:
+    """'water.bodies[0].dimension' → ('water', 'bodies', 0, 'dimension'); None if malformed."""
+    import re
+
+    parts: list = []
+    for piece in key.strip().split("."):
+        match = re.fullmatch(r"([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)", piece.strip())
+        if not match:
+            return None
+        parts.append(match.group(1))
+        parts.extend(int(i) for i in re.findall(r"\[(\d+)\]", match.group(2)))
+    return tuple(parts) if parts else None
+
+
+def _format(parts) -> str:
+    out = ""
+    for p in parts:
+        out += f"[{p}]" if isinstance(p, int) else (f".{p}" if out else p)
+    return out
