@@ -245,3 +245,19 @@ def test_an_automatic_basin_sits_at_low_ground_and_ripple_ranges_warn():
     assert any("amplitude_m 0.2 m is outside the paper's dynamic range 0.05–0.1 m" in w for w in ctx.warnings)
     body = ctx.metrics["water"]["bodies"][0]
     assert body["placement"] == "basin" and body["shoreline_area_m2"] == pytest.approx(60, rel=0.35)
+
+
+def test_ripple_fields_are_generated_at_the_h_that_r_s_measures_as_the_target():
+    """Midpoint fields read 0.05–0.1 below their nominal H; the stage corrects for it."""
+    from fractscape.analysis.hurst import rescaled_range_hurst
+    from fractscape.stages.water import nominal_hurst, rs_increments
+
+    for target in (0.5, 0.65, 0.8):
+        nominal = nominal_hurst(target, 8)
+        assert nominal > target
+        estimates = [rescaled_range_hurst(rs_increments(midpoint_fbm(8, hurst=nominal, seed=s))[0]).hurst
+                     for s in (101, 102, 103, 104)]
+        plain = [rescaled_range_hurst(rs_increments(midpoint_fbm(8, hurst=target, seed=s))[0]).hurst
+                 for s in (101, 102, 103, 104)]
+        assert abs(np.mean(estimates) - target) < 0.04, (target, estimates)
+        assert np.mean(plain) < target - 0.03                    # without the correction it reads low

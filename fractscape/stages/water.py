@@ -18,6 +18,7 @@ vegetation stage, and leaves B_H, φ, A and f for the ripple frames (``ctx.objec
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -220,7 +221,12 @@ class WaterStage:
         levels = max(1, math.ceil(math.log2(max(shape))))
         size = (1 << levels) + 1
         for index, (body, record) in enumerate(zip(bodies, records)):
-            field = midpoint_fbm(levels, hurst=body["config"].ripple_hurst, seed=derive_seed(ctx.config.seed, 0x81B),
+            target = body["config"].ripple_hurst
+            # midpoint fields read below their nominal H (docs/water.md): generate at the nominal H
+            # whose field R/S measures as the target (a table measured once per lattice size)
+            nominal = nominal_hurst(target, levels, config.midpoint) if config.midpoint == "standard" else target
+            record["ripple"]["hurst_nominal"] = nominal
+            field = midpoint_fbm(levels, hurst=nominal, seed=derive_seed(ctx.config.seed, 0x81B),
                                  stream=index, form=config.midpoint)
             crop = field[:shape[0], :shape[1]]
             within = body["mask"]
@@ -228,10 +234,7 @@ class WaterStage:
             normalised = (crop - (crop[within].mean() if within.any() else 0.0)) / (peak or 1.0)
             b_h[within] = normalised[within]
             # R/S on the increments of RS_LINES rows and as many columns (up to RS_LENGTH long)
-            pick = np.linspace(0, size - 1, RS_LINES // 2).astype(np.int64)
-            length = min(size - 1, RS_LENGTH)
-            increments = np.concatenate([np.diff(field[pick, :length + 1], axis=1),
-                                         np.diff(field[:length + 1, pick], axis=0).T])
+            increments, length = rs_increments(field)
             try:
                 estimate = rescaled_range_hurst(increments)
             except ValueError as exc:            # a tiny site: too short for R/S
@@ -271,6 +274,44 @@ class WaterStage:
                                            "duration_s": config.duration_s,
                                            "formula": "W = A·sin(2πft + φ)·B_H  (eq. (11))"},
                                 "terrain_after_carving": True}
+
+
+def rs_increments(field: np.ndarray) -> tuple[np.ndarray, int]:
+    """The increments of RS_LINES/2 rows and as many columns of a square lattice (up to RS_LENGTH
+    long) that the R/S check reads, and their length."""
+    size = field.shape[0]
+    pick = np.linspace(0, size - 1, RS_LINES // 2).astype(np.int64)
+    length = min(size - 1, RS_LENGTH)
+    return np.concatenate([np.diff(field[pick, :length + 1], axis=1),
+                           np.diff(field[:length + 1, pick], axis=0).T]), length
+
+
+#: nominal H of the midpoint generator at which its effective (R/S) H is measured
+NOMINAL_GRID = np.linspace(0.3, 0.98, 18)
+NOMINAL_SEEDS = (11, 12, 13, 14)
+
+
+@functools.lru_cache(maxsize=16)
+def _effective_hurst_table(levels: int, form: str) -> np.ndarray:
+    """Mean calibrated R/S H of midpoint fields at each nominal H of NOMINAL_GRID (fixed seeds)."""
+    from ..analysis.hurst import rescaled_range_hurst
+    from ..kernels.diamond_square import midpoint_fbm
+
+    out = np.empty(NOMINAL_GRID.size)
+    for i, h in enumerate(NOMINAL_GRID):
+        out[i] = np.mean([rescaled_range_hurst(rs_increments(midpoint_fbm(levels, hurst=float(h), seed=seed,
+                                                                          form=form))[0]).hurst
+                          for seed in NOMINAL_SEEDS])
+    return np.maximum.accumulate(out)
+
+
+def nominal_hurst(target: float, levels: int, form: str = "standard") -> float:
+    """The generator's nominal H whose field R/S reads as ``target`` (clipped to the measured range)."""
+    try:
+        table = _effective_hurst_table(levels, form)
+    except ValueError:                   # too small a lattice for R/S: no correction
+        return target
+    return float(np.clip(np.interp(target, table, NOMINAL_GRID), NOMINAL_GRID[0], NOMINAL_GRID[-1]))
 
 
 def frame_count(config) -> int:
