@@ -210,3 +210,13 @@ def test_the_starters_commented_layered_example_is_valid_when_uncommented():
 def test_numeric_choices_refuse_other_values_cleanly(value):
     (line,) = problems(MINIMAL + f"output: {{unity_size: {value}}}\n")
     assert "output.unity_size: expected one of 33, 65, 129" in line
+
+
+def test_the_starters_commented_water_example_is_valid_when_uncommented():
+    import re
+    from fractscape.cli.init import STARTER
+    text = re.sub(r"\n# (water:)", r"\n\1", STARTER.read_text(encoding="utf-8"))
+    text = re.sub(r"\n#   (bodies:)", r"\n  \1", text)
+    text = re.sub(r"\n#     (- )", r"\n    \1", text)
+    project = parse_project(text, "starter.yaml")
+    assert project.config.water.bodies[0].area_m2 == 200 and project.warnings == []

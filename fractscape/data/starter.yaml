@@ -27,6 +27,10 @@ terrain:
   # post:                   # applied in order to the finished terrain
   #   - {op: thermal, talus_deg: 30}                # no slope steeper than 30 degrees
 
+# water:                   # ponds (paper II.D): natural shorelines, banks of 0.3-0.8 m, ripple frames
+#   bodies:                 # uncomment to add one; docs/water.md
+#     - {name: pond, area_m2: 200, dimension: 1.3}   # a basin at the lowest ground (or outline: [[x, y], ...])
+
 vegetation:                 # L-system arbors and shrubs (paper II.C), placed by slope (III.B.2)
   coverage: 0.35            # share of the site under canopy (paper: leisure < 30 %, youth 40 %)
   flat_slope_deg: 10        # below: arbors over lawn
