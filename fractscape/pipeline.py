@@ -226,7 +226,7 @@ def _glb_extras(ctx: Context) -> dict:
 
 def _write_vegetation_glb(ctx: Context, path: Path) -> dict:
     from .io.vegetation_gltf import plant_mesh, write_vegetation_glb
-    from .plants import srgb_hex_to_linear
+    from .io.png import srgb_hex_to_linear
     from .stages.vegetation import variant_name
 
     plants = ctx.objects["plants"]
@@ -250,19 +250,31 @@ def _write_vegetation_glb(ctx: Context, path: Path) -> dict:
     return {**info, "instancing": "plants are nodes sharing one mesh per variant (no EXT_mesh_gpu_instancing)"}
 
 
-def _write_water_glb(ctx: Context, path: Path) -> dict:
-    from .io.water_gltf import water_mesh, write_water_glb
+def _ripple_frame(ctx: Context, index: int) -> np.ndarray:
+    """Frame ``index`` of eq. (11) on the grid (t = index / fps); frame 0 is computed once per run,
+    since water.glb's displaced surface and ripple.0001.exr both use it."""
     from .kernels.ripple import ripple_frame
-    from .plants import srgb_hex_to_linear
+
+    def make():
+        water = ctx.objects["water"]
+        frame = np.empty(ctx.grid.shape)
+        ripple_frame(water["b_h"], water["phase"], water["amplitude"], water["frequency"],
+                     index / ctx.config.water.fps, frame)
+        return frame
+
+    return ctx.derived("ripple_frame_0", make) if index == 0 else make()
+
+
+def _write_water_glb(ctx: Context, path: Path) -> dict:
+    from .geometry import sample_bilinear
+    from .io.png import srgb_hex_to_linear
+    from .io.water_gltf import water_mesh, write_water_glb
 
     water = ctx.objects["water"]
     displacement = None
     if ctx.config.water.mesh_ripple:
-        frame = np.zeros(ctx.grid.shape)
-        ripple_frame(water["b_h"], water["phase"], water["amplitude"], water["frequency"], 0.0, frame)
-        from .stages.vegetation import bilinear_height
-
-        displacement = lambda x, y: bilinear_height(frame, x, y, ctx.grid.cell_size_m)  # noqa: E731
+        frame = _ripple_frame(ctx, 0)
+        displacement = lambda x, y: sample_bilinear(frame, x, y, ctx.grid.cell_size_m)  # noqa: E731
     bodies = []
     for b in water["bodies"]:
         body = b["config"]
@@ -275,12 +287,8 @@ def _write_water_glb(ctx: Context, path: Path) -> dict:
 
 
 def _write_ripple_frame(ctx: Context, path: Path, index: int) -> dict:
-    from .kernels.ripple import ripple_frame
-
-    water = ctx.objects["water"]
     t = index / ctx.config.water.fps
-    frame = np.empty(ctx.grid.shape)
-    ripple_frame(water["b_h"], water["phase"], water["amplitude"], water["frequency"], t, frame)
+    frame = _ripple_frame(ctx, index)
     attrs = _exr_attributes(ctx)
     attrs["fractscape.units"] = "Y=m (ripple height above the water level)"
     attrs["fractscape.time_s"] = repr(t)

@@ -98,12 +98,6 @@ def resolved_species(config) -> list:
     return [merge_species(e) for e in entries]
 
 
-def srgb_hex_to_linear(colour: str) -> np.ndarray:
-    """'#rrggbb' (sRGB) → linear RGB floats (IEC 61966-2-1), the values glTF colours hold."""
-    c = np.array([int(colour[i:i + 2], 16) for i in (1, 3, 5)]) / 255.0
-    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
-
-
 def angle_offset_deg(slope_deg, terrain_dimension, ideal_slope_deg, *, k_slope: float, k_eco_deg: float):
     """Δθ = k·(α − α₀) + k_eco·(D_terrain − 1.3): eq. (14)'s shift of θ₀ plus eq. (8-1)'s adjustment.
 

@@ -16,7 +16,8 @@ from fractscape.config import parse_project
 from fractscape.frame import SiteGrid
 from fractscape.kernels.placement import stamp_disks
 from fractscape.pipeline import Context
-from fractscape.stages.vegetation import VegetationStage, bilinear_height, shrub_share
+from fractscape.geometry import sample_bilinear
+from fractscape.stages.vegetation import VegetationStage, shrub_share
 from tests.conftest import generate_once, gltf_validator, with_threads
 
 SITE = """
@@ -134,7 +135,7 @@ def test_each_plant_stands_on_the_terrain_surface():
     plants = stage_on(5.0, height=plane).objects["plants"]
     inner = (plants.x > 0.25) & (plants.x < 39.75) & (plants.y > 0.25) & (plants.y < 29.75)
     np.testing.assert_allclose(plants.z[inner], 0.1 * plants.x[inner] - 0.05 * plants.y[inner] + 2.0, atol=1e-9)
-    assert bilinear_height(plane, np.array([0.25]), np.array([29.75]), 0.5)[0] == pytest.approx(plane[0, 0])
+    assert sample_bilinear(plane, np.array([0.25]), np.array([29.75]), 0.5)[0] == pytest.approx(plane[0, 0])
 
 
 def test_terrain_dimension_and_slope_pick_the_angle_class():

@@ -45,3 +45,9 @@ def slope_class_index(slope_deg: np.ndarray) -> np.ndarray:
     """Index into :data:`SLOPE_CLASSES` of every cell (uint8)."""
     bounds = np.array([b for b, _ in SLOPE_CLASSES[:-1]])
     return np.searchsorted(bounds, slope_deg, side="right").astype(np.uint8)
+
+
+def height_statistics(height: np.ndarray) -> dict:
+    """min, max, mean and range of a heightmap in metres."""
+    lo, hi = float(height.min()), float(height.max())
+    return {"min": lo, "max": hi, "mean": float(height.mean()), "range": hi - lo}

@@ -142,6 +142,12 @@ def linear_to_srgb_u8(linear: np.ndarray) -> np.ndarray:
     return np.round(srgb * 255.0).astype(np.uint8)
 
 
+def srgb_hex_to_linear(colour: str) -> np.ndarray:
+    """'#rrggbb' (sRGB) → linear RGB floats (IEC 61966-2-1), the values glTF colours hold."""
+    c = np.array([int(colour[i:i + 2], 16) for i in (1, 3, 5)]) / 255.0
+    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+
+
 def encode_normals_u8(normals: np.ndarray) -> np.ndarray:
     """Unit normals in [-1, 1] → 8-bit RGB (n + 1)/2 · 255, rounded."""
     return np.round((np.clip(normals, -1.0, 1.0) + 1.0) * 127.5).astype(np.uint8)

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..analysis.dimension import hurst_from_variogram, local_dimension_map
-from ..analysis.slope_stats import slope_statistics
+from ..analysis.slope_stats import height_statistics, slope_statistics
 from ..config.model import SCALE_PRESETS, LayerConfig
 from ..geometry import polygon_mask
 from ..kernels.diamond_square import diamond_square
@@ -196,12 +196,7 @@ class TerrainStage:
         ctx.grids["dimension"] = dimension_map
         metrics = {
             "method": t.method,
-            "height_m": {
-                "min": float(height.min()),
-                "max": float(height.max()),
-                "mean": float(height.mean()),
-                "range": float(height.max() - height.min()),
-            },
+            "height_m": height_statistics(height),
             "slope_deg": slope_statistics(slope),
             "dimension": {
                 "hurst": global_d.hurst,

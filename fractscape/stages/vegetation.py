@@ -29,6 +29,7 @@ import numpy as np
 
 from .._rng import derive_seed
 from ..analysis.vegetation import coverage_sum, coverage_union, shannon_index
+from ..geometry import sample_bilinear, sample_nearest
 from ..plants import (PLANT_KINDS, TARGET_DIMENSION, angle_offset_deg, draw_variant, grow_variants,
                       resolved_species)
 
@@ -83,27 +84,6 @@ def candidate_pitch_m(width_m: float, depth_m: float, r_min_m: float, factor: fl
 def variant_name(params) -> str:
     sign = "p" if params.angle_class >= 0 else "m"
     return f"{params.species}_a{sign}{abs(params.angle_class)}_v{params.variant}"
-
-
-def _sample_nearest(grid: np.ndarray, x, y, cell: float) -> np.ndarray:
-    rows, cols = grid.shape
-    c = np.clip((x / cell).astype(np.int64), 0, cols - 1)
-    r = np.clip(((rows * cell - y) / cell).astype(np.int64), 0, rows - 1)
-    return grid[r, c]
-
-
-def bilinear_height(height: np.ndarray, x, y, cell: float) -> np.ndarray:
-    """Height at (x, y) site metres, bilinear between cell centres (clamped at the edges)."""
-    rows, cols = height.shape
-    fc = np.clip(x / cell - 0.5, 0, cols - 1)
-    fr = np.clip((rows * cell - y) / cell - 0.5, 0, rows - 1)
-    c0 = np.minimum(fc.astype(np.int64), cols - 2 if cols > 1 else 0)
-    r0 = np.minimum(fr.astype(np.int64), rows - 2 if rows > 1 else 0)
-    c1, r1 = np.minimum(c0 + 1, cols - 1), np.minimum(r0 + 1, rows - 1)
-    tc, tr = fc - c0, fr - r0
-    top = height[r0, c0] * (1 - tc) + height[r0, c1] * tc
-    bottom = height[r1, c0] * (1 - tc) + height[r1, c1] * tc
-    return top * (1 - tr) + bottom * tr
 
 
 def shrub_share(slope_deg: np.ndarray, flat: float, steep: float, flat_share: float) -> np.ndarray:
@@ -225,13 +205,13 @@ class VegetationStage:
         # plants stand within the cell centres' hull, where the terrain mesh is
         half = 0.5 * cell
         on_site = (x >= half) & (x <= grid.width_m - half) & (y >= half) & (y <= grid.depth_m - half)
-        weight = np.ones(x.size) if density is None else np.clip(_sample_nearest(density, x, y, cell), 0.0, 1.0)
-        keep = on_site & ~_sample_nearest(excluded, x, y, cell) & (weight >= MIN_DENSITY)
+        weight = np.ones(x.size) if density is None else np.clip(sample_nearest(density, x, y, cell), 0.0, 1.0)
+        keep = on_site & ~sample_nearest(excluded, x, y, cell) & (weight >= MIN_DENSITY)
         candidates_on_site = int(np.count_nonzero(on_site))
         dropped_excluded = candidates_on_site - int(np.count_nonzero(keep))
         x, y, u, weight = x[keep], y[keep], u[keep], weight[keep]
-        slope = _sample_nearest(ctx.grids["slope"], x, y, cell)
-        dim = _sample_nearest(ctx.grids["dimension"], x, y, cell) if "dimension" in ctx.grids else np.full(x.size, 1.3)
+        slope = sample_nearest(ctx.grids["slope"], x, y, cell)
+        dim = sample_nearest(ctx.grids["dimension"], x, y, cell) if "dimension" in ctx.grids else np.full(x.size, 1.3)
         dim = np.where(np.isfinite(dim), dim, 1.3)
 
         # 2. species, angle class, variant
@@ -288,7 +268,7 @@ class VegetationStage:
             variants=[grown[i] for i in used],
             variant=np.array([remap[v] for v in cand_variant[chosen]], dtype=np.int64),
             species=[plant_species[s].name for s in pick[chosen]],
-            x=x[chosen], y=y[chosen], z=bilinear_height(ctx.grids["height"], x[chosen], y[chosen], cell),
+            x=x[chosen], y=y[chosen], z=sample_bilinear(ctx.grids["height"], x[chosen], y[chosen], cell),
             yaw_rad=2.0 * math.pi * u[chosen, 7], slope_deg=slope[chosen],
             delta_theta_deg=delta_theta[chosen], zone=["site"] * int(chosen.size), species_info=info)
         ctx.warnings.extend(range_warnings(plant_species))

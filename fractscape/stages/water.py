@@ -133,12 +133,12 @@ class WaterStage:
     def run(self, ctx) -> None:
         from ..analysis.dimension import hurst_from_variogram
         from ..analysis.hurst import rescaled_range_hurst
-        from ..analysis.slope_stats import slope_statistics
+        from ..analysis.slope_stats import height_statistics, slope_statistics
         from ..config.model import RIPPLE_RANGES
         from ..kernels.diamond_square import midpoint_fbm
         from ..kernels.noise import fractal_noise
         from ..kernels.slope import slope_deg
-        from ..shoreline import DIMENSION_TOLERANCE, basin_outline
+        from ..shoreline import DIMENSION_TOLERANCE, basin_outline, polygon_area
 
         config = ctx.config.water
         grid = ctx.grid
@@ -158,7 +158,7 @@ class WaterStage:
                 radius = math.sqrt(body.area_m2 / math.pi)
                 rough = body.roughness_m or ROUGHNESS_SHARE * radius
                 outline = basin_outline(height, cell, body.area_m2, margin_m=3.0 * rough, avoid=mask_all)
-            equivalent_r = math.sqrt(abs(_area(outline)) / math.pi)
+            equivalent_r = math.sqrt(abs(polygon_area(outline)) / math.pi)
             roughness = body.roughness_m or ROUGHNESS_SHARE * equivalent_r
             try:
                 shore, roughness = self._shoreline(ctx, index, body, outline, roughness)
@@ -265,9 +265,7 @@ class WaterStage:
                                 "frequency": frequency}
         if "terrain" in ctx.metrics:
             ctx.metrics["terrain"]["slope_deg"] = slope_statistics(ctx.grids["slope"])
-            ctx.metrics["terrain"]["height_m"] = {"min": float(height.min()), "max": float(height.max()),
-                                                  "mean": float(height.mean()),
-                                                  "range": float(height.max() - height.min())}
+            ctx.metrics["terrain"]["height_m"] = height_statistics(height)
         n_frames = frame_count(config)
         ctx.metrics["water"] = {"bodies": records, "water_share": float(mask_all.mean()),
                                 "frames": {"count": n_frames if config.frames else 0, "fps": config.fps,
@@ -317,8 +315,3 @@ def nominal_hurst(target: float, levels: int, form: str = "standard") -> float:
 def frame_count(config) -> int:
     """Frames of the ripple sequence: t = 0, 1/fps, … below duration_s (at least one)."""
     return max(1, int(math.floor(config.duration_s * config.fps + 1e-9)))
-
-
-def _area(xy: np.ndarray) -> float:
-    x, y = xy[:, 0], xy[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
