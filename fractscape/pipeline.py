@@ -39,9 +39,13 @@ from .resources import check_memory
 from .stages.materials import ALBEDO_LINEAR, MATERIALS, MaterialsStage
 from .stages.terrain import TerrainStage
 from .stages.vegetation import VegetationStage
+from .stages.design_checks import DesignChecksStage
+from .stages.paths import PathsStage
 from .stages.water import WaterStage, frame_count
+from .stages.zones import ZonesStage
 
-STAGES = (TerrainStage(), WaterStage(), MaterialsStage(), VegetationStage())
+STAGES = (TerrainStage(), ZonesStage(), WaterStage(), PathsStage(), MaterialsStage(), VegetationStage(),
+          DesignChecksStage())
 
 SLOPE_CLASS_COLOURS = ["#2b8a3e", "#8ccf6f", "#f2e394", "#e8913a", "#b0302a"]
 

@@ -138,6 +138,8 @@ class VariantParams:
     delta_theta_deg: float       # Δθ of eq. (8-1) + (14) at the centre of its angle class
     leaf_size_m: float
     tip_radius_m: float
+    trunk_factor: float = 1.0    # the trunk's length is trunk_factor · L₀ (a zone's growth length, docs/design.md)
+    profile: int = 0             # the zone profile it was grown for (0: the species as listed)
 
     @property
     def levels(self) -> int:
@@ -158,7 +160,8 @@ class VariantParams:
             children = "".join(f"[/({i * 360.0 / m!r}) &({theta}) A(k + 1, l * {self.r!r})]" for i in range(m))
             # the last branching level carries leaves too, so the crown is not hollow
             leaf = f" L({self.leaf_size_m!r})" if j == self.levels - 1 and self.leaf_size_m > 0 else ""
-            productions.append(f"A(k, l) : k == {j} -> F(l){leaf} /({GOLDEN_ANGLE_DEG!r}) {children}")
+            trunk = f"F(l * {self.trunk_factor!r})" if j == 0 and self.trunk_factor != 1.0 else "F(l)"
+            productions.append(f"A(k, l) : k == {j} -> {trunk}{leaf} /({GOLDEN_ANGLE_DEG!r}) {children}")
         tip = f" L({self.leaf_size_m!r})" if self.leaf_size_m > 0 else ""       # 0: leafless (winter)
         productions.append(f"A(k, l) : k == {self.levels} -> F(l){tip}")
         return LSystem(f"A(0, {self.l0_m!r})", productions, name=self.species)

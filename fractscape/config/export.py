@@ -45,7 +45,7 @@ def _leaf_schema(spec: Spec) -> dict:
     elif kind == "vec2":
         schema.update(type="array", items={"type": "number"}, minItems=2, maxItems=2)
     elif kind == "points":
-        schema.update(type="array", minItems=3,
+        schema.update(type="array", minItems=spec.min_items,
                       items={"type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 2})
         if spec.max_items:
             schema["maxItems"] = spec.max_items

@@ -40,6 +40,7 @@ class Spec:
     section: type | None = None       # the dataclass of a nested section, or of a list's items
     nullable: bool = False            # null is allowed (and means "derive it", see the doc)
     max_items: int | None = None      # for "list" and "points"
+    min_items: int = 3                # for "points": 3 for a polygon, 2 for a polyline
 
     @property
     def required(self) -> bool:
@@ -53,7 +54,7 @@ class Spec:
             "bool": "true or false",
             "str": "a string",
             "vec2": "a list of two numbers",
-            "points": "a list of at least 3 [x, y] points",
+            "points": f"a list of at least {self.min_items} [x, y] points",
             "section": "a mapping",
             "list": "a list of mappings",
         }.get(self.kind)

@@ -531,6 +531,151 @@ class WaterConfig:
         default=False)
 
 
+ZONE_FUNCTIONS = ("leisure", "ecological", "social")
+POPULATION_GROUPS = ("children", "elderly", "youth")
+PERCENTILES = ("p90", "p95", "p99", "max")
+LOWER_PERCENTILES = ("min", "p5", "p10", "p25", "p50")
+
+
+def _template(kind: str, doc: str, **kw):
+    """A zone key whose null means: the value of the zone's function / group template
+    (fractscape/data/templates.yaml, `fractscape templates`)."""
+    return option(kind, doc + " Null: the template's (`fractscape templates`).", default=None, nullable=True, **kw)
+
+
+@dataclass(frozen=True)
+class ZoneConfig:
+    """A functional zone of the site plan (paper IV.A): a polygon with a function and optionally a
+    population group. Its limits start from the templates of both (the tighter bound wins) and
+    every key below overrides them."""
+
+    name: str = option("str", "Zone name, used in the report, the preview and plants.csv.")
+    function: str = option("choice", "What the zone is for (paper IV.A.1).", choices=ZONE_FUNCTIONS)
+    polygon: tuple = option("points", "Outline [x, y] in site metres; on the site, not crossing itself, "
+                            "not overlapping another zone.", unit="m", max_items=5_000)
+    group: str = option("choice", "Who it is for (paper IV.A.2); null: everyone.", default=None, nullable=True,
+                        choices=POPULATION_GROUPS)
+    slope_max_deg: float = _template("float", "Upper slope limit (eq. (6)), checked on `statistic`.", unit="deg",
+                                     exclusive_minimum=0.0, exclusive_maximum=90.0)
+    slope_min_deg: float = _template("float", "Lower slope limit, checked on `lower_statistic`; shaping adds "
+                                     "gentle undulation where the ground is flatter.", unit="deg",
+                                     minimum=0.0, exclusive_maximum=90.0)
+    relief_max_m: float = _template("float", "Largest elevation difference within the zone: the spread between "
+                                    "the `statistic` percentile of its heights and the complementary one "
+                                    "(p95: p95 − p5; max: max − min).", unit="m", exclusive_minimum=0.0)
+    coverage: float = _template("float", "Vegetation coverage target (eq. (10), union of canopies) in the zone; "
+                                "met within ±design.coverage_tolerance.", minimum=0.0, maximum=1.0)
+    coverage_max: float = _template("float", "Upper limit on the zone's vegetation coverage.", minimum=0.0,
+                                    maximum=1.0)
+    arbor_species: tuple = _template("vec2", "Number of arbor species to plant in the zone [low, high].",
+                                     minimum=0.0, maximum=64.0)
+    shrub_species: tuple = _template("vec2", "Number of shrub species to plant in the zone [low, high].",
+                                     minimum=0.0, maximum=64.0)
+    theta_range_deg: tuple = _template("vec2", "Range every plant's branching angle θ₀ + Δθ (eq. (8), (14)) must "
+                                       "lie in; θ₀ is drawn inside it.", unit="deg", minimum=0.0, maximum=120.0)
+    open_space_m2: float = _template("float", "Smallest contiguous open space (no canopy, water or building; "
+                                     "slope within the limit) the zone must hold; its interior is kept free of "
+                                     "plants.", unit="m²", minimum=0.0)
+    n_max: int = _template("int", "N_max of the terrain's Mandelbrot layers inside the zone (eq. (1)–(4)).",
+                           minimum=1, maximum=100_000)
+    elevation_coefficient: float = _template(
+        "float", "Starting relief multiplier k_e inside the zone (eq. (5)): heights are scaled about the zone's "
+        "mean, h' = m + k_e·(h − m); shaping bisects it down while a limit fails.", exclusive_minimum=0.0,
+        maximum=1.0)
+    perturbation: float = _template("float", "Branching perturbation δ of eq. (8) as a share of the species' δ "
+                                    "range: δ = δ_low + p·(δ_high − δ_low).", minimum=0.0, maximum=1.0)
+    growth_length: float = _template("float", "Trunk length multiplier on L₀ (eq. (7)): taller trunks, the same "
+                                     "crown.", exclusive_minimum=0.0, maximum=5.0)
+    ripple_frequency_hz: float = _template("float", "Ripple frequency f (eq. (11)) of dynamic water bodies in the "
+                                           "zone whose frequency_hz is null.", unit="Hz", exclusive_minimum=0.0,
+                                           maximum=50.0)
+    dynamic_water: bool = _template("bool", "The zone must hold (or border, within design.water_reach_m) a "
+                                    "dynamic water body.")
+    allow_water: bool = _template("bool", "Water may lie in the zone (leisure: only when declared here).")
+    statistic: str = option("choice", "Statistic of the zone's cells that upper limits check.", default="p95",
+                            choices=PERCENTILES)
+    lower_statistic: str = option("choice", "Statistic of the zone's cells that slope_min_deg checks.",
+                                  default="p25", choices=LOWER_PERCENTILES)
+
+    @rule("function", "group", "slope_max_deg", "slope_min_deg", "coverage", "coverage_max", "arbor_species",
+          "shrub_species", "theta_range_deg")
+    def _limits_meet(v):
+        from ..templates import limit_conflicts
+
+        return limit_conflicts(v)
+
+
+@dataclass(frozen=True)
+class BuildingConfig:
+    """A building footprint or other hard area: a level pad, no planting; buildings block paths."""
+
+    polygon: tuple = option("points", "Footprint [x, y] in site metres.", unit="m", max_items=5_000)
+    name: str = option("str", "Name in the report and scene.glb; null: building_1 …", default=None, nullable=True)
+    kind: str = option("choice", "building: a closed footprint (scene.glb shows a block of height_m); hard: "
+                       "paving (a plaza, a court) that paths may cross.", default="building",
+                       choices=("building", "hard"))
+    height_m: float = option("float", "Height of the block in scene.glb (buildings only).", default=9.0, unit="m",
+                             exclusive_minimum=0.0, maximum=500.0)
+
+
+@dataclass(frozen=True)
+class EntranceConfig:
+    """A way into the site: where the path network starts."""
+
+    point: tuple = option("vec2", "Position [x, y] in site metres, on the site's edge (within 1 m).", unit="m")
+    name: str = option("str", "Entrance name; null: entrance_1 …", default=None, nullable=True)
+
+
+@dataclass(frozen=True)
+class PathConfig:
+    """A fixed path that already exists or is drawn by the designer; routed paths reuse it."""
+
+    points: tuple = option("points", "Centre line [x, y] in site metres (an open polyline).", unit="m",
+                           max_items=5_000, min_items=2)
+    name: str = option("str", "Path name; null: path_1 …", default=None, nullable=True)
+    width_m: float = option("float", "Path width; null: design.path_width_m.", default=None, nullable=True,
+                            unit="m", exclusive_minimum=0.0, maximum=50.0)
+
+
+@dataclass(frozen=True)
+class DesignConfig:
+    """The design layer's settings: shaping, verification, paths and accessibility (paper IV.A, V.C)."""
+
+    blend_m: float = option("float", "Width of the band outside each zone over which its shaping fades out, so "
+                            "no cliff appears at its edge.", default=4.0, unit="m", minimum=0.0, maximum=200.0)
+    rounds: int = option("int", "Most verification-and-adjustment rounds of the shaping (each bisects the "
+                         "elevation coefficient of the zones still failing).", default=8, minimum=1, maximum=50)
+    relax_sweeps: int = option("int", "Most relaxation sweeps per round.", default=3000, minimum=1,
+                               maximum=100_000)
+    coverage_tolerance: float = option("float", "How far a zone's coverage may miss its target.", default=0.05,
+                                       minimum=0.0, maximum=1.0)
+    path_width_m: float = option("float", "Width of routed paths.", default=2.0, unit="m",
+                                 exclusive_minimum=0.0, maximum=50.0, recommended=(1.5, 4.0),
+                                 source="ADA 2010 §403.5.1 (0.915 m minimum clear width); two people pass at 1.5 m")
+    walk_grade: float = option("float", "Steepest running grade of a walk (rise/run).", default=0.05,
+                               exclusive_minimum=0.0, maximum=0.5, recommended=(0.0, 0.05),
+                               source="ADA 2010 Standards §403.3: 1:20")
+    ramp_grade: float = option("float", "Steepest grade a route may use at all (as a ramp with landings).",
+                               default=0.0833, exclusive_minimum=0.0, maximum=0.5, recommended=(0.0, 0.0833),
+                               source="ADA 2010 Standards §405.2: 1:12")
+    reach_m: float = option("float", "A cell is accessible when it lies within this walking distance of a "
+                            "path (over ground no steeper than ramp_grade).", default=15.0, unit="m",
+                            exclusive_minimum=0.0, maximum=1000.0)
+    path_coverage_min: float = option("float", "Share of the activity zones' area that must be accessible.",
+                                      default=0.9, minimum=0.0, maximum=1.0, source="paper V.C: ≥ 90 %")
+    water_reach_m: float = option("float", "How close a dynamic water body must be to a zone that asks for one.",
+                                  default=10.0, unit="m", minimum=0.0, maximum=1000.0)
+    baseline: bool = option("bool", "Also measure a conventional layout of the same site (flat grading, "
+                            "uniform lawn, regular tree rows, same zones and entrances) for comparison.",
+                            default=True)
+
+    @rule("walk_grade", "ramp_grade")
+    def _grades(v):
+        if v.ramp_grade < v.walk_grade:
+            return [(("ramp_grade",), f"must not be below walk_grade ({v.walk_grade:g})")]
+        return []
+
+
 UNITY_SIZES = tuple(2 ** n + 1 for n in range(5, 13))            # 33 … 4097 (Unity's heightmap resolutions)
 UNREAL_SIZES = (127, 253, 505, 1009, 2017, 4033, 8129)            # Unreal's recommended landscape sizes
 
@@ -587,13 +732,20 @@ class ProjectConfig:
     materials: MaterialsConfig = section(MaterialsConfig, "Materials and splat weights.")
     water: WaterConfig = section(WaterConfig, "Water stage.")
     vegetation: VegetationConfig = section(VegetationConfig, "Vegetation stage.")
+    zones: tuple = section_list(ZoneConfig, "Functional zones of the site plan (paper IV.A).", max_items=64)
+    buildings: tuple = section_list(BuildingConfig, "Building footprints and hard areas.", max_items=256)
+    entrances: tuple = section_list(EntranceConfig, "Entrances on the site's edge, where paths start.",
+                                    max_items=32)
+    paths: tuple = section_list(PathConfig, "Fixed paths (routed paths are added to reach every zone).",
+                                max_items=64)
+    design: DesignConfig = section(DesignConfig, "Design layer: shaping, verification, paths, accessibility.")
     output: OutputConfig = section(OutputConfig, "Output files.")
 
     @rule("name")
     def _name_not_blank(v):
         return [(("name",), "must not be empty")] if not v.name.strip() else []
 
-    @rule("site", "terrain", "vegetation", "water")
+    @rule("site", "terrain", "vegetation", "water", "zones", "buildings")
     def _polygons_are_simple_and_on_site(v):
         from .polygons import polygon_problems
 
@@ -606,10 +758,18 @@ class ProjectConfig:
         if v.water is not None:
             sources += [(("water", "bodies", i, "outline"), SimpleNamespace(polygon=b.outline))
                         for i, b in enumerate(v.water.bodies) if b.outline is not None]
+        sources += [(("zones", i, "polygon"), z) for i, z in enumerate(v.zones)]
+        sources += [(("buildings", i, "polygon"), b) for i, b in enumerate(v.buildings)]
         for path, mask in sources:
             if mask is not None:
                 out += [(path, message) for message in polygon_problems(mask.polygon, v.site.width_m, v.site.depth_m)]
         return out
+
+    @rule("site", "zones", "buildings", "entrances", "paths")
+    def _site_plan_fits(v):
+        from ..templates import site_plan_problems
+
+        return site_plan_problems(v)
 
     @rule("site", "terrain")
     def _layer_scales_fit_the_grid(v):

@@ -103,7 +103,7 @@ class _Validator:
             items = [self.section(spec.section, item, path + (i,)) for i, item in enumerate(value)]
             return INVALID if any(item is INVALID for item in items) else tuple(items)
         if spec.kind == "points":
-            if not isinstance(value, list) or len(value) < 3:
+            if not isinstance(value, list) or len(value) < spec.min_items:
                 self.error(path, f"expected {spec.describe_expected()}, got {_describe(value)}")
                 return INVALID
             if spec.max_items is not None and len(value) > spec.max_items:

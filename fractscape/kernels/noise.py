@@ -301,3 +301,37 @@ def fractal_noise(shape: tuple[int, int], *, cell_size_m: float, wavelength_m: f
         _fractal_noise_kernel(out, int(row0), int(col0), rows_total, float(cell_size_m), 1.0 / float(wavelength_m),
                               seeds, float(lacunarity), float(gain), BASES.index(basis), FRACTALS.index(fractal))
     return out
+
+
+@kernel(parallel=True)
+def _cell_distance_kernel(out, cell, pitch, key, depth):
+    rows, cols = out.shape
+    for i in prange(rows):
+        y = depth - (i + 0.5) * cell
+        fy = y / pitch
+        ly = int(math.floor(fy))
+        for j in range(cols):
+            x = (j + 0.5) * cell
+            fx = x / pitch
+            lx = int(math.floor(fx))
+            best = 1e300
+            for dy in range(-1, 2):
+                for dx in range(-1, 2):
+                    h = hash_cell(key, lx + dx, ly + dy)
+                    px = lx + dx + 0.1 + 0.8 * (np.float64(h >> np.uint64(40)) / 16777216.0)
+                    py = ly + dy + 0.1 + 0.8 * (np.float64((h >> np.uint64(16)) & np.uint64(0xFFFFFF)) / 16777216.0)
+                    d = (fx - px) ** 2 + (fy - py) ** 2
+                    if d < best:
+                        best = d
+            out[i, j] = math.sqrt(best) * pitch
+
+
+def cell_distance(shape: tuple[int, int], *, cell_size_m: float, pitch_m: float, seed: int) -> np.ndarray:
+    """Worley's F1 (cellular noise): the distance in metres from each cell centre to the nearest of a
+    jittered lattice of feature points, one per square of ``pitch_m`` (hash-keyed by the square, so
+    any tile gives the same values). Its gradient has length 1 almost everywhere, so
+    s · (max − F1) is a field of mounds of constant slope s: the gentle undulation of the
+    children's zones (docs/design.md)."""
+    out = np.empty(shape)
+    _cell_distance_kernel(out, float(cell_size_m), float(pitch_m), stream_key(seed, 0xC0E), shape[0] * cell_size_m)
+    return out

@@ -33,8 +33,10 @@ def candidate_deviates(lattice_rows, lattice_cols, seed, out):
 
 
 @helper()
-def stamp_disk(cover, px, py, r, depth_m, sub_m):
-    """Set the sub-cells of ``cover`` whose centres lie within r of (px, py); returns how many were new."""
+def stamp_disk(cover, px, py, r, depth_m, sub_m, cell_region, sub, covered):
+    """Set the sub-cells of ``cover`` whose centres lie within r of (px, py); each newly set sub-cell
+    adds 1 to ``covered[region]`` of its cell's region (``cell_region``, one entry per grid cell,
+    ``sub`` sub-cells per cell edge). Returns how many were new."""
     sub_rows, sub_cols = cover.shape
     c0 = max(0, int((px - r) / sub_m))
     c1 = min(sub_cols - 1, int((px + r) / sub_m))
@@ -47,30 +49,43 @@ def stamp_disk(cover, px, py, r, depth_m, sub_m):
             cx = (cc + 0.5) * sub_m
             if cover[rr, cc] == 0 and (cx - px) ** 2 + (cy - py) ** 2 <= r * r:
                 cover[rr, cc] = 1
+                covered[cell_region[rr // sub, cc // sub]] += 1
                 new += 1
     return new
 
 
 @kernel()
-def accept_plants(x, y, spacing, radius, order, factor, bucket_m, width_m, depth_m, cover, sub_m, target,
-                  accepted):
-    """Greedy Poisson-disk acceptance in ``order`` with canopy stamping; returns covered sub-cells.
+def accept_plants(x, y, spacing, radius, order, factor, bucket_m, width_m, depth_m, cover, sub_m, region,
+                  cell_region, sub, targets, covered, accepted):
+    """Greedy Poisson-disk acceptance in ``order`` with canopy stamping, up to a coverage target per region.
 
-    Plants i and j may not stand closer than ``factor · (spacing[i] + spacing[j])``;
-    ``bucket_m`` must be at least twice the largest ``factor · spacing``. Each kept plant
-    stamps its canopy ``radius``.
+    Plants i and j may not stand closer than ``factor · (spacing[i] + spacing[j])``, whatever
+    their regions; ``bucket_m`` must be at least twice the largest ``factor · spacing``. Each kept
+    plant stamps its canopy ``radius``.
 
     ``cover`` (rows·s, cols·s) uint8, row 0 north; a plant of canopy radius r at (x, y)
-    covers the sub-cells whose centres lie within r of it. Stops when ``target`` sub-cells
-    are covered (target ≤ 0: never stops early).
+    covers the sub-cells whose centres lie within r of it. Regions (zones; 0 the ground outside
+    them) have their own targets: ``covered[k]`` counts the covered sub-cells of region k
+    (``cell_region`` per grid cell); a candidate of ``region[i]`` is skipped once its region's
+    target is met (target ≤ 0: never), and acceptance stops when every region is met.
+    Returns the covered sub-cells in all.
     """
     nbx = max(1, int(math.ceil(width_m / bucket_m)))
     nby = max(1, int(math.ceil(depth_m / bucket_m)))
     head = np.full(nbx * nby, -1, dtype=np.int64)
     nxt = np.full(x.size, -1, dtype=np.int64)
-    covered = 0
+    open_regions = 0
+    for k in range(targets.size):
+        if targets[k] > 0 and covered[k] < targets[k]:
+            open_regions += 1
+    total = 0
     for n in range(order.size):
+        if open_regions == 0:
+            break
         i = order[n]
+        k = region[i]
+        if targets[k] <= 0 or covered[k] >= targets[k]:
+            continue
         bx = min(nbx - 1, int(x[i] / bucket_m))
         by = min(nby - 1, int(y[i] / bucket_m))
         ok = True
@@ -93,16 +108,22 @@ def accept_plants(x, y, spacing, radius, order, factor, bucket_m, width_m, depth
         b = by * nbx + bx
         nxt[i] = head[b]
         head[b] = i
-        covered += stamp_disk(cover, x[i], y[i], radius[i], depth_m, sub_m)
-        if target > 0 and covered >= target:
-            break
-    return covered
+        was_open = np.zeros(targets.size, dtype=np.bool_)
+        for q in range(targets.size):
+            was_open[q] = targets[q] > 0 and covered[q] < targets[q]
+        total += stamp_disk(cover, x[i], y[i], radius[i], depth_m, sub_m, cell_region, sub, covered)
+        for q in range(targets.size):
+            if was_open[q] and covered[q] >= targets[q]:
+                open_regions -= 1
+    return total
 
 
 @kernel()
 def stamp_disks(x, y, radius, depth_m, cover, sub_m):
     """Stamp canopy disks (as in :func:`accept_plants`) into ``cover``; returns the sub-cells set."""
-    covered = 0
+    cell_region = np.zeros((1, 1), dtype=np.int64)
+    covered = np.zeros(1, dtype=np.int64)
+    total = 0
     for i in range(x.size):
-        covered += stamp_disk(cover, x[i], y[i], radius[i], depth_m, sub_m)
-    return covered
+        total += stamp_disk(cover, x[i], y[i], radius[i], depth_m, sub_m, cell_region, cover.shape[0] + cover.shape[1], covered)
+    return total

@@ -15,48 +15,57 @@ import math
 import numpy as np
 from numba import prange
 
-from .._jit import kernel
+from .._jit import helper, kernel
+
+
+@helper()
+def _exchange(d, step):
+    """A quarter of the excess of the difference d over the talus step (0 within it)."""
+    if abs(d) > step:
+        return 0.25 * (d - math.copysign(step, d))
+    return 0.0
 
 
 @kernel(parallel=True)
-def _relax_sweep(src, dst, talus_step, excess_per_row):
-    """One Jacobi sweep src → dst; also records, per row, the largest excess of src over T."""
+def _relax_sweep(src, dst, step, excess_per_row):
+    """One Jacobi sweep src → dst; also records, per row, the largest excess of src over the talus step.
+
+    ``step`` holds the talus step T per cell; a pair of neighbours uses the smaller of their two
+    (the same for both, so the exchange stays pairwise and volume-conserving)."""
     rows, cols = src.shape
     for i in prange(rows):
         worst = 0.0
         for j in range(cols):
             h = src[i, j]
+            t = step[i, j]
             change = 0.0
             if i > 0:
-                d = src[i - 1, j] - h
-                if abs(d) > talus_step:
-                    change += 0.25 * (d - math.copysign(talus_step, d))
+                change += _exchange(src[i - 1, j] - h, min(t, step[i - 1, j]))
             if i < rows - 1:
                 d = src[i + 1, j] - h
-                worst = max(worst, abs(d) - talus_step)
-                if abs(d) > talus_step:
-                    change += 0.25 * (d - math.copysign(talus_step, d))
+                pair = min(t, step[i + 1, j])
+                worst = max(worst, abs(d) - pair)
+                change += _exchange(d, pair)
             if j > 0:
-                d = src[i, j - 1] - h
-                if abs(d) > talus_step:
-                    change += 0.25 * (d - math.copysign(talus_step, d))
+                change += _exchange(src[i, j - 1] - h, min(t, step[i, j - 1]))
             if j < cols - 1:
                 d = src[i, j + 1] - h
-                worst = max(worst, abs(d) - talus_step)
-                if abs(d) > talus_step:
-                    change += 0.25 * (d - math.copysign(talus_step, d))
+                pair = min(t, step[i, j + 1])
+                worst = max(worst, abs(d) - pair)
+                change += _exchange(d, pair)
             dst[i, j] = h + change
         excess_per_row[i] = worst
 
 
-def thermal_relax(height: np.ndarray, *, cell_size_m: float, talus_deg: float, iterations: int,
+def thermal_relax(height: np.ndarray, *, cell_size_m: float, talus_deg, iterations: int,
                   tolerance_m: float = 1e-6) -> tuple[np.ndarray, int, bool]:
     """Relax ``height`` until no slope of eq. (6) exceeds ``talus_deg`` (or ``iterations`` sweeps).
 
-    The talus step between 4-neighbours is T = tan(talus) · Δ / √2: with every
-    neighbour difference ≤ T, both central differences of eq. (6) are ≤ T/Δ, so
-    the slope is at most arctan(√2 · T/Δ) = talus. Stops once the largest excess
-    over T is below ``tolerance_m``.
+    ``talus_deg`` is one angle or a grid of them (a limit per cell: zones with their own slope
+    limits; a pair of neighbours obeys the stricter of its two). The talus step between
+    4-neighbours is T = tan(talus) · Δ / √2: with every neighbour difference ≤ T, both central
+    differences of eq. (6) are ≤ T/Δ, so the slope is at most arctan(√2 · T/Δ) = talus. Stops once
+    the largest excess over T is below ``tolerance_m``.
 
     Returns
     -------
@@ -67,10 +76,11 @@ def thermal_relax(height: np.ndarray, *, cell_size_m: float, talus_deg: float, i
     -----
     A tile needs a halo of ``iterations`` cells (each sweep reaches one cell further).
     """
-    if not 0.0 < talus_deg < 90.0:
+    talus = np.asarray(talus_deg, dtype=np.float64)
+    if not np.all((talus > 0.0) & (talus < 90.0)):
         raise ValueError(f"talus_deg must be in (0, 90), got {talus_deg!r}")
-    step = math.tan(math.radians(talus_deg)) * cell_size_m / math.sqrt(2.0)
     a = np.ascontiguousarray(height, dtype=np.float64).copy()
+    step = np.ascontiguousarray(np.broadcast_to(np.tan(np.radians(talus)) * cell_size_m / math.sqrt(2.0), a.shape))
     b = np.empty_like(a)
     excess = np.zeros(a.shape[0])
     done = 0

@@ -11,6 +11,7 @@ A single Mandelbrot field is the one-layer case, F = N/N_max: eq. (5) exactly.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -174,8 +175,21 @@ class TerrainStage:
         a_sum = sum(layer.amplitude for layer in layers)   # > 0: validation requires a positive weight
         blend = np.zeros(grid.shape)
         inside_share = None
+        zone_n_max = []
+        if ctx.config.zones:
+            from .zones import site_layout
+
+            layout = site_layout(ctx.config, grid)
+            zone_n_max = [(w, z.n_max) for z, w in zip(layout.zones, layout.weight) if z.n_max is not None]
         for layer, raw in zip(layers, layers_of(t, grid)):
             field = layer_field(layer, t, grid, ctx.config.seed)
+            if layer.method == "mandelbrot":
+                # a zone with its own N_max (the leisure template's 120 iterations, paper IV.A.1) gets the
+                # field iterated to it, blended in over the zone's band
+                for weight, n_max in zone_n_max:
+                    if n_max != layer.n_max:
+                        own = layer_field(dataclasses.replace(layer, n_max=n_max), t, grid, ctx.config.seed)
+                        field = field + weight * (own - field)
             if layer.method == "mandelbrot" and inside_share is None:
                 inside_share = float(np.count_nonzero(field >= 1.0) / field.size)   # N = N_max
             if layer.invert:

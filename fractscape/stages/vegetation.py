@@ -23,7 +23,7 @@ Steps:
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
@@ -83,7 +83,95 @@ def candidate_pitch_m(width_m: float, depth_m: float, r_min_m: float, factor: fl
 
 def variant_name(params) -> str:
     sign = "p" if params.angle_class >= 0 else "m"
-    return f"{params.species}_a{sign}{abs(params.angle_class)}_v{params.variant}"
+    zone = f"_z{params.profile}" if params.profile else ""
+    return f"{params.species}{zone}_a{sign}{abs(params.angle_class)}_v{params.variant}"
+
+
+#: social zones keep their interior open: plants stand within this distance of the zone's edge
+SOCIAL_EDGE_M = 4.0
+
+
+@dataclass(frozen=True)
+class Profile:
+    """How a zone changes the plants grown in it (paper IV.A; docs/design.md): the ecological zones'
+    branching-angle range, the children's perturbation factor, the elderly's growth length."""
+
+    theta_range_deg: tuple | None = None
+    perturbation: float | None = None
+    growth_length: float | None = None
+
+    def apply(self, params, species):
+        """The variant's parameters adjusted: δ = δ_low + p·(δ_high − δ_low); θ₀ drawn inside the range that
+        keeps every angle θ₀ + Δθ ± δ of eq. (8) within theta_range_deg; trunk length × growth_length."""
+        import dataclasses as dc
+
+        delta = params.delta_deg
+        if self.perturbation is not None:
+            lo, hi = species.delta_deg
+            delta = lo + self.perturbation * (hi - lo)
+        theta0 = params.theta0_deg
+        if self.theta_range_deg is not None:
+            r_lo, r_hi = self.theta_range_deg
+            delta = min(delta, 0.5 * (r_hi - r_lo))
+            lo_t, hi_t = r_lo + delta - params.delta_theta_deg, r_hi - delta - params.delta_theta_deg
+            s_lo, s_hi = species.theta0_deg
+            a, b = max(s_lo, lo_t), min(s_hi, hi_t)
+            if a <= b:
+                u = (theta0 - s_lo) / (s_hi - s_lo) if s_hi > s_lo else 0.5
+                theta0 = a + u * (b - a)
+            else:            # the species' own range misses the allowed one: the nearest allowed angle
+                theta0 = float(np.clip(0.5 * (s_lo + s_hi), lo_t, hi_t)) if lo_t <= hi_t else 0.5 * (lo_t + hi_t)
+        return dc.replace(params, delta_deg=delta, theta0_deg=theta0, trunk_factor=self.growth_length or 1.0)
+
+
+@dataclass
+class PlantingRegions:
+    """Region 0 is the ground outside every zone (vegetation.coverage, every species); region i + 1 is
+    zone i with its coverage target, its species and its profile."""
+
+    names: list
+    coverage: list
+    species: list               # indices into the plant species, per region
+    cell_region: np.ndarray     # int grid
+    profiles: list              # Profile; 0 is the plain one
+    profile_of: np.ndarray      # region -> profile index
+    keep_open: np.ndarray       # bool grid: the social zones' open interiors
+
+
+def zone_species(zone, plant_species) -> list[int]:
+    """The species a zone plants: for a count range, the top-weighted ones of each kind up to its high end."""
+    out = []
+    for kind, key in (("arbor", "arbor_species"), ("shrub", "shrub_species")):
+        members = [i for i, s in enumerate(plant_species) if s.kind == kind and s.weight > 0]
+        wanted = zone.values.get(key)
+        if wanted is not None:
+            members = sorted(sorted(members, key=lambda i: -plant_species[i].weight)[:int(wanted[1])])
+        out += members
+    return sorted(out)
+
+
+def planting_regions(layout, config, plant_species, grid) -> PlantingRegions:
+    from scipy.ndimage import distance_transform_edt
+
+    names, coverage, species = ["site"], [config.coverage], [list(range(len(plant_species)))]
+    profiles, profile_of = [Profile()], [0]
+    keep_open = np.zeros(grid.shape, dtype=bool)
+    if layout is None:
+        return PlantingRegions(names, coverage, species, np.zeros(grid.shape, dtype=np.int64), profiles,
+                               np.zeros(1, dtype=np.int64), keep_open)
+    for z, inside in zip(layout.zones, layout.inside):
+        names.append(z.name)
+        coverage.append(z.coverage if z.coverage is not None else config.coverage)
+        species.append(zone_species(z, plant_species))
+        profile = Profile(theta_range_deg=z.theta_range_deg, perturbation=z.perturbation,
+                          growth_length=z.growth_length)
+        if profile not in profiles:
+            profiles.append(profile)
+        profile_of.append(profiles.index(profile))
+        if z.open_space_m2:
+            keep_open |= inside & (distance_transform_edt(inside) * grid.cell_size_m > SOCIAL_EDGE_M)
+    return PlantingRegions(names, coverage, species, layout.zone_id.astype(np.int64), profiles,
+                           np.array(profile_of, dtype=np.int64), keep_open)
 
 
 def shrub_share(slope_deg: np.ndarray, flat: float, steep: float, flat_share: float) -> np.ndarray:
@@ -189,6 +277,8 @@ class VegetationStage:
         for mask in config.exclude:
             excluded |= polygon_mask(grid, mask.polygon, invert=mask.invert) > 0.5
         density = ctx.grids.get("plant_density")
+        regions = planting_regions(ctx.objects.get("layout"), config, plant_species, grid)
+        excluded |= regions.keep_open
 
         # 1. candidates on a lattice fine enough for the smallest canopy
         factor = 1.0 - config.canopy_overlap
@@ -214,28 +304,37 @@ class VegetationStage:
         dim = sample_nearest(ctx.grids["dimension"], x, y, cell) if "dimension" in ctx.grids else np.full(x.size, 1.3)
         dim = np.where(np.isfinite(dim), dim, 1.3)
 
-        # 2. species, angle class, variant
-        pick = choose_species(u[:, 3], u[:, 4], slope, plant_species, config) if plant_species else \
-            np.full(x.size, -1)
+        # 2. species (from the region's list), angle class, variant
+        region = sample_nearest(regions.cell_region, x, y, cell)
+        pick = np.full(x.size, -1, dtype=np.int64)
+        for k, members in enumerate(regions.species):
+            where = region == k
+            if members and where.any():
+                local = choose_species(u[where, 3], u[where, 4], slope[where], [plant_species[m] for m in members],
+                                       config)
+                pick[where] = np.where(local >= 0, np.asarray(members)[np.maximum(local, 0)], -1)
         ok = pick >= 0
         no_species = int(np.count_nonzero(~ok))
-        x, y, u, slope, dim, pick, weight = x[ok], y[ok], u[ok], slope[ok], dim[ok], pick[ok], weight[ok]
+        x, y, u, slope, dim, pick, weight, region = (x[ok], y[ok], u[ok], slope[ok], dim[ok], pick[ok], weight[ok],
+                                                     region[ok])
+        profile = regions.profile_of[region] if region.size else np.zeros(0, dtype=np.int64)
         alpha0 = np.array([s.ideal_slope_deg for s in plant_species])[pick] if pick.size else np.zeros(0)
         delta_theta = angle_offset_deg(slope, dim, alpha0, k_slope=config.k_slope, k_eco_deg=config.k_eco_deg)
         angle_class = np.round(delta_theta / config.angle_step_deg).astype(np.int64)
         variant_seed = np.minimum((u[:, 5] * config.variants).astype(np.int64), config.variants - 1)
 
         # 3. grow every variant that a candidate may use
-        keys = sorted(set(zip(pick.tolist(), angle_class.tolist(), variant_seed.tolist())))
-        params = [draw_variant(plant_species[s], variant=v, angle_class=a,
-                               delta_theta_deg=a * config.angle_step_deg,
-                               seed=derive_seed(ctx.config.seed, 0x7EE, s, a + 10_000, v))
-                  for s, a, v in keys]
+        cand_keys = list(zip(pick.tolist(), profile.tolist(), angle_class.tolist(), variant_seed.tolist()))
+        keys = sorted(set(cand_keys))
+        params = [replace(regions.profiles[p].apply(
+                      draw_variant(plant_species[s], variant=v, angle_class=a, delta_theta_deg=a * config.angle_step_deg,
+                                   seed=derive_seed(ctx.config.seed, 0x7EE, s, a + 10_000, v)), plant_species[s]),
+                          profile=p)
+                  for s, p, a, v in keys]
         check = getattr(ctx, "check_stop", None)
         grown = grow_variants(params, max_symbols=config.max_symbols, check_stop=check)
         index = {k: i for i, k in enumerate(keys)}
-        cand_variant = np.array([index[k] for k in zip(pick.tolist(), angle_class.tolist(), variant_seed.tolist())],
-                                dtype=np.int64)
+        cand_variant = np.array([index[k] for k in cand_keys], dtype=np.int64)
         radius = np.array([g.canopy_radius_m for g in grown])[cand_variant] if grown else np.zeros(0)
 
         # 4. Poisson-disk acceptance up to the coverage target
@@ -243,7 +342,11 @@ class VegetationStage:
         while sub > 1 and grid.rows * grid.columns * sub * sub > MAX_COVER_SUBCELLS:
             sub //= 2
         cover = np.zeros((grid.rows * sub, grid.columns * sub), dtype=np.uint8)
-        target = int(math.ceil(config.coverage * cover.size))
+        region_cells = np.bincount(regions.cell_region.ravel(), minlength=len(regions.coverage))
+        targets = np.array([int(math.ceil(c * n * sub * sub)) for c, n in zip(regions.coverage, region_cells)],
+                           dtype=np.int64)
+        target = int(targets.sum())
+        covered_by_region = np.zeros(targets.size, dtype=np.int64)
         # the density weight d acts twice, so that it holds before and after the ground fills up:
         # exponential clocks of rate d order the candidates (early plants arrive with intensity ∝ d)
         # and spacing grows as 1/√d (a full stand holds ∝ d plants per area)
@@ -254,7 +357,8 @@ class VegetationStage:
         covered = 0
         if target > 0 and x.size:
             covered = accept_plants(x, y, spacing, radius, order, factor, bucket, grid.width_m, grid.depth_m,
-                                    cover, cell / sub, target, accepted)
+                                    cover, cell / sub, region, regions.cell_region, sub, targets,
+                                    covered_by_region, accepted)
         cover_share = cover.reshape(grid.rows, sub, grid.columns, sub).mean(axis=(1, 3))
         ctx.grids["vegetation"] = cover_share
 
@@ -270,18 +374,24 @@ class VegetationStage:
             species=[plant_species[s].name for s in pick[chosen]],
             x=x[chosen], y=y[chosen], z=sample_bilinear(ctx.grids["height"], x[chosen], y[chosen], cell),
             yaw_rad=2.0 * math.pi * u[chosen, 7], slope_deg=slope[chosen],
-            delta_theta_deg=delta_theta[chosen], zone=["site"] * int(chosen.size), species_info=info)
+            delta_theta_deg=delta_theta[chosen], zone=[regions.names[k] for k in region[chosen]], species_info=info)
         ctx.warnings.extend(range_warnings(plant_species))
         ctx.warnings.extend(canopy_warnings(plants))
         ctx.objects["plants"] = plants
         ctx.objects["species"] = species
         ctx.metrics["vegetation"] = self._metrics(ctx, plants, species, grown, cover_share, excluded, covered,
                                                   cover.size, target, x.size)
-        if target > 0 and covered < target:
-            ctx.warnings.append(
-                f"vegetation.coverage: reached {covered / cover.size:.1%} of the site, below the target "
-                f"{config.coverage:.0%}: " + shortfall_reason(len(plant_species), dropped_excluded, no_species,
-                                                              candidates_total=candidates_on_site))
+        met = (targets <= 0) | (covered_by_region >= targets)
+        if target > 0 and not met.all():
+            reason = shortfall_reason(len(plant_species), dropped_excluded, no_species,
+                                      candidates_total=candidates_on_site)
+            if len(targets) == 1:
+                ctx.warnings.append(f"vegetation.coverage: reached {covered / cover.size:.1%} of the site, below the "
+                                    f"target {config.coverage:.0%}: " + reason)
+            else:
+                short = [f"{regions.names[k]} {covered_by_region[k] / max(1, region_cells[k] * sub * sub):.1%} "
+                         f"(target {regions.coverage[k]:.0%})" for k in np.flatnonzero(~met)]
+                ctx.warnings.append("vegetation coverage below target in " + ", ".join(short) + ": " + reason)
 
     @staticmethod
     def _metrics(ctx, plants: Plants, species, grown, cover_share, excluded, covered, subcells, target,

@@ -101,6 +101,21 @@ def ripple_warnings(name: str, kind: str, amplitude: float, frequency: float) ->
     return out
 
 
+def zone_template_frequency(layout, water: np.ndarray):
+    """(zone name, f, source) of the zone holding most of a water body, when that zone sets a ripple
+    frequency (the youth template's 0.8 Hz, paper IV.A.2); None otherwise."""
+    if layout is None or not water.any():
+        return None
+    ids = np.bincount(layout.zone_id[water], minlength=len(layout.zones) + 1)
+    best = int(np.argmax(ids[1:])) if len(ids) > 1 and ids[1:].any() else -1
+    if best < 0:
+        return None
+    zone = layout.zones[best]
+    if zone.ripple_frequency_hz is None:
+        return None
+    return zone.name, float(zone.ripple_frequency_hz), zone.sources["ripple_frequency_hz"]
+
+
 class WaterStage:
     """Adds ``water_mask``, ``water_depth``; carves ``height`` and recomputes ``slope``."""
 
@@ -157,7 +172,9 @@ class WaterStage:
             else:
                 radius = math.sqrt(body.area_m2 / math.pi)
                 rough = body.roughness_m or ROUGHNESS_SHARE * radius
-                outline = basin_outline(height, cell, body.area_m2, margin_m=3.0 * rough, avoid=mask_all)
+                layout = ctx.objects.get("layout")
+                avoid = mask_all if layout is None else mask_all | layout.no_water
+                outline = basin_outline(height, cell, body.area_m2, margin_m=3.0 * rough, avoid=avoid)
             equivalent_r = math.sqrt(abs(polygon_area(outline)) / math.pi)
             roughness = body.roughness_m or ROUGHNESS_SHARE * equivalent_r
             try:
@@ -189,6 +206,10 @@ class WaterStage:
             ok = (bank >= body.bank_m[0] - 1e-9) & (bank <= body.bank_m[1] + 1e-9)
             a = body.amplitude_m if body.amplitude_m is not None else float(np.mean(RIPPLE_RANGES[body.kind]["amplitude_m"]))
             f = body.frequency_hz if body.frequency_hz is not None else float(np.mean(RIPPLE_RANGES[body.kind]["frequency_hz"]))
+            frequency_source = "water body" if body.frequency_hz is not None else f"middle of the {body.kind} range"
+            zone = zone_template_frequency(ctx.objects.get("layout"), water) if body.frequency_hz is None else None
+            if zone is not None and body.kind == "dynamic":
+                f, frequency_source = zone[1], f"zone {zone[0]!r} ({zone[2]})"
             ctx.warnings.extend(ripple_warnings(name, body.kind, a, f))
             amplitude[water] = a
             frequency[water] = f
@@ -213,7 +234,8 @@ class WaterStage:
                          "max_m": float(bank.max()) if bank.size else None},
                 "depth_m": {"max": float(depth.max()) if water.any() else 0.0,
                             "mean": float(depth[water].mean()) if water.any() else 0.0},
-                "ripple": {"amplitude_m": a, "frequency_hz": f, "hurst_target": body.ripple_hurst},
+                "ripple": {"amplitude_m": a, "frequency_hz": f, "frequency_source": frequency_source,
+                           "hurst_target": body.ripple_hurst},
             })
 
         # the ripple field B_H (one per body's H: cells take their body's) and the phase φ

@@ -1,0 +1,197 @@
+"""Design checks stage: every zone's constraints and the element collaborative constraints
+(paper Table 1) on the finished design, accessibility and space utilisation (V.C), and the
+conventional layout beside them (:mod:`fractscape.baseline`).
+
+Each check is a record {constraint, statistic, target, measured, passed, source}; the report lists
+them per zone and for the site, and ``fractscape generate --strict`` exits 3 when one fails.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..templates import within
+
+#: plants closer than this to a shoreline stand on its bank
+BANK_BAND_M = 2.0
+#: share of shoreline cells whose bank height must lie in the body's bank range
+BANK_SHARE_MIN = 0.9
+
+#: the paper's figures (V.C, Tables 4 and 5), shown beside ours and labelled as the paper's
+PAPER_REFERENCE = {
+    "source": "paper V.C, Tables 4 and 5 (their projects, their measurements; not reproduced by fractscape)",
+    "utilisation_percent": {"A": 75.6, "B": 79.1, "C": 80.2, "average": 78.3},
+    "traditional_utilisation_percent": {"A": 62.3, "B": 64.5, "C": 65.8, "average": 64.2},
+    "shannon_h": {"A": 2.63, "B": 2.91, "C": 3.07, "average": 2.87},
+    "traditional_shannon_h": {"A": 1.85, "B": 2.07, "C": 2.18, "average": 2.03},
+}
+
+
+def check(constraint: str, statistic: str, target: str, measured, passed: bool, source: str | None) -> dict:
+    return {"constraint": constraint, "statistic": statistic, "target": target, "measured": measured,
+            "passed": bool(passed), "source": source or "fractscape"}
+
+
+def zone_checks(ctx, zone, inside: np.ndarray, use: dict) -> list[dict]:
+    """Every constraint of one zone on the finished design."""
+    from ..analysis.utilisation import qualifying_open_space
+    from .zones import terrain_checks
+
+    grid = ctx.grid
+    cell_area = grid.cell_size_m ** 2
+    layout = ctx.objects["layout"]
+    design = ctx.config.design
+    out = list(terrain_checks(zone, ctx.grids["height"], ctx.grids["slope"], inside & ~layout.buildings))
+    canopy = ctx.grids.get("vegetation", np.zeros(grid.shape))
+    water = ctx.grids.get("water_mask", np.zeros(grid.shape)) > 0.5
+    plants = ctx.objects.get("plants")
+    coverage = float(canopy[inside].mean()) if inside.any() else 0.0
+    if zone.coverage is not None and ctx.config.vegetation.enabled:
+        tol = design.coverage_tolerance
+        out.append(check("coverage", "union of canopies over the zone (eq. (10))",
+                         f"{zone.coverage:.0%} ± {tol:.0%}", coverage, abs(coverage - zone.coverage) <= tol + 1e-9,
+                         zone.sources["coverage"]))
+    if zone.coverage_max is not None:
+        out.append(check("coverage_max", "union of canopies over the zone (eq. (10))", f"≤ {zone.coverage_max:.0%}",
+                         coverage, within(coverage, None, zone.coverage_max), zone.sources["coverage_max"]))
+    in_zone = [i for i, name in enumerate(plants.zone) if name == zone.name] if plants is not None else []
+    for kind, key in (("arbor", "arbor_species"), ("shrub", "shrub_species")):
+        wanted = zone.values.get(key)
+        if wanted is None:
+            continue
+        present = sorted({plants.species[i] for i in in_zone if plants.species_info[plants.species[i]].kind == kind})
+        out.append(check(key, f"{kind} species planted in the zone ({', '.join(present) or 'none'})",
+                         f"{wanted[0]:g}–{wanted[1]:g}", len(present), within(len(present), *wanted),
+                         zone.sources[key]))
+    if zone.theta_range_deg is not None and in_zone:
+        lo_hi = [(v.params.theta0_deg + v.params.delta_theta_deg - v.params.delta_deg,
+                  v.params.theta0_deg + v.params.delta_theta_deg + v.params.delta_deg)
+                 for v in (plants.variants[plants.variant[i]] for i in in_zone)]
+        low, high = min(a for a, _ in lo_hi), max(b for _, b in lo_hi)
+        r_lo, r_hi = zone.theta_range_deg
+        out.append(check("theta_range_deg", "branching angles θ₀ + Δθ ± δ of eq. (8), (14) of the zone's plants",
+                         f"within {r_lo:g}–{r_hi:g}°", [round(low, 3), round(high, 3)],
+                         low >= r_lo - 1e-6 and high <= r_hi + 1e-6, zone.sources["theta_range_deg"]))
+    if zone.open_space_m2:
+        dry = ~water & ~layout.buildings
+        _, largest = qualifying_open_space(zone, inside, ctx.grids["slope"], canopy, dry, cell_area)
+        out.append(check("open_space_m2", "largest contiguous open space (dry, no canopy or building, slope within "
+                         "the limit)", f"≥ {zone.open_space_m2:g} m²", largest, largest >= zone.open_space_m2,
+                         zone.sources["open_space_m2"]))
+    if not zone.allow_water:
+        wet = float((water & inside).sum() * cell_area)
+        out.append(check("no_water", "water area in the zone (element collaborative constraint)", "0 m² (not declared)",
+                         wet, wet == 0.0, zone.sources["allow_water"]))
+    if zone.dynamic_water:
+        from scipy.ndimage import distance_transform_edt
+
+        dynamic = np.zeros(grid.shape, dtype=bool)
+        for b in ctx.objects.get("water", {}).get("bodies", []):
+            if b["config"].kind == "dynamic":
+                dynamic |= b["mask"]
+        distance = float(distance_transform_edt(~dynamic)[inside].min() * grid.cell_size_m) if dynamic.any() \
+            else float("inf")
+        out.append(check("dynamic_water", "distance from the zone to the nearest dynamic water body",
+                         f"≤ {design.water_reach_m:g} m", distance, distance <= design.water_reach_m,
+                         zone.sources["dynamic_water"]))
+    if use is not None:
+        out.append(check("path_coverage", f"share of the zone within {design.reach_m:g} m walk of a path",
+                         f"≥ {design.path_coverage_min:.0%}", use["path_coverage"],
+                         use["path_coverage"] >= design.path_coverage_min, "paper V.C: path coverage ≥ 90 %"))
+    return out
+
+
+def site_checks(ctx) -> list[dict]:
+    """The element collaborative constraints between terrain, vegetation and water (paper Table 1)."""
+    from ..geometry import sample_nearest
+
+    grid = ctx.grid
+    cell = grid.cell_size_m
+    out = []
+    plants = ctx.objects.get("plants")
+    water = ctx.grids.get("water_mask", np.zeros(grid.shape)) > 0.5
+    layout = ctx.objects["layout"]
+    if plants is not None and len(plants):
+        def on(mask):
+            return int(sample_nearest(mask, plants.x, plants.y, cell).sum())
+
+        out.append(check("no_plants_on_water", "plants standing on water", "0", on(water), on(water) == 0, None))
+        hard = layout.buildings | layout.hard
+        out.append(check("no_plants_on_buildings", "plants on building footprints or hard areas", "0", on(hard),
+                         on(hard) == 0, "issue: hard areas get no planting"))
+        if "path" in ctx.grids:
+            path = ctx.grids["path"] > 0.5
+            out.append(check("no_plants_on_paths", "plants standing on paths", "0", on(path), on(path) == 0, None))
+        if water.any():
+            from scipy.ndimage import distance_transform_edt
+
+            near = distance_transform_edt(~water) * cell <= BANK_BAND_M
+            veg = ctx.config.vegetation
+            bank = sample_nearest(near, plants.x, plants.y, cell) & (plants.slope_deg > veg.steep_slope_deg)
+            wrong = int(sum(1 for i in np.flatnonzero(bank)
+                            if not (plants.species_info[plants.species[i]].kind == "shrub"
+                                    and plants.species_info[plants.species[i]].drought_tolerant)))
+            out.append(check("bank_planting", f"plants within {BANK_BAND_M:g} m of a shore on slopes above "
+                             f"{veg.steep_slope_deg:g}° that are not drought-tolerant shrubs", "0", wrong, wrong == 0,
+                             "paper III.B.2 (slopes > 25°: drought-tolerant shrubs)"))
+    for record in ctx.metrics.get("water", {}).get("bodies", []):
+        share = record["bank"]["share_within"]
+        lo, hi = record["bank"]["range_m"]
+        out.append(check(f"bank_height[{record['name']}]", f"share of shoreline cells whose bank is {lo:g}–{hi:g} m",
+                         f"≥ {BANK_SHARE_MIN:.0%}", share, share >= BANK_SHARE_MIN, "paper III.B.2: banks 0.3–0.8 m"))
+    paths = ctx.metrics.get("paths")
+    if paths is not None:
+        out.append(check("zones_reached", "zones no walkable route reaches", "none", paths["unreachable"],
+                         not paths["unreachable"], "paper V.C: accessibility"))
+    return out
+
+
+class DesignChecksStage:
+    """Adds the ``design`` metrics: constraints per zone and for the site, utilisation, the baseline."""
+
+    name = "design checks"
+    channels: dict = {}
+
+    def enabled(self, config) -> bool:
+        return bool(config.zones)
+
+    def run(self, ctx) -> None:
+        from ..analysis.utilisation import utilisation
+
+        grid = ctx.grid
+        layout = ctx.objects["layout"]
+        water = ctx.grids.get("water_mask", np.zeros(grid.shape)) > 0.5
+        paths = ctx.objects.get("paths")
+        reach = paths["reach_m"] if paths is not None else np.full(grid.shape, np.inf)
+        use = utilisation(layout, slope=ctx.grids["slope"], canopy=ctx.grids.get("vegetation", np.zeros(grid.shape)),
+                          water=water, reach=reach, cell_area=grid.cell_size_m ** 2)
+        zones = []
+        for z, inside, u in zip(layout.zones, layout.inside, use["zones"]):
+            checks = zone_checks(ctx, z, inside, u if paths is not None else None)
+            zones.append({"zone": z.name, "function": z.function, "group": z.group,
+                          "passed": all(c["passed"] for c in checks), "checks": checks})
+        site = site_checks(ctx)
+        if paths is not None and use["path_coverage"] is not None:
+            d = ctx.config.design
+            site.append(check("path_coverage", f"share of all zones' area within {d.reach_m:g} m walk of a path",
+                              f"≥ {d.path_coverage_min:.0%}", use["path_coverage"],
+                              use["path_coverage"] >= d.path_coverage_min, "paper V.C: path coverage ≥ 90 %"))
+        failed = [f"{z['zone']}: {c['constraint']}" for z in zones for c in z["checks"] if not c["passed"]]
+        failed += [f"site: {c['constraint']}" for c in site if not c["passed"]]
+        plants = ctx.metrics.get("vegetation", {})
+        design = {"passed": not failed, "failed": failed, "zones": zones, "site": site, "utilisation": use,
+                  "diversity": plants.get("diversity"), "coverage": plants.get("coverage", {}).get("union")}
+        if ctx.config.design.baseline:
+            from ..baseline import conventional_layout
+
+            base = conventional_layout(ctx)
+            design["baseline"] = base
+            design["comparison"] = {
+                "utilisation": {"design": use["utilisation"], "conventional": base["utilisation"]},
+                "path_coverage": {"design": use["path_coverage"], "conventional": base["path_coverage"]},
+                "coverage": {"design": design["coverage"], "conventional": base["coverage"]},
+                "shannon_bits": {"design": (design["diversity"] or {}).get("bits"),
+                                 "conventional": base["diversity"]["bits"]},
+            }
+        design["paper_reference"] = PAPER_REFERENCE
+        ctx.metrics["design"] = design

@@ -1,0 +1,240 @@
+"""Zones stage: the site plan on the grid, and terrain shaping per zone (paper IV.A, Table 1's
+"generation optimization – verification and adjustment").
+
+Each zone's limits come from its templates (:mod:`fractscape.templates`). Shaping, for every
+zone z with mean height m_z, elevation coefficient k_z and weight w_z (1 inside, fading to 0
+over ``design.blend_m`` outside, 0 inside other zones and buildings):
+
+1. relief scaled about the zone's mean: h ← h + w_z·(1 − k_z)·(m_z − h), i.e. h' = m_z + k_z·(h − m_z)
+   inside (eq. (5)'s elevation coefficient acting on the zone's own relief, not pulling it down to
+   H_min; docs/design.md);
+2. where the zone asks for a lower slope bound (children: 5–10°), mounds of constant slope
+   (Worley F1 cones, :func:`fractscape.kernels.noise.cell_distance`) are added;
+3. buildings and hard areas become level pads at their median ground height;
+4. one slope-limited relaxation over the whole grid with a talus per cell: each zone's upper
+   slope limit inside it and over its blend band (elsewhere the terrain's own), so no cliff
+   appears at an edge.
+
+Then every zone is measured (slope and relief statistics); a zone that fails halves its
+elevation coefficient (bisection towards 0) and, for a lower slope bound, steepens its mounds,
+for at most ``design.rounds`` rounds. The rounds, the final parameters and any residual
+violation are reported, never silently dropped.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._rng import derive_seed
+from ..templates import complement, percentile, resolve_zone, within
+
+#: talus where no zone sets a slope limit: no relaxation there
+FREE_TALUS_DEG = 89.0
+#: buildings' pads fade out over this distance
+PAD_BLEND_M = 2.0
+#: mound slope: this far below the upper limit (or above the lower one when there is no upper limit)
+MOUND_MARGIN_DEG = 0.5
+#: mounds use this share of the zone's relief limit
+MOUND_RELIEF_SHARE = 0.8
+MOUND_PITCH_MAX_M = 8.0
+#: a failing lower bound steepens the mounds by this factor per round (up to the upper limit)
+MOUND_STEP = 1.15
+
+
+@dataclass
+class SiteLayout:
+    """The site plan on the grid."""
+
+    zones: list                 # ResolvedZone
+    inside: list                # bool grid per zone (cell centre inside its polygon)
+    weight: list                # float grid per zone: 1 inside, fading over the blend band, 0 in other zones
+    zone_id: np.ndarray         # int grid: 0 outside every zone, i + 1 in zone i
+    buildings: np.ndarray       # bool: building footprints
+    hard: np.ndarray            # bool: hard areas (paving)
+    no_water: np.ndarray        # bool: where water may not be placed (zones that do not allow it, buildings)
+
+    def mask_of(self, name: str) -> np.ndarray:
+        return self.inside[[z.name for z in self.zones].index(name)]
+
+
+def site_layout(config, grid) -> SiteLayout:
+    """Rasterise zones and buildings (cell centres inside, even-odd rule)."""
+    from ..geometry import polygon_mask
+
+    zones = [resolve_zone(z, i) for i, z in enumerate(config.zones)]
+    inside = [polygon_mask(grid, z.polygon) > 0.5 for z in zones]
+    zone_id = np.zeros(grid.shape, dtype=np.int64)
+    for i, m in enumerate(inside):
+        zone_id[m & (zone_id == 0)] = i + 1
+    buildings = np.zeros(grid.shape, dtype=bool)
+    hard = np.zeros(grid.shape, dtype=bool)
+    for b in config.buildings:
+        m = polygon_mask(grid, b.polygon) > 0.5
+        if b.kind == "building":
+            buildings |= m
+        else:
+            hard |= m
+    taken = zone_id > 0
+    weight = []
+    blend = config.design.blend_m
+    for i, z in enumerate(zones):
+        w = polygon_mask(grid, z.polygon, feather_m=blend) if blend > 0 else inside[i].astype(np.float64)
+        w = np.where(taken & ~inside[i], 0.0, w)
+        weight.append(np.where(buildings | hard, 0.0, w))
+    no_water = buildings | hard
+    for z, m in zip(zones, inside):
+        if not z.allow_water:
+            no_water = no_water | m
+    return SiteLayout(zones=zones, inside=inside, weight=weight, zone_id=zone_id, buildings=buildings, hard=hard,
+                      no_water=no_water)
+
+
+def terrain_checks(zone, height: np.ndarray, slope: np.ndarray, inside: np.ndarray) -> list[dict]:
+    """The zone's terrain limits, each {constraint, statistic, target, measured, passed}."""
+    out = []
+    if not inside.any():
+        return out
+    s = slope[inside]
+    h = height[inside]
+    if zone.slope_max_deg is not None:
+        value = percentile(s, zone.statistic)
+        out.append({"constraint": "slope_max_deg", "statistic": f"{zone.statistic} of slope (eq. (6))",
+                    "target": f"≤ {zone.slope_max_deg:g}°", "limit": zone.slope_max_deg, "measured": value,
+                    "passed": within(value, None, zone.slope_max_deg), "source": zone.sources["slope_max_deg"]})
+    if zone.slope_min_deg is not None:
+        value = percentile(s, zone.lower_statistic)
+        out.append({"constraint": "slope_min_deg", "statistic": f"{zone.lower_statistic} of slope (eq. (6))",
+                    "target": f"≥ {zone.slope_min_deg:g}°", "limit": zone.slope_min_deg, "measured": value,
+                    "passed": within(value, zone.slope_min_deg, None), "source": zone.sources["slope_min_deg"]})
+    if zone.relief_max_m is not None:
+        low = complement(zone.statistic)
+        value = percentile(h, zone.statistic) - percentile(h, low)
+        out.append({"constraint": "relief_max_m", "statistic": f"{zone.statistic} − {low} of height",
+                    "target": f"≤ {zone.relief_max_m:g} m", "limit": zone.relief_max_m, "measured": value,
+                    "passed": within(value, None, zone.relief_max_m), "source": zone.sources["relief_max_m"]})
+    return out
+
+
+def mound_slope_deg(zone) -> float | None:
+    """Slope of the mounds a zone with a lower slope bound gets (None: no bound, no mounds)."""
+    if zone.slope_min_deg is None:
+        return None
+    if zone.slope_max_deg is not None:
+        return max(zone.slope_min_deg, zone.slope_max_deg - MOUND_MARGIN_DEG)
+    return zone.slope_min_deg + 2.0
+
+
+def mound_pitch_m(zone, slope: float) -> float:
+    """Feature spacing of the mounds: their height tan(s)·F1_max ≈ tan(s)·pitch stays within
+    MOUND_RELIEF_SHARE of the zone's relief limit."""
+    if zone.relief_max_m is None:
+        return MOUND_PITCH_MAX_M
+    return float(np.clip(MOUND_RELIEF_SHARE * zone.relief_max_m / max(1e-6, math.tan(math.radians(slope))),
+                         1.0, MOUND_PITCH_MAX_M))
+
+
+class ZonesStage:
+    """Adds the grid ``zone`` (0 outside, i + 1 in zone i); shapes ``height`` and recomputes ``slope``;
+    marks buildings and hard areas in ``exclusion``; leaves the layout in ``ctx.objects['layout']``."""
+
+    name = "zones"
+    channels = {"zone": "zone index + 1 (0: no zone; names in the report)"}
+
+    def enabled(self, config) -> bool:
+        return bool(config.zones or config.buildings)
+
+    def run(self, ctx) -> None:
+        from ..kernels.noise import cell_distance
+        from ..kernels.relax import thermal_relax
+        from ..kernels.slope import slope_deg
+        from ..analysis.slope_stats import height_statistics, slope_statistics
+
+        config = ctx.config
+        design = config.design
+        grid = ctx.grid
+        cell = grid.cell_size_m
+        layout = site_layout(config, grid)
+        base = ctx.grids["height"]
+        zones = layout.zones
+
+        # the talus per cell: each zone's upper slope limit inside it and over its blend band
+        talus = np.full(grid.shape, FREE_TALUS_DEG)
+        for z, w in zip(zones, layout.weight):
+            if z.slope_max_deg is not None:
+                talus = np.where(w > 0, np.minimum(talus, z.slope_max_deg), talus)
+        talus = np.where(layout.buildings | layout.hard, np.minimum(talus, 2.0), talus)
+        means = [float(base[m].mean()) if m.any() else 0.0 for m in layout.inside]
+        pads = []
+        for b in config.buildings:
+            from ..geometry import polygon_mask
+
+            inside = polygon_mask(grid, b.polygon) > 0.5
+            level = float(np.median(base[inside])) if inside.any() else float(base.mean())
+            pads.append((polygon_mask(grid, b.polygon, feather_m=PAD_BLEND_M), level))
+        mounds = {}
+        for i, z in enumerate(zones):
+            s = mound_slope_deg(z)
+            if s is not None:
+                pitch = mound_pitch_m(z, s)
+                f1 = cell_distance(grid.shape, cell_size_m=cell, pitch_m=pitch,
+                                   seed=derive_seed(config.seed, 0x40D, i))
+                mounds[i] = {"slope_deg": s, "pitch_m": pitch, "shape": f1.max() - f1}
+
+        k = [float(z.elevation_coefficient) for z in zones]
+        k_start = list(k)
+        history = []
+        checks = []
+        for round_index in range(1, design.rounds + 1):
+            height = base.copy()
+            for i, (z, w) in enumerate(zip(zones, layout.weight)):
+                if k[i] < 1.0:
+                    height += w * (1.0 - k[i]) * (means[i] - base)
+                if i in mounds:
+                    m = mounds[i]
+                    height += w * math.tan(math.radians(m["slope_deg"])) * m["shape"]
+            for weight, level in pads:
+                height += weight * (level - height)
+            height, sweeps, converged = thermal_relax(height, cell_size_m=cell, talus_deg=talus,
+                                                      iterations=design.relax_sweeps)
+            slope = slope_deg(height, cell)
+            checks = [terrain_checks(z, height, slope, m) for z, m in zip(zones, layout.inside)]
+            failing = [i for i, c in enumerate(checks) if not all(x["passed"] for x in c)]
+            history.append({"round": round_index, "elevation_coefficients": [round(v, 6) for v in k],
+                            "relax_sweeps": sweeps, "relax_converged": converged,
+                            "failing": [zones[i].name for i in failing]})
+            if not failing or round_index == design.rounds:
+                break
+            for i in failing:
+                names = {x["constraint"] for x in checks[i] if not x["passed"]}
+                if names & {"slope_max_deg", "relief_max_m"}:
+                    k[i] *= 0.5                      # bisect towards 0 (flat at the zone's mean)
+                if "slope_min_deg" in names and i in mounds:
+                    top = zones[i].slope_max_deg or 89.0
+                    mounds[i]["slope_deg"] = min(top, mounds[i]["slope_deg"] * MOUND_STEP)
+
+        ctx.grids["height"] = height
+        ctx.grids["slope"] = slope
+        ctx.grids["zone"] = layout.zone_id.astype(np.float64)
+        hard = (layout.buildings | layout.hard).astype(np.float64)
+        ctx.grids["exclusion"] = np.maximum(ctx.grids.get("exclusion", np.zeros(grid.shape)), hard)
+        ctx.objects["layout"] = layout
+        ctx.metrics["terrain"]["slope_deg"] = slope_statistics(slope)
+        ctx.metrics["terrain"]["height_m"] = height_statistics(height)
+        shaping = []
+        for i, z in enumerate(zones):
+            residual = [x for x in checks[i] if not x["passed"]]
+            record = {"zone": z.name, "elevation_coefficient_start": k_start[i], "elevation_coefficient": k[i],
+                      "mean_height_m": means[i], "area_m2": float(layout.inside[i].sum() * cell * cell),
+                      "residual": residual}
+            if i in mounds:
+                record["mounds"] = {"slope_deg": mounds[i]["slope_deg"], "pitch_m": mounds[i]["pitch_m"]}
+            shaping.append(record)
+            for x in residual:
+                ctx.warnings.append(f"zone {z.name!r}: after {len(history)} shaping rounds {x['constraint']} is "
+                                    f"{x['measured']:.3g} ({x['statistic']}), target {x['target']}")
+        ctx.metrics["zones"] = {"shaping": {"rounds": len(history), "history": history, "zones": shaping,
+                                            "blend_m": design.blend_m},
+                                "zones": [z.report() for z in zones]}

@@ -1,0 +1,225 @@
+"""Zone parameter templates, the paper's "basic database" (Table 1), and how a zone resolves them.
+
+A zone starts from the template of its function (leisure, ecological, social; paper IV.A.1)
+and of its population group (children, elderly, youth; IV.A.2), stored in
+``fractscape/data/templates.yaml``. The two intersect: an upper limit takes the smaller
+value, a lower limit the larger, a count or angle range the overlap, and a setting that
+only one of them gives (a coverage target, N_max, the growth length) comes from the group
+when both give it, the group being the more specific demand. Keys the zone sets itself
+override both. Every resolved value keeps its source, so the report can say where each
+limit came from.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+from importlib import resources
+
+#: how two templates combine a key: "min" (upper limits), "max" (lower limits), "range" (overlap),
+#: "any" (a requirement either asks for), "specific" (the group's value when both give one)
+COMBINE = {
+    "slope_max_deg": "min", "relief_max_m": "min", "coverage_max": "min",
+    "slope_min_deg": "max", "open_space_m2": "max",
+    "arbor_species": "range", "shrub_species": "range", "theta_range_deg": "range",
+    "dynamic_water": "any",
+    "coverage": "specific", "n_max": "specific", "elevation_coefficient": "specific", "perturbation": "specific",
+    "growth_length": "specific", "ripple_frequency_hz": "specific", "allow_water": "specific",
+}
+TEMPLATE_KEYS = tuple(COMBINE)
+#: values when neither the templates nor the zone give one
+FALLBACK = {"elevation_coefficient": 1.0, "allow_water": True, "dynamic_water": False}
+ENTRANCE_EDGE_M = 1.0
+
+
+@functools.lru_cache(maxsize=1)
+def database() -> dict:
+    """The shipped templates: {"functions": {name: entry}, "groups": {name: entry}}; an entry maps each
+    key to {"value", "source"} and has a "doc"."""
+    import yaml
+
+    text = resources.files("fractscape").joinpath("data/templates.yaml").read_text(encoding="utf-8")
+    return yaml.safe_load(text)
+
+
+@dataclass(frozen=True)
+class ResolvedZone:
+    """A zone's every limit and setting with where it came from."""
+
+    index: int
+    name: str
+    function: str
+    group: str | None
+    polygon: tuple
+    values: dict          # key -> value (None: not set anywhere)
+    sources: dict         # key -> "zone", "leisure template (paper IV.A.1: …)", …
+    statistic: str
+    lower_statistic: str
+
+    def __getattr__(self, key):
+        values = object.__getattribute__(self, "values")
+        if key in values:
+            return values[key]
+        raise AttributeError(key)
+
+    @property
+    def label(self) -> str:
+        return f"{self.function}" + (f" · {self.group}" if self.group else "")
+
+    def report(self) -> dict:
+        return {"name": self.name, "function": self.function, "group": self.group,
+                "statistic": self.statistic, "lower_statistic": self.lower_statistic,
+                "parameters": {k: {"value": list(v) if isinstance(v, tuple) else v, "source": self.sources[k]}
+                               for k, v in self.values.items() if v is not None}}
+
+
+def _entry_value(entry: dict, key: str):
+    item = entry.get(key)
+    if item is None:
+        return None
+    value = item["value"]
+    return tuple(value) if isinstance(value, list) else value
+
+
+def _combine(key: str, a, b):
+    """Combine the function's value a with the group's value b (either may be None)."""
+    if a is None or b is None:
+        return b if a is None else a
+    how = COMBINE[key]
+    if how == "min":
+        return min(a, b)
+    if how == "max":
+        return max(a, b)
+    if how == "range":
+        return (max(a[0], b[0]), min(a[1], b[1]))
+    if how == "any":
+        return bool(a or b)
+    return b
+
+
+def resolve_zone(zone, index: int = 0) -> ResolvedZone:
+    """The zone's values: its own keys, else its function and group templates combined."""
+    db = database()
+    function = db["functions"][zone.function]
+    group = db["groups"][zone.group] if zone.group else {}
+    values, sources = {}, {}
+    for key in TEMPLATE_KEYS:
+        own = getattr(zone, key)
+        if own is not None:
+            values[key], sources[key] = own, "zone"
+            continue
+        a, b = _entry_value(function, key), _entry_value(group, key)
+        value = _combine(key, a, b)
+        if value is None:
+            values[key] = FALLBACK.get(key)
+            sources[key] = "fractscape default" if key in FALLBACK else None
+            continue
+        names = []
+        if a is not None and (value == a or COMBINE[key] == "range"):
+            names.append(f"{zone.function} template ({function[key]['source']})")
+        if b is not None and (value == b or COMBINE[key] == "range"):
+            names.append(f"{zone.group} template ({group[key]['source']})")
+        values[key], sources[key] = value, " and ".join(names)
+    return ResolvedZone(index=index, name=zone.name, function=zone.function, group=zone.group,
+                        polygon=tuple(zone.polygon), values=values, sources=sources,
+                        statistic=zone.statistic, lower_statistic=zone.lower_statistic)
+
+
+def limit_conflicts(zone) -> list:
+    """Limits of a zone that cannot hold together, one (sub_path, message) each."""
+    r = resolve_zone(zone)
+    out = []
+
+    def conflict(key_low, key_high, what):
+        lo, hi = r.values[key_low], r.values[key_high]
+        if lo is not None and hi is not None and lo > hi:
+            out.append(((key_low,), f"{what} {lo:g} ({r.sources[key_low]}) exceeds {key_high} {hi:g} "
+                                    f"({r.sources[key_high]}); set {key_low} or {key_high} on the zone"))
+
+    conflict("slope_min_deg", "slope_max_deg", "slope_min_deg")
+    conflict("coverage", "coverage_max", "coverage")
+    for key in ("arbor_species", "shrub_species", "theta_range_deg"):
+        value = r.values[key]
+        if value is not None and value[0] > value[1]:
+            out.append(((key,), f"the range is empty: [{value[0]:g}, {value[1]:g}] ({r.sources[key]})"))
+    return out
+
+
+def site_plan_problems(v) -> list:
+    """Zones that overlap, entrances off the site's edge, fixed paths off the site, repeated names."""
+    from shapely.geometry import LineString, Point, Polygon, box
+
+    out = []
+    width, depth = v.site.width_m, v.site.depth_m
+    shapes = []
+    for i, zone in enumerate(v.zones):
+        poly = Polygon(zone.polygon)
+        if not poly.is_valid:          # reported by the polygon rule
+            shapes.append(None)
+            continue
+        for j, (other, earlier) in enumerate(shapes):
+            if earlier is not None and poly.intersection(earlier).area > 0.5:
+                out.append((("zones", i, "polygon"), f"overlaps zone {other!r} (zones[{j}]) by "
+                            f"{poly.intersection(earlier).area:.1f} m²; zones may touch but not overlap"))
+        shapes.append((zone.name, poly))
+    shapes = [s for s in shapes if s is not None]
+    seen = {}
+    for i, zone in enumerate(v.zones):
+        if zone.name in seen:
+            out.append((("zones", i, "name"), f"{zone.name!r} is already the name of zones[{seen[zone.name]}]"))
+        seen.setdefault(zone.name, i)
+    edge = box(0.0, 0.0, width, depth).exterior
+    for i, entrance in enumerate(v.entrances):
+        x, y = entrance.point
+        if not (0.0 <= x <= width and 0.0 <= y <= depth):
+            out.append((("entrances", i, "point"), f"({x:g}, {y:g}) lies outside the {width:g} × {depth:g} m site"))
+        elif edge.distance(Point(x, y)) > ENTRANCE_EDGE_M:
+            out.append((("entrances", i, "point"), f"({x:g}, {y:g}) is {edge.distance(Point(x, y)):.1f} m from the "
+                        f"site's edge; an entrance lies on it (within {ENTRANCE_EDGE_M:g} m)"))
+        else:
+            for b, building in enumerate(v.buildings):
+                if building.kind == "building" and Polygon(building.polygon).buffer(0).contains(Point(x, y)):
+                    out.append((("entrances", i, "point"), f"lies inside building {building.name or b + 1!r}"))
+    for i, path in enumerate(v.paths):
+        line = LineString(path.points)
+        if not box(0.0, 0.0, width, depth).buffer(1e-9).contains(line):
+            out.append((("paths", i, "points"), f"leaves the {width:g} × {depth:g} m site"))
+    if v.zones and not v.entrances:
+        out.append((("entrances",), "zones are given but no entrance: paths and accessibility start at an "
+                                    "entrance on the site's edge"))
+    return out
+
+
+def templates_table() -> list[dict]:
+    """Every preset as rows {template, kind, key, value, source} for `fractscape templates`."""
+    rows = []
+    db = database()
+    for kind in ("functions", "groups"):
+        for name, entry in db[kind].items():
+            for key, item in entry.items():
+                if key == "doc":
+                    continue
+                rows.append({"template": name, "kind": kind[:-1], "key": key, "value": item["value"],
+                             "source": item["source"], "doc": entry["doc"]})
+    return rows
+
+
+def percentile(values, statistic: str) -> float:
+    """The named statistic (p5 … p99, min, max) of ``values``."""
+    import numpy as np
+
+    if statistic == "max":
+        return float(np.max(values))
+    if statistic == "min":
+        return float(np.min(values))
+    return float(np.percentile(values, float(statistic[1:])))
+
+
+def complement(statistic: str) -> str:
+    """The lower percentile that pairs with an upper one for a spread (p95 → p5, max → min)."""
+    return "min" if statistic == "max" else f"p{100 - int(statistic[1:])}"
+
+
+def within(value: float, low: float | None, high: float | None) -> bool:
+    return (low is None or value >= low - 1e-9) and (high is None or value <= high + 1e-9) and math.isfinite(value)
