@@ -1,6 +1,7 @@
 # Project A of the paper (Table 2): renovation of an old residential community,
 # 8,200 m², 320 households. Core demands: functional upgrading, ecological restoration.
-# Later releases add its zones to this file.
+# Site plan: three existing blocks, a south and a west gate, and zones for the renovation's two aims:
+# functional upgrading (a courtyard, an elderly garden, a play lawn) and ecological restoration.
 name: "Community A - old residential community (renovation)"
 seed: 20240101
 
@@ -33,15 +34,20 @@ terrain:
     - {op: thermal, talus_deg: 30}                # no slope above 30 degrees
 
 water:
-  # Ecological restoration: a small rain-garden pond in the lowest ground, with a natural
+  # Ecological restoration: a small rain-garden pond in the restoration zone, with a natural
   # shoreline (real shorelines measure D of about 1.2-1.3; docs/water.md).
   bodies:
-    - {name: rain_garden, area_m2: 120, dimension: 1.3, kind: static, depth_m: 0.6}
+    - name: rain_garden
+      outline: [[19, 14], [25, 12], [31, 14], [33, 20], [31, 26], [25, 28], [19, 26], [17, 20]]
+      dimension: 1.3
+      kind: static
+      depth_m: 0.6
 
 vegetation:
   # Ecological restoration against a "single vegetation type" (Table 2): the paper's
   # ecological-zone mix of 3-5 arbor and 2-3 shrub species (IV.A), placed by the slope
   # rules of III.B.2 (arbors and lawn below 10 degrees, drought-tolerant shrubs above 25).
+  # coverage applies to the ground outside the zones; each zone has its own target.
   coverage: 0.35
   species:
     - {name: camphor, weight: 2}      # evergreen backbone
@@ -53,3 +59,30 @@ vegetation:
     - {name: azalea}
     - {name: zoysia_lawn}
     - {name: mondo_grass}
+
+# The site plan (paper IV.A). Limits come from the zone templates (`fractscape templates`);
+# any key of a zone overrides them (docs/design.md).
+buildings:                            # the existing blocks (renovation: they stay)
+  - {name: block_1, polygon: [[5, 64], [35, 64], [35, 76], [5, 76]], height_m: 18}
+  - {name: block_2, polygon: [[45, 64], [75, 64], [75, 76], [45, 76]], height_m: 18}
+  - {name: block_3, polygon: [[82, 22], [94, 22], [94, 52], [82, 52]], height_m: 18}
+
+entrances:
+  - {name: south_gate, point: [50, 0]}
+  - {name: west_gate, point: [0, 44]}
+
+zones:
+  - name: restoration                 # ecological restoration around the rain garden
+    function: ecological
+    polygon: [[5, 5], [45, 5], [45, 36], [5, 36]]
+  - name: elderly_garden              # flat ground (< 5 degrees) under tall trees
+    function: leisure
+    group: elderly
+    polygon: [[50, 5], [77, 5], [77, 30], [50, 30]]
+  - name: play_lawn                   # children: gentle 5-8 degree mounds, playful crowns
+    function: leisure
+    group: children
+    polygon: [[50, 34], [77, 34], [77, 58], [50, 58]]
+  - name: courtyard                   # relieves the congestion: an open space of > 200 m²
+    function: social
+    polygon: [[5, 40], [45, 40], [45, 60], [5, 60]]

@@ -44,3 +44,32 @@ vegetation:
     - {name: boxwood}
     - {name: zoysia_lawn}
     - {name: mondo_grass}
+
+# The site plan (paper IV.A; limits from `fractscape templates`, docs/design.md). Affordable
+# housing: four slab blocks, the open space concentrated in one square (space efficiency),
+# a children's lawn, a lawn strip between the blocks and a hedgerow buffer along the road.
+buildings:
+  - {name: slab_1, polygon: [[8, 96], [52, 96], [52, 108], [8, 108]], height_m: 33}
+  - {name: slab_2, polygon: [[70, 96], [114, 96], [114, 108], [70, 108]], height_m: 33}
+  - {name: slab_3, polygon: [[8, 64], [52, 64], [52, 76], [8, 76]], height_m: 33}
+  - {name: slab_4, polygon: [[70, 64], [114, 64], [114, 76], [70, 76]], height_m: 33}
+
+entrances:
+  - {name: south_gate, point: [65, 0]}
+  - {name: east_gate, point: [130, 60]}
+  - {name: north_gate, point: [65, 120]}
+
+zones:
+  - name: community_square            # one concentrated open space (> 200 m²), micro-undulation
+    function: social
+    polygon: [[8, 30], [60, 30], [60, 58], [8, 58]]
+  - name: playground                  # children: 5-8 degree mounds
+    function: leisure
+    group: children
+    polygon: [[68, 30], [118, 30], [118, 58], [68, 58]]
+  - name: courtyard_lawn              # flat lawn between the blocks
+    function: leisure
+    polygon: [[8, 81], [114, 81], [114, 91], [8, 91]]
+  - name: hedgerow                    # ecological buffer: 3 arbor and 2 shrub species
+    function: ecological
+    polygon: [[5, 4], [125, 4], [125, 24], [5, 24]]

@@ -34,11 +34,16 @@ terrain:
     - {op: thermal, talus_deg: 28}                # no slope above 28 degrees
 
 water:
-  # Quality and a natural feel: a larger pond at the lowest ground. The paper tuned Project C's
-  # shoreline from D = 1.5 to 1.7; a simple closed shoreline built as an fBm level set reaches
-  # about 1.5 at most (docs/water.md), so the paper's starting value is set.
+  # Quality and a natural feel: a pond with a fountain (a dynamic waterscape for the youth grove
+  # beside it, paper IV.A.2) in the wetland. The paper tuned Project C's shoreline from D = 1.5 to
+  # 1.7; a simple closed shoreline built as an fBm level set reaches about 1.5 at most
+  # (docs/water.md), so the run warns that 1.7 is missed and reports the D it reached.
   bodies:
-    - {name: pond, area_m2: 450, dimension: 1.5, kind: static, depth_m: 1.2}
+    - name: pond
+      outline: [[102, 70], [98.5, 78.5], [90, 82], [81.5, 78.5], [78, 70], [81.5, 61.5], [90, 58], [98.5, 61.5]]
+      dimension: 1.7
+      kind: dynamic
+      depth_m: 1.2
 
 vegetation:
   # Quality and a "natural feel" (Table 2): the fullest mix the paper allows an
@@ -55,3 +60,40 @@ vegetation:
     - {name: azalea}
     - {name: zoysia_lawn}
     - {name: mondo_grass}
+
+# The site plan (paper IV.A; limits from `fractscape templates`, docs/design.md): villas to the
+# north, a clubhouse lawn, zones for every population group, a wetland around the pond and a
+# woodland along the southern edge.
+buildings:
+  - {name: villa_1, polygon: [[6, 116], [24, 116], [24, 134], [6, 134]], height_m: 10}
+  - {name: villa_2, polygon: [[30, 116], [48, 116], [48, 134], [30, 134]], height_m: 10}
+  - {name: villa_3, polygon: [[136, 116], [154, 116], [154, 134], [136, 134]], height_m: 10}
+  - {name: clubhouse_terrace, kind: hard, polygon: [[84, 108], [104, 108], [104, 116], [84, 116]]}
+
+entrances:
+  - {name: main_gate, point: [84, 0]}
+  - {name: west_gate, point: [0, 70]}
+  - {name: east_gate, point: [160, 108]}
+
+zones:
+  - name: wetland                     # ecological, around the pond (water allowed)
+    function: ecological
+    polygon: [[62, 42], [108, 42], [108, 98], [62, 98]]
+  - name: youth_grove                 # sparse forest grassland (40 %) beside the fountain pond
+    function: ecological
+    group: youth
+    polygon: [[108, 42], [150, 42], [150, 98], [108, 98]]
+  - name: elderly_terrace             # flat (< 5 degrees), tall arbors
+    function: leisure
+    group: elderly
+    polygon: [[10, 18], [50, 18], [50, 50], [10, 50]]
+  - name: kids_meadow                 # children: 5-8 degree mounds, playful crowns
+    function: leisure
+    group: children
+    polygon: [[10, 58], [50, 58], [50, 98], [10, 98]]
+  - name: clubhouse_lawn              # the social open space (> 200 m²)
+    function: social
+    polygon: [[56, 102], [130, 102], [130, 132], [56, 132]]
+  - name: south_woodland              # ecological: the fullest species mix
+    function: ecological
+    polygon: [[60, 4], [156, 4], [156, 36], [60, 36]]

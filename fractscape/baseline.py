@@ -55,34 +55,18 @@ def conventional_layout(ctx) -> dict:
     from .analysis.vegetation import shannon_index
     from .kernels.placement import stamp_disks
     from .kernels.slope import slope_deg
-    from .routing import rasterise_paths, reach_distance, route_network
-    from .stages.paths import entrance_cell, polyline_cells
+    from .stages.paths import build_network
     from .stages.vegetation import COVER_SUBSAMPLE, SOCIAL_EDGE_M
 
     config, grid, layout = ctx.config, ctx.grid, ctx.objects["layout"]
-    design = config.design
     cell = grid.cell_size_m
     water = ctx.grids.get("water_mask", np.zeros(grid.shape)) > 0.5
     dry = ~water & ~layout.buildings
     height = flat_grading(ctx.grids["height"], dry)
     slope = slope_deg(height, cell)
 
-    blocked = layout.buildings | water
-    fixed = np.zeros(grid.shape, dtype=bool)
-    for p in config.paths:
-        fixed |= polyline_cells(grid, p.points, p.width_m or design.path_width_m)
-    preferred = (fixed | layout.hard) & ~blocked
-    sources = [entrance_cell(grid, e.point) for e in config.entrances]
-    targets = {z.name: m & ~blocked for z, m in zip(layout.zones, layout.inside)}
-    if sources:
-        network = route_network(height, cell, sources, targets, blocked=blocked & ~preferred,
-                                walk_grade=design.walk_grade, ramp_grade=design.ramp_grade, preferred=preferred)
-        path = (rasterise_paths(network.centreline, cell, design.path_width_m) & ~blocked) | fixed
-        reach = reach_distance(height, cell, path, blocked=blocked, max_grade=design.ramp_grade,
-                               limit_m=design.reach_m)
-    else:
-        path = fixed
-        reach = np.full(grid.shape, np.inf)
+    net = build_network(height, grid, config, layout, water)
+    path, reach = net.path, net.reach
 
     # regular rows of the most abundant arbor
     from .plants import resolved_species

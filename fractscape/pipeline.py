@@ -122,6 +122,21 @@ def _preview_water(ctx: Context) -> list | None:
     return None if water is None else [b["polygon"] for b in water["bodies"]]
 
 
+def _preview_site_plan(ctx: Context) -> dict:
+    """The site plan layers of the preview: zones, buildings, paths, entrances."""
+    c = ctx.config
+    if not (c.zones or c.buildings or c.entrances):
+        return {}
+    return {
+        "zones": [{"name": z.name, "function": z.function, "group": z.group, "polygon": np.asarray(z.polygon)}
+                  for z in c.zones] or None,
+        "buildings": [np.asarray(b.polygon) for b in c.buildings] or None,
+        "paths": (ctx.grids["path"] > 0.5) if "path" in ctx.grids else None,
+        "entrances": [(e.name or f"entrance_{i + 1}", e.point[0], e.point[1]) for i, e in enumerate(c.entrances)]
+                     or None,
+    }
+
+
 def _write_preview(ctx: Context, path: Path) -> None:
     c, m = ctx.config, ctx.metrics["terrain"]
     slope = m["slope_deg"]
@@ -132,7 +147,28 @@ def _write_preview(ctx: Context, path: Path) -> None:
         title=f"{c.name} — {ctx.grid.width_m:g} × {ctx.grid.depth_m:g} m, cell {ctx.grid.cell_size_m:g} m",
         subtitle=(f"elevation {m['height_m']['min']:.2f}–{m['height_m']['max']:.2f} m · slope p50 "
                   f"{slope['p50']:.1f}°, p95 {slope['p95']:.1f}° · {100 * slope['share_under_8']:.0f} % "
-                  f"under 8° · seed {c.seed}"), plants=_preview_plants(ctx), water=_preview_water(ctx))
+                  f"under 8° · seed {c.seed}"), plants=_preview_plants(ctx), water=_preview_water(ctx),
+        **_preview_site_plan(ctx))
+
+
+def _write_scene(ctx: Context, path: Path) -> dict:
+    """scene.glb: terrain, water and vegetation (already written beside it) and the buildings, in one file."""
+    from .geometry import sample_bilinear
+    from .io.scene_gltf import merge_glb
+
+    parts = [(name.split(".")[0], path.parent / name) for name in ("terrain.glb", "water.glb", "vegetation.glb")
+             if (path.parent / name).is_file()]
+    cell = ctx.grid.cell_size_m
+    buildings = []
+    for i, b in enumerate(ctx.config.buildings):
+        if b.kind != "building":
+            continue
+        poly = np.asarray(b.polygon, dtype=np.float64)
+        base = float(sample_bilinear(ctx.grids["height"], poly[:, 0], poly[:, 1], cell).min())
+        buildings.append({"name": b.name or f"building_{i + 1}", "polygon": poly, "base_m": base,
+                          "height_m": b.height_m})
+    return merge_glb(parts, path, extras=_glb_extras(ctx), generator=f"fractscape {__version__}",
+                     buildings=buildings or None)
 
 
 def _albedo(ctx: Context) -> np.ndarray:
@@ -384,6 +420,9 @@ OUTPUTS = (
            _write_plants_csv, enabled=lambda config: config.vegetation.enabled),
     Output("planting_schedule.csv", "planting_schedule", "count per species per zone, lawn and ground cover areas",
            _write_schedule, enabled=lambda config: config.vegetation.enabled),
+    Output("scene.glb", "scene",
+           "glTF 2.0 of the whole design: terrain, water, vegetation and buildings in the site frame",
+           _write_scene, enabled=lambda config: config.output.mesh and config.output.scene),
     Output("height16.png", "heightmap_png16", "16-bit greyscale heightmap, range in the report",
            _write_png16, enabled=lambda config: config.output.heightmap_png16),
     Output("height.r16", "heightmap_raw", "raw little-endian uint16 heightmap, range in the report",

@@ -22,6 +22,8 @@ MESH_BYTES_PER_CELL = 320
 LATTICE_BYTES_PER_POINT = 16
 CANDIDATE_BYTES = 200          # deviates (8 doubles), position, slope, dimension, species, class, radius…
 COVER_BYTES_PER_SUBCELL = 1
+ROUTING_BYTES_PER_CELL = 640   # the 16-connected walking graph (CSR weights and indices) and Dijkstra's arrays
+ZONE_BYTES_PER_CELL = 40       # per zone: inside mask, blend weight, mound field, check masks
 
 
 def estimate_peak_bytes(config) -> dict:
@@ -45,6 +47,8 @@ def estimate_peak_bytes(config) -> dict:
             parts["lattices"] = max(parts["lattices"], points * LATTICE_BYTES_PER_POINT)
     parts["vegetation"] = vegetation_bytes(config) if config.vegetation.enabled else 0
     parts["water"] = water_bytes(config) if config.water.bodies else 0
+    parts["design"] = (cells * (ROUTING_BYTES_PER_CELL if config.entrances else 0)
+                       + cells * ZONE_BYTES_PER_CELL * len(config.zones))
     parts["total"] = sum(parts.values())
     return parts
 

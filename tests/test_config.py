@@ -104,7 +104,7 @@ def test_yaml_1_2_exponent_floats_are_numbers():
 
 
 @pytest.mark.parametrize("text, expect", [
-    ("", "p.yaml: the file is empty; expected a mapping with keys name, seed, site, terrain, materials, water, vegetation, output"),
+    ("", "p.yaml: the file is empty; expected a mapping with keys name, seed, site, terrain, materials, water, vegetation, zones, buildings, entrances, paths, design, output"),
     ("- a\n- b\n", "p.yaml:1:1: expected a mapping at the top level"),
     ("just text\n", "p.yaml:1:1: expected a mapping at the top level"),
     ("name: a\nname: b\n", "p.yaml:2:1: name: duplicate key (first defined on line 1)"),

@@ -53,21 +53,23 @@ def test_community_a_end_to_end(tmp_path):
     assert sorted(p.name for p in out.iterdir()) == sorted(
         ["terrain.exr", "height_y.exr", "preview.png", "splat.png", "normal.png", "albedo.png", "terrain.glb",
          "water.glb", *(f"ripple.{i:04d}.exr" for i in range(1, 25)),
-         "vegetation.glb", "plants.csv", "planting_schedule.csv", "height16.png", "height.r16", "unity_height.r16", "unreal_height.png", "report.json"])
+         "vegetation.glb", "plants.csv", "planting_schedule.csv", "scene.glb", "height16.png", "height.r16", "unity_height.r16", "unreal_height.png", "report.json"])
     report = check_report(out)
 
     # the EXR, read back with the OpenEXR bindings themselves
     with OpenEXR.File(str(out / "terrain.exr")) as exr:
         header = dict(exr.header())
         channels = {name: np.array(ch.pixels) for name, ch in exr.channels().items()}
-    assert set(channels) == {"height", "slope", "dimension", "material", "vegetation", "water_mask", "water_depth"}
+    assert set(channels) == {"height", "slope", "dimension", "zone", "path", "material", "vegetation", "water_mask",
+                             "water_depth"}
     assert channels["height"].shape == (164, 200) and channels["height"].dtype == np.float32
     assert header["fractscape.cell_size_m"] == "0.5"
     assert header["fractscape.seed"] == "20240101"
     assert header["fractscape.width_m"] == "100.0" and header["fractscape.depth_m"] == "82.0"
     assert header["fractscape.origin_m"] == "0.0 0.0"
-    assert header["fractscape.units"] == ("height=m;slope=deg;dimension=1;water_mask=1 on water, 0 dry;"
-                                          "water_depth=m;material=index (0 grass, 1 soil, 2 stone, 3 sand);"
+    assert header["fractscape.units"] == ("height=m;slope=deg;dimension=1;zone=zone index + 1 (0: no zone; names in "
+                                          "the report);water_mask=1 on water, 0 dry;water_depth=m;path=1 on a path, "
+                                          "0 off;material=index (0 grass, 1 soil, 2 stone, 3 sand);"
                                           "vegetation=share of cell under canopy (0–1)")
     assert header["fractscape.version"] == report["fractscape_version"]
     assert header["compression"] == OpenEXR.ZIP_COMPRESSION
@@ -96,7 +98,13 @@ def test_every_shipped_config_generates(tmp_path, config):
     result = generate(config, out, "-q")
     assert result.exit_code == 0, result.output
     report = check_report(out)
-    assert report["warnings"] == []
+    # the paper's own inconsistencies, kept as the paper writes them (docs/design.md, docs/water.md)
+    expected = {"community_c": ["shoreline dimension 1.5", "frequency_hz 0.8 Hz is outside the paper's dynamic range"]}
+    warnings = report["warnings"]
+    assert len(warnings) == len(expected.get(config.stem, [])), warnings
+    for text in expected.get(config.stem, []):
+        assert any(text in w for w in warnings), (text, warnings)
+    assert report["metrics"]["design"]["passed"], report["metrics"]["design"]["failed"]
     site = report["parameters"]["site"]
     assert report["grid"]["rows"] * report["grid"]["columns"] * 0.25 == site["width_m"] * site["depth_m"]
 
@@ -110,7 +118,7 @@ def test_outputs_are_identical_for_one_and_two_threads(tmp_path, write_project):
         report = json.loads((out / "report.json").read_text())
         assert report["run"]["threads"] == threads
         digests.append({p.name: sha256(p) for p in out.iterdir() if p.name != "report.json"})
-    assert digests[0] == digests[1] and len(digests[0]) == 14
+    assert digests[0] == digests[1] and len(digests[0]) == 15
 
 
 def test_overrides_are_recorded_in_the_report(tmp_path, write_project):

@@ -14,7 +14,8 @@ and the space utilisation rate as its share of the landscape. fractscape makes b
 * a cell is *accessible* when it lies within ``design.reach_m`` walking distance of a path
   (:func:`fractscape.routing.reach_distance`);
 * utilisation = effective area / landscape area, the landscape area being the site less its
-  building footprints; per zone, effective area / zone area.
+  building footprints; per zone, effective area / the zone's dry area (water is not activity
+  ground; path coverage uses the same dry area).
 """
 
 from __future__ import annotations
@@ -64,7 +65,7 @@ def utilisation(layout, *, slope, canopy, water, reach, cell_area: float) -> dic
     zone_area_total = 0.0
     accessible_total = 0.0
     for z, inside in zip(layout.zones, layout.inside):
-        usable = inside & ~layout.buildings
+        usable = inside & ~layout.buildings & ~water
         area = float(usable.sum() * cell_area)
         meets = meets_function(z, usable, slope, canopy, dry, plantable, cell_area)
         effective = meets & accessible

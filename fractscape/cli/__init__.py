@@ -12,6 +12,7 @@ from .check import check_command
 from .generate import generate_command
 from .init import init_command
 from .schema import schema_command
+from .templates import templates_command
 from .validate import validate_command
 
 
@@ -42,3 +43,4 @@ main.add_command(init_command)
 main.add_command(schema_command)
 main.add_command(check_command)
 main.add_command(bench_command)
+main.add_command(templates_command)

@@ -55,6 +55,14 @@ def _summary(result, seconds: float) -> str:
     for name, size in [(r["path"], r["bytes"]) for r in result.outputs] + [("report.json", report_bytes)]:
         lines.append(f"  {name:<16}{size / 1024:9.1f} KiB")
     g = result.report["grid"]
+    design = result.report["metrics"].get("design")
+    if design is not None:
+        n = sum(len(z["checks"]) for z in design["zones"]) + len(design["site"])
+        use = design["utilisation"]["utilisation"]
+        base = design.get("baseline", {}).get("utilisation")
+        lines.append(f"  design: {n - len(design['failed'])} of {n} constraints pass"
+                     + (f" · space utilisation {use:.1%}" if use is not None else "")
+                     + (f" (conventional layout {base:.1%})" if base is not None else ""))
     lines.append(f"  terrain {g['rows']} × {g['columns']} cells (rows × columns) · elevation {h['min']:.2f}–{h['max']:.2f} m"
                  f" · slope p50 {s['p50']:.1f}°, p95 {s['p95']:.1f}°, max {s['max']:.1f}°"
                  f" · {100 * s['share_under_8']:.1f} % under 8°")
@@ -70,10 +78,14 @@ def _summary(result, seconds: float) -> str:
 @force_option
 @quiet_option
 @strict_warnings_option
+@click.option("--strict", is_flag=True,
+              help="Exit 3 if any design constraint (zone limits, accessibility, collaborative checks) fails; "
+                   "the outputs are still written, and the report lists every check.")
 @click.option("--max-memory", "max_memory", metavar="SIZE", default=None,
               help="Refuse the run if its estimated peak memory exceeds SIZE (e.g. 2G; default: the memory available).")
 @handle_errors
-def generate_command(project_file, out_dir, overrides, threads, force, quiet, warnings_as_errors, max_memory) -> None:
+def generate_command(project_file, out_dir, overrides, threads, force, quiet, warnings_as_errors, strict,
+                     max_memory) -> None:
     """Generate the landscape of PROJECT_FILE into the --output directory."""
     started = time.perf_counter()
     project = load_project(project_file, overrides)
@@ -96,3 +108,21 @@ def generate_command(project_file, out_dir, overrides, threads, force, quiet, wa
         echo_err(f"{project_file}: warning: {warning}")
     if not quiet:
         click.echo(_summary(result, time.perf_counter() - started))
+    design = result.report["metrics"].get("design")
+    if design is not None and not design["passed"]:
+        for line in failed_checks(design):
+            echo_err(f"{project_file}: {'error' if strict else 'warning'}: design constraint failed: {line}")
+        if strict:
+            sys.exit(3)
+
+
+def failed_checks(design: dict) -> list[str]:
+    """One line per failed design constraint: where, what, target and measured value."""
+    out = []
+    for where, checks in [(z["zone"], z["checks"]) for z in design["zones"]] + [("site", design["site"])]:
+        for c in checks:
+            if not c["passed"]:
+                measured = c["measured"]
+                value = f"{measured:.3g}" if isinstance(measured, float) else str(measured)
+                out.append(f"{where}: {c['constraint']} = {value} ({c['statistic']}), target {c['target']}")
+    return out

@@ -595,7 +595,7 @@ class ZoneConfig:
     statistic: str = option("choice", "Statistic of the zone's cells that upper limits check.", default="p95",
                             choices=PERCENTILES)
     lower_statistic: str = option("choice", "Statistic of the zone's cells that slope_min_deg checks.",
-                                  default="p25", choices=LOWER_PERCENTILES)
+                                  default="p50", choices=LOWER_PERCENTILES)
 
     @rule("function", "group", "slope_max_deg", "slope_min_deg", "coverage", "coverage_max", "arbor_species",
           "shrub_species", "theta_range_deg")
@@ -659,8 +659,13 @@ class DesignConfig:
                                default=0.0833, exclusive_minimum=0.0, maximum=0.5, recommended=(0.0, 0.0833),
                                source="ADA 2010 Standards §405.2: 1:12")
     reach_m: float = option("float", "A cell is accessible when it lies within this walking distance of a "
-                            "path (over ground no steeper than ramp_grade).", default=15.0, unit="m",
+                            "path, over ground no steeper than reach_grade.", default=15.0, unit="m",
                             exclusive_minimum=0.0, maximum=1000.0)
+    reach_grade: float = option("float", "Steepest open ground (lawn, planting) a person walks on off the paths.",
+                                default=0.25, exclusive_minimum=0.0, maximum=2.0, recommended=(0.0, 0.33),
+                                source="landscape practice: lawns up to 1:4 are walked, 1:3 is the mowing limit")
+    spurs: int = option("int", "Most extra routes per zone that extend the network into it until its path "
+                        "coverage is met.", default=16, minimum=0, maximum=100)
     path_coverage_min: float = option("float", "Share of the activity zones' area that must be accessible.",
                                       default=0.9, minimum=0.0, maximum=1.0, source="paper V.C: ≥ 90 %")
     water_reach_m: float = option("float", "How close a dynamic water body must be to a zone that asks for one.",
@@ -693,6 +698,8 @@ class OutputConfig:
         "albedo.png (material colours).", default=True)
     mesh: bool = option("bool", "Write terrain.glb (glTF 2.0 binary, Y up, metres, albedo texture).",
                         default=True)
+    scene: bool = option("bool", "Write scene.glb: terrain, water, vegetation and buildings in one glTF file "
+                         "(needs mesh).", default=True)
     mesh_max_triangles: int = option(
         "int", "Decimate the mesh to at most this many triangles (quadric decimation). Null: the full "
         "grid, 2 · (rows − 1) · (columns − 1) triangles. A warning says when the outline needs more.",

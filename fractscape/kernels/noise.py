@@ -333,5 +333,6 @@ def cell_distance(shape: tuple[int, int], *, cell_size_m: float, pitch_m: float,
     s · (max − F1) is a field of mounds of constant slope s: the gentle undulation of the
     children's zones (docs/design.md)."""
     out = np.empty(shape)
-    _cell_distance_kernel(out, float(cell_size_m), float(pitch_m), stream_key(seed, 0xC0E), shape[0] * cell_size_m)
+    _cell_distance_kernel(out, float(cell_size_m), float(pitch_m), np.uint64(stream_key(seed, 0xC0E)),
+                          shape[0] * cell_size_m)
     return out

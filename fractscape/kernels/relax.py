@@ -27,34 +27,49 @@ def _exchange(d, step):
 
 
 @kernel(parallel=True)
-def _relax_sweep(src, dst, step, excess_per_row):
-    """One Jacobi sweep src → dst; also records, per row, the largest excess of src over the talus step.
+def _relax_sweeps(a, b, step, iterations, tolerance):
+    """Up to ``iterations`` + 1 Jacobi sweeps, alternating a → b → a …, until the largest excess of a
+    neighbour difference over its talus step is at most ``tolerance``. Returns (sweeps done,
+    converged, 0 if the result is in a else 1).
 
     ``step`` holds the talus step T per cell; a pair of neighbours uses the smaller of their two
-    (the same for both, so the exchange stays pairwise and volume-conserving)."""
-    rows, cols = src.shape
-    for i in prange(rows):
-        worst = 0.0
-        for j in range(cols):
-            h = src[i, j]
-            t = step[i, j]
-            change = 0.0
-            if i > 0:
-                change += _exchange(src[i - 1, j] - h, min(t, step[i - 1, j]))
-            if i < rows - 1:
-                d = src[i + 1, j] - h
-                pair = min(t, step[i + 1, j])
-                worst = max(worst, abs(d) - pair)
-                change += _exchange(d, pair)
-            if j > 0:
-                change += _exchange(src[i, j - 1] - h, min(t, step[i, j - 1]))
-            if j < cols - 1:
-                d = src[i, j + 1] - h
-                pair = min(t, step[i, j + 1])
-                worst = max(worst, abs(d) - pair)
-                change += _exchange(d, pair)
-            dst[i, j] = h + change
-        excess_per_row[i] = worst
+    (the same for both, so the exchange stays pairwise and volume-conserving). Each sweep reads
+    only the previous one's heights, so any thread order gives the same bits."""
+    rows, cols = a.shape
+    excess = np.zeros(rows)
+    done = 0
+    which = 0
+    while True:
+        src = a if which == 0 else b
+        dst = b if which == 0 else a
+        for i in prange(rows):
+            worst = 0.0
+            for j in range(cols):
+                h = src[i, j]
+                t = step[i, j]
+                change = 0.0
+                if i > 0:
+                    change += _exchange(src[i - 1, j] - h, min(t, step[i - 1, j]))
+                if i < rows - 1:
+                    d = src[i + 1, j] - h
+                    pair = min(t, step[i + 1, j])
+                    worst = max(worst, abs(d) - pair)
+                    change += _exchange(d, pair)
+                if j > 0:
+                    change += _exchange(src[i, j - 1] - h, min(t, step[i, j - 1]))
+                if j < cols - 1:
+                    d = src[i, j + 1] - h
+                    pair = min(t, step[i, j + 1])
+                    worst = max(worst, abs(d) - pair)
+                    change += _exchange(d, pair)
+                dst[i, j] = h + change
+            excess[i] = worst
+        if excess.max() <= tolerance:       # measured on src: src is the answer
+            return done, True, which
+        if done == iterations:
+            return done, False, which
+        which = 1 - which
+        done += 1
 
 
 def thermal_relax(height: np.ndarray, *, cell_size_m: float, talus_deg, iterations: int,
@@ -82,16 +97,8 @@ def thermal_relax(height: np.ndarray, *, cell_size_m: float, talus_deg, iteratio
     a = np.ascontiguousarray(height, dtype=np.float64).copy()
     step = np.ascontiguousarray(np.broadcast_to(np.tan(np.radians(talus)) * cell_size_m / math.sqrt(2.0), a.shape))
     b = np.empty_like(a)
-    excess = np.zeros(a.shape[0])
-    done = 0
-    while True:
-        _relax_sweep(a, b, step, excess)   # b = a relaxed once; excess measured on a
-        if excess.max() <= tolerance_m:
-            return a, done, True
-        if done == iterations:
-            return a, done, False
-        a, b = b, a
-        done += 1
+    done, converged, which = _relax_sweeps(a, b, step, int(iterations), float(tolerance_m))
+    return (a if which == 0 else b), int(done), bool(converged)
 
 
 def terrace(height: np.ndarray, *, base_m: float, step_m: float, riser: float) -> np.ndarray:

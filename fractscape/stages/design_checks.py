@@ -14,6 +14,8 @@ from ..templates import within
 
 #: plants closer than this to a shoreline stand on its bank
 BANK_BAND_M = 2.0
+#: zone terrain limits skip water and the ground this close to it (the bank, checked as bank_height)
+BANK_EXCLUDE_M = 1.0
 #: share of shoreline cells whose bank height must lie in the body's bank range
 BANK_SHARE_MIN = 0.9
 
@@ -41,11 +43,17 @@ def zone_checks(ctx, zone, inside: np.ndarray, use: dict) -> list[dict]:
     cell_area = grid.cell_size_m ** 2
     layout = ctx.objects["layout"]
     design = ctx.config.design
-    out = list(terrain_checks(zone, ctx.grids["height"], ctx.grids["slope"], inside & ~layout.buildings))
     canopy = ctx.grids.get("vegetation", np.zeros(grid.shape))
     water = ctx.grids.get("water_mask", np.zeros(grid.shape)) > 0.5
+    ground = inside & ~layout.buildings
+    if water.any():          # the banks are the water's own constraint (bank_height), not the zone's ground
+        from scipy.ndimage import distance_transform_edt
+
+        ground &= distance_transform_edt(~water) * grid.cell_size_m > BANK_EXCLUDE_M
+    out = list(terrain_checks(zone, ctx.grids["height"], ctx.grids["slope"], ground))
     plants = ctx.objects.get("plants")
-    coverage = float(canopy[inside].mean()) if inside.any() else 0.0
+    dry_zone = inside & ~water & ~layout.buildings
+    coverage = float(canopy[dry_zone].mean()) if dry_zone.any() else 0.0   # a share of the zone's ground
     if zone.coverage is not None and ctx.config.vegetation.enabled:
         tol = design.coverage_tolerance
         out.append(check("coverage", "union of canopies over the zone (eq. (10))",

@@ -7,10 +7,13 @@ preferred, so routes share a network. The centre lines are rasterised at the pat
 ``path`` channel; paths are kept free of plants (``exclusion``).
 
 A cell is *accessible* when it lies within ``design.reach_m`` walking distance of a path over
-ground no steeper than the ramp grade (:func:`fractscape.routing.reach_distance`).
+open ground no steeper than ``design.reach_grade`` (:func:`fractscape.routing.reach_distance`).
 """
 
 from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -33,6 +36,69 @@ def entrance_cell(grid, point) -> tuple[int, int]:
     return int(row), int(col)
 
 
+@dataclass
+class Network:
+    """The walkable network: routes (to each zone, then spurs into it), cells and reach."""
+
+    routes: list            # (zone, spur index or None, fractscape.routing.Route)
+    unreachable: list       # zones no route reaches
+    path: np.ndarray        # bool: paved path cells (routed, rasterised at the path width, and fixed paths)
+    fixed: np.ndarray       # bool: the fixed paths' cells
+    reach: np.ndarray       # walking distance to the nearest path cell, inf beyond design.reach_m
+    blocked: np.ndarray     # bool: buildings and water
+
+
+def build_network(height, grid, config, layout, water) -> Network:
+    """Routes from the entrances to every zone, then spurs into each zone while less than
+    ``design.path_coverage_min`` of it lies within reach (at most ``design.spurs`` per zone): each
+    spur is the least-cost route to the zone's nearest cell out of reach, so the network grows
+    into the zone a reach at a time. Fixed paths and hard areas are preferred (half cost)."""
+    from ..routing import rasterise_paths, reach_distance, route_network
+
+    design = config.design
+    cell = grid.cell_size_m
+    buildings = layout.buildings if layout is not None else np.zeros(grid.shape, dtype=bool)
+    blocked = buildings | water
+    fixed = np.zeros(grid.shape, dtype=bool)
+    for p in config.paths:
+        fixed |= polyline_cells(grid, p.points, p.width_m or design.path_width_m)
+    preferred = (fixed | (layout.hard if layout is not None else False)) & ~blocked
+    sources = [entrance_cell(grid, e.point) for e in config.entrances]
+    zones = list(zip(layout.zones, layout.inside)) if layout is not None else []
+    route = functools.partial(route_network, height, cell, sources, blocked=blocked & ~preferred,
+                              walk_grade=design.walk_grade, ramp_grade=design.ramp_grade)
+
+    def paved(centre):
+        return (rasterise_paths(centre, cell, design.path_width_m) & ~blocked) | fixed
+
+    def reach_of(path):
+        return reach_distance(height, cell, path, blocked=blocked, max_grade=design.reach_grade,
+                              limit_m=design.reach_m)
+
+    first = route({z.name: m & ~blocked for z, m in zones}, preferred=preferred)
+    routes = [(r.target, None, r) for r in first.routes]
+    centre = first.centreline.copy()
+    path = paved(centre)
+    reach = reach_of(path)
+    for z, inside in zones:
+        usable = inside & ~blocked
+        if z.name in first.unreachable or not usable.any():
+            continue
+        for k in range(design.spurs):
+            out_of_reach = usable & ~np.isfinite(reach)
+            if usable.sum() - out_of_reach.sum() >= design.path_coverage_min * usable.sum():
+                break
+            spur = route({z.name: out_of_reach}, preferred=preferred | centre)
+            if spur.unreachable:
+                break
+            routes += [(z.name, k + 1, r) for r in spur.routes]
+            centre |= spur.centreline
+            path = paved(centre)
+            reach = reach_of(path)
+    return Network(routes=routes, unreachable=list(first.unreachable), path=path, fixed=fixed, reach=reach,
+                   blocked=blocked)
+
+
 class PathsStage:
     """Adds the grid ``path`` (1 on paths), ``ctx.objects['paths']`` and the ``paths`` metrics."""
 
@@ -43,50 +109,29 @@ class PathsStage:
         return bool(config.entrances)
 
     def run(self, ctx) -> None:
-        from ..routing import rasterise_paths, reach_distance, route_network
-
         config = ctx.config
         design = config.design
         grid = ctx.grid
         cell = grid.cell_size_m
-        layout = ctx.objects.get("layout")
-        height = ctx.grids["height"]
         water = ctx.grids.get("water_mask", np.zeros(grid.shape)) > 0.5
-        buildings = layout.buildings if layout is not None else np.zeros(grid.shape, dtype=bool)
-        blocked = buildings | water
-        fixed = np.zeros(grid.shape, dtype=bool)
-        for p in config.paths:
-            fixed |= polyline_cells(grid, p.points, p.width_m or design.path_width_m)
-        preferred = fixed | (layout.hard if layout is not None else False)
-        sources = [entrance_cell(grid, e.point) for e in config.entrances]
-        targets = {}
-        if layout is not None:
-            for z, m in zip(layout.zones, layout.inside):
-                targets[z.name] = m & ~blocked
-        network = route_network(height, cell, sources, targets, blocked=blocked & ~preferred,
-                                walk_grade=design.walk_grade, ramp_grade=design.ramp_grade,
-                                preferred=preferred & ~blocked)
-        routed = rasterise_paths(network.centreline, cell, design.path_width_m) & ~blocked
-        path = routed | fixed
-        reach = reach_distance(height, cell, path, blocked=blocked, max_grade=design.ramp_grade,
-                               limit_m=design.reach_m)
-        ctx.grids["path"] = path.astype(np.float64)
+        net = build_network(ctx.grids["height"], grid, config, ctx.objects.get("layout"), water)
+        ctx.grids["path"] = net.path.astype(np.float64)
         ctx.grids["exclusion"] = np.maximum(ctx.grids.get("exclusion", np.zeros(grid.shape)), ctx.grids["path"])
-        ctx.objects["paths"] = {"network": network, "mask": path, "reach_m": reach, "blocked": blocked}
+        ctx.objects["paths"] = {"network": net, "mask": net.path, "reach_m": net.reach, "blocked": net.blocked}
         names = [e.name or f"entrance_{i + 1}" for i, e in enumerate(config.entrances)]
-        for name in network.unreachable:
+        for name in net.unreachable:
             ctx.warnings.append(f"paths: no walkable route (grades ≤ {design.ramp_grade:.2%}) reaches zone {name!r} "
                                 "from any entrance")
         ctx.metrics["paths"] = {
-            "entrances": [{"name": n, "point_m": list(e.point), "cell": list(c)}
-                          for n, e, c in zip(names, config.entrances, sources)],
-            "cost_function": "cost per metre 1 + (g/g_walk)² on walks (g ≤ g_walk), rising steeply on ramps "
-                             "(g_walk < g ≤ g_ramp), not walkable above (docs/design.md)",
-            "walk_grade": design.walk_grade, "ramp_grade": design.ramp_grade,
+            "entrances": [{"name": n, "point_m": list(e.point)} for n, e in zip(names, config.entrances)],
+            "cost_function": "cost per metre c(g) = 1 + (g/g_walk)² on walks (g ≤ g_walk); on ramps "
+                             "(g_walk < g ≤ g_ramp) c = 2 + a·t + b·t², t = (g − g_walk)/(g_ramp − g_walk), "
+                             "reaching 20 at g_ramp; not walkable above (docs/design.md)",
+            "walk_grade": design.walk_grade, "ramp_grade": design.ramp_grade, "reach_grade": design.reach_grade,
             "width_m": design.path_width_m, "reach_m": design.reach_m,
-            "routes": [{"zone": r.target, "from": names[r.source], "length_m": r.length_m, "cost": r.cost,
-                        "max_grade": r.max_grade, "ramp_length_m": r.ramp_length_m} for r in network.routes],
-            "unreachable": list(network.unreachable),
-            "area_m2": float(path.sum() * cell * cell),
-            "fixed_area_m2": float(fixed.sum() * cell * cell),
+            "routes": [{"zone": zone, "spur": spur, "from": names[r.source], "length_m": r.length_m, "cost": r.cost,
+                        "max_grade": r.max_grade, "ramp_length_m": r.ramp_length_m} for zone, spur, r in net.routes],
+            "unreachable": list(net.unreachable),
+            "area_m2": float(net.path.sum() * cell * cell),
+            "fixed_area_m2": float(net.fixed.sum() * cell * cell),
         }

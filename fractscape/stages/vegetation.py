@@ -228,7 +228,9 @@ def canopy_warnings(plants: Plants) -> list[str]:
     """One line per species whose grown crowns leave its canopy_m2 range."""
     out = []
     for name, s in plants.species_info.items():
-        areas = [v.canopy_area_m2 for v in plants.variants if v.params.species == name]
+        # a zone that sets the branching angles (ecological, 30–60°) or the trunk grows crowns the species'
+        # own range does not describe: those are reported per variant, not warned about
+        areas = [v.canopy_area_m2 for v in plants.variants if v.params.species == name and v.params.profile == 0]
         lo, hi = s.canopy_m2
         outside = [a for a in areas if not lo <= a <= hi]
         if outside:
@@ -342,7 +344,12 @@ class VegetationStage:
         while sub > 1 and grid.rows * grid.columns * sub * sub > MAX_COVER_SUBCELLS:
             sub //= 2
         cover = np.zeros((grid.rows * sub, grid.columns * sub), dtype=np.uint8)
-        region_cells = np.bincount(regions.cell_region.ravel(), minlength=len(regions.coverage))
+        # targets are shares of each region's ground: water and buildings do not count
+        dry = ~(ctx.grids.get("water_mask", np.zeros(grid.shape)) > 0.5)
+        layout = ctx.objects.get("layout")
+        if layout is not None:
+            dry &= ~layout.buildings
+        region_cells = np.bincount(regions.cell_region[dry], minlength=len(regions.coverage))
         targets = np.array([int(math.ceil(c * n * sub * sub)) for c, n in zip(regions.coverage, region_cells)],
                            dtype=np.int64)
         target = int(targets.sum())

@@ -101,19 +101,30 @@ def ripple_warnings(name: str, kind: str, amplitude: float, frequency: float) ->
     return out
 
 
-def zone_template_frequency(layout, water: np.ndarray):
-    """(zone name, f, source) of the zone holding most of a water body, when that zone sets a ripple
-    frequency (the youth template's 0.8 Hz, paper IV.A.2); None otherwise."""
+def zone_template_frequency(layout, water: np.ndarray, reach_m: float, cell_size_m: float):
+    """(zone name, f, source) for a water body from the zones that set a ripple frequency (the youth
+    template's 0.8 Hz, paper IV.A.2) and hold it or lie within ``reach_m`` of it (the zone holding
+    most of its water first, then the nearest); None when no such zone exists."""
+    from scipy.ndimage import distance_transform_edt
+
     if layout is None or not water.any():
         return None
-    ids = np.bincount(layout.zone_id[water], minlength=len(layout.zones) + 1)
-    best = int(np.argmax(ids[1:])) if len(ids) > 1 and ids[1:].any() else -1
-    if best < 0:
+    candidates = [(i, z) for i, z in enumerate(layout.zones) if z.ripple_frequency_hz is not None]
+    if not candidates:
         return None
-    zone = layout.zones[best]
-    if zone.ripple_frequency_hz is None:
+    distance = distance_transform_edt(~water) * cell_size_m
+    best = None
+    for i, z in candidates:
+        inside = layout.inside[i]
+        if not inside.any():
+            continue
+        key = (-int((inside & water).sum()), float(distance[inside].min()), i)
+        if key[1] <= reach_m and (best is None or key < best[0]):
+            best = (key, z)
+    if best is None:
         return None
-    return zone.name, float(zone.ripple_frequency_hz), zone.sources["ripple_frequency_hz"]
+    z = best[1]
+    return z.name, float(z.ripple_frequency_hz), z.sources["ripple_frequency_hz"]
 
 
 class WaterStage:
@@ -207,7 +218,8 @@ class WaterStage:
             a = body.amplitude_m if body.amplitude_m is not None else float(np.mean(RIPPLE_RANGES[body.kind]["amplitude_m"]))
             f = body.frequency_hz if body.frequency_hz is not None else float(np.mean(RIPPLE_RANGES[body.kind]["frequency_hz"]))
             frequency_source = "water body" if body.frequency_hz is not None else f"middle of the {body.kind} range"
-            zone = zone_template_frequency(ctx.objects.get("layout"), water) if body.frequency_hz is None else None
+            zone = zone_template_frequency(ctx.objects.get("layout"), water, ctx.config.design.water_reach_m, cell) \
+                if body.frequency_hz is None and body.kind == "dynamic" else None
             if zone is not None and body.kind == "dynamic":
                 f, frequency_source = zone[1], f"zone {zone[0]!r} ({zone[2]})"
             ctx.warnings.extend(ripple_warnings(name, body.kind, a, f))

@@ -33,6 +33,8 @@ from ..templates import complement, percentile, resolve_zone, within
 
 #: talus where no zone sets a slope limit: no relaxation there
 FREE_TALUS_DEG = 89.0
+#: beyond a zone's blend band its slope limit relaxes by this much per metre
+TALUS_RAMP_DEG_PER_M = 4.0
 #: buildings' pads fade out over this distance
 PAD_BLEND_M = 2.0
 #: mound slope: this far below the upper limit (or above the lower one when there is no upper limit)
@@ -42,6 +44,8 @@ MOUND_RELIEF_SHARE = 0.8
 MOUND_PITCH_MAX_M = 8.0
 #: a failing lower bound steepens the mounds by this factor per round (up to the upper limit)
 MOUND_STEP = 1.15
+#: relaxation stops once no neighbour difference exceeds its talus step by more than this (≈ 0.01° on 0.5 m cells)
+RELAX_TOLERANCE_M = 1e-4
 
 
 @dataclass
@@ -136,6 +140,20 @@ def mound_pitch_m(zone, slope: float) -> float:
                          1.0, MOUND_PITCH_MAX_M))
 
 
+def shaping_talus(zones, weights, cell_size_m: float) -> np.ndarray:
+    """The talus per cell of the shaping relaxation: a zone's upper slope limit over the zone and its
+    blend band, rising by TALUS_RAMP_DEG_PER_M with the distance beyond the band (so the relaxation
+    does not leave a cliff where the limit would otherwise end), FREE_TALUS_DEG far away."""
+    from scipy.ndimage import distance_transform_edt
+
+    talus = np.full(weights[0].shape if weights else (1, 1), FREE_TALUS_DEG)
+    for z, w in zip(zones, weights):
+        if z.slope_max_deg is not None and (w > 0).any():
+            beyond = distance_transform_edt(w <= 0) * cell_size_m
+            talus = np.minimum(talus, z.slope_max_deg + TALUS_RAMP_DEG_PER_M * beyond)
+    return np.minimum(talus, FREE_TALUS_DEG)
+
+
 class ZonesStage:
     """Adds the grid ``zone`` (0 outside, i + 1 in zone i); shapes ``height`` and recomputes ``slope``;
     marks buildings and hard areas in ``exclusion``; leaves the layout in ``ctx.objects['layout']``."""
@@ -161,11 +179,7 @@ class ZonesStage:
         zones = layout.zones
 
         # the talus per cell: each zone's upper slope limit inside it and over its blend band
-        talus = np.full(grid.shape, FREE_TALUS_DEG)
-        for z, w in zip(zones, layout.weight):
-            if z.slope_max_deg is not None:
-                talus = np.where(w > 0, np.minimum(talus, z.slope_max_deg), talus)
-        talus = np.where(layout.buildings | layout.hard, np.minimum(talus, 2.0), talus)
+        talus = shaping_talus(zones, layout.weight, cell)
         means = [float(base[m].mean()) if m.any() else 0.0 for m in layout.inside]
         pads = []
         for b in config.buildings:
@@ -198,7 +212,7 @@ class ZonesStage:
             for weight, level in pads:
                 height += weight * (level - height)
             height, sweeps, converged = thermal_relax(height, cell_size_m=cell, talus_deg=talus,
-                                                      iterations=design.relax_sweeps)
+                                                      iterations=design.relax_sweeps, tolerance_m=RELAX_TOLERANCE_M)
             slope = slope_deg(height, cell)
             checks = [terrain_checks(z, height, slope, m) for z, m in zip(zones, layout.inside)]
             failing = [i for i, c in enumerate(checks) if not all(x["passed"] for x in c)]

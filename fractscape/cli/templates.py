@@ -1,0 +1,48 @@
+"""``fractscape templates``: the zone presets (the paper's "basic database") and their sources."""
+
+from __future__ import annotations
+
+import json
+
+import click
+
+from .options import handle_errors
+
+
+def _value(value) -> str:
+    if isinstance(value, list):
+        return "–".join(f"{v:g}" for v in value)
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    return f"{value:g}" if isinstance(value, (int, float)) else str(value)
+
+
+@click.command("templates")
+@click.argument("name", required=False)
+@click.option("--json", "as_json", is_flag=True, help="Print the templates as JSON.")
+@handle_errors
+def templates_command(name, as_json) -> None:
+    """List the zone templates: each function's and population group's limits and settings,
+    with where in the paper each value comes from. A zone starts from its function's and
+    group's templates (the tighter limit wins) and its own keys override them.
+
+    NAME shows one template (e.g. leisure, children).
+    """
+    from ..errors import UsageError
+    from ..templates import templates_table
+
+    rows = templates_table()
+    if name is not None:
+        rows = [r for r in rows if r["template"] == name]
+        if not rows:
+            known = sorted({r["template"] for r in templates_table()})
+            raise UsageError(f"no template {name!r}; known: {', '.join(known)}")
+    if as_json:
+        click.echo(json.dumps(rows, indent=2, ensure_ascii=False))
+        return
+    current = None
+    for r in rows:
+        if r["template"] != current:
+            current = r["template"]
+            click.echo(f"{'' if current == rows[0]['template'] else chr(10)}{current} ({r['kind']}): {r['doc']}")
+        click.echo(f"  {r['key']:<22} {_value(r['value']):>10}   {r['source']}")
