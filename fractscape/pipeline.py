@@ -130,7 +130,8 @@ def _preview_site_plan(ctx: Context) -> dict:
     return {
         "zones": [{"name": z.name, "function": z.function, "group": z.group, "polygon": np.asarray(z.polygon)}
                   for z in c.zones] or None,
-        "buildings": [np.asarray(b.polygon) for b in c.buildings] or None,
+        "buildings": [np.asarray(b.polygon) for b in c.buildings if b.kind == "building"] or None,
+        "hard_areas": [np.asarray(b.polygon) for b in c.buildings if b.kind == "hard"] or None,
         "paths": (ctx.grids["path"] > 0.5) if "path" in ctx.grids else None,
         "entrances": [(e.name or f"entrance_{i + 1}", e.point[0], e.point[1]) for i, e in enumerate(c.entrances)]
                      or None,

@@ -26,6 +26,7 @@ COMBINE = {
     "dynamic_water": "any",
     "coverage": "specific", "n_max": "specific", "elevation_coefficient": "specific", "perturbation": "specific",
     "growth_length": "specific", "ripple_frequency_hz": "specific", "allow_water": "specific",
+    "flat_shrub_share": "specific",
 }
 TEMPLATE_KEYS = tuple(COMBINE)
 #: values when neither the templates nor the zone give one

@@ -586,6 +586,8 @@ class ZoneConfig:
                                     "range: δ = δ_low + p·(δ_high − δ_low).", minimum=0.0, maximum=1.0)
     growth_length: float = _template("float", "Trunk length multiplier on L₀ (eq. (7)): taller trunks, the same "
                                      "crown.", exclusive_minimum=0.0, maximum=5.0)
+    flat_shrub_share: float = _template("float", "Share of shrubs among the zone's plants on flat ground "
+                                        "(vegetation.flat_shrub_share for the zone).", minimum=0.0, maximum=1.0)
     ripple_frequency_hz: float = _template("float", "Ripple frequency f (eq. (11)) of dynamic water bodies in the "
                                            "zone whose frequency_hz is null.", unit="Hz", exclusive_minimum=0.0,
                                            maximum=50.0)

@@ -19,6 +19,7 @@ functions:
     shrub_species: {value: [2, 3], source: "paper IV.A.1: 2–3 shrub species"}
     theta_range_deg: {value: [30.0, 60.0], source: "paper IV.A.1: branching angles 30°–60°"}
     coverage: {value: 0.45, source: "fractscape: planted ground, above the site-wide default 35 %"}
+    flat_shrub_share: {value: 0.3, source: "fractscape: an understorey, so the 2–3 shrub species grow on flat ground too (III.B.2 gives flat ground to arbors only)"}
   social:
     doc: "A concentrated open space for gatherings (paper IV.A.1)."
     open_space_m2: {value: 200.0, source: "paper IV.A.1: concentrated open space > 200 m²"}

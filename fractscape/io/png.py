@@ -15,7 +15,8 @@ ZONE_COLOURS = {"leisure": "#e69f00", "ecological": "#009e73", "social": "#cc79a
 GROUP_HATCHES = {"children": "..", "elderly": "////", "youth": "xx"}
 WATER_COLOUR, WATER_EDGE = "#3b7fb0", "#1d4766"
 BUILDING_COLOUR, BUILDING_EDGE = "#8c8c8c", "#262626"
-PATH_COLOUR = "#dcc9a3"
+PATH_COLOUR = "#b9894a"
+HARD_COLOUR, HARD_EDGE = "#e3ddd0", "#6b6358"
 ZONE_FILL_ALPHA = 0.42
 _LIGHTEN = 0.55          # share of white blended into the hillshade under a site plan
 _NICE_LENGTHS = (1, 2, 2.5, 5)
@@ -54,9 +55,9 @@ def _halo(width: float = 2.2, colour: str = "white"):
 
 
 def _add_scale_and_north(ax, width_m: float, anchor_transform):
-    """A north arrow and a scale bar in metres (black/white quarters, labelled 0, half, full) in a
-    white box whose upper right corner sits at (1, 0) of ``anchor_transform`` (below the map,
-    where it hides nothing). The bar is drawn in data units, so it is true to scale."""
+    """A north arrow and a scale bar in metres (black/white quarters, labelled 0 and its length) in a
+    white box in the lower right corner of the map (``anchor_transform``: the map's axes), as on a
+    drawn site plan. The bar is drawn in data units, so it is true to scale."""
     from matplotlib.offsetbox import (AnchoredOffsetbox, AuxTransformBox, DrawingArea, HPacker, TextArea,
                                       VPacker)
     from matplotlib.patches import FancyArrow, Rectangle
@@ -68,7 +69,7 @@ def _add_scale_and_north(ax, width_m: float, anchor_transform):
     for i in range(4):
         bar.add_artist(Rectangle((i * length / 4, 0.0), length / 4, bar_h, linewidth=0.6,
                                  facecolor="black" if i % 2 == 0 else "white", edgecolor="black"))
-    for x, text in ((0.0, "0"), (length / 2, _metres(length / 2)), (length, f"{_metres(length)} m")):
+    for x, text in ((0.0, "0"), (length, f"{_metres(length)} m")):
         bar.add_artist(Text(x, -0.45 * bar_h, text, ha="center", va="top", fontsize=7))
     north = DrawingArea(14, 18)
     north.add_artist(FancyArrow(7, 0, 0, 18, width=2.2, head_width=9, head_length=8, length_includes_head=True,
@@ -76,43 +77,41 @@ def _add_scale_and_north(ax, width_m: float, anchor_transform):
     compass = VPacker(children=[TextArea("N", textprops={"fontsize": 8, "fontweight": "bold"}), north],
                       align="center", pad=0, sep=1)
     packed = HPacker(children=[compass, bar], align="center", pad=0, sep=10)
-    box = AnchoredOffsetbox(loc="upper right", child=packed, pad=0.4, borderpad=0.0, frameon=True,
+    box = AnchoredOffsetbox(loc="lower right", child=packed, pad=0.4, borderpad=0.4, frameon=True,
                             bbox_to_anchor=(1.0, 0.0), bbox_transform=anchor_transform)
     box.patch.set(facecolor="white", alpha=0.9, edgecolor="0.5", linewidth=0.5)
     box.set_clip_on(False)
+    box.set_zorder(9)              # above the plan's paths and canopies
     ax.add_artist(box)
     return box
 
 
-def _place_legend(fig, ax, handles, title, anchor_transform, scale_box) -> None:
-    """The map legend below the map, left of the scale box: in three columns, or fewer where
-    three would run into the box, or under the box where even one would."""
-    from matplotlib.transforms import offset_copy
-
-    def add(ncol, transform):
+def _place_legend(fig, ax, handles, title, anchor_transform) -> None:
+    """The map legend below the map, in as many columns (4 at most) as fit its width."""
+    def add(ncol):
         if ax.get_legend() is not None:
             ax.get_legend().remove()
-        return ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(0.0, 0.0), bbox_transform=transform,
+        return ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(0.0, 0.0), bbox_transform=anchor_transform,
                          ncol=ncol, fontsize=7, frameon=False, borderaxespad=0.0, handlelength=2.0, handleheight=1.0,
                          columnspacing=1.4, title=title, title_fontsize=7, alignment="left")
 
-    add(2, anchor_transform)
+    add(4)
     fig.draw_without_rendering()                 # settle the layout once, then measure
     renderer = fig.canvas.get_renderer()
-    room = scale_box.get_window_extent(renderer).x0 - ax.get_window_extent(renderer).x0 - 6.0
-    for ncol in (3, 2, 1):
-        if add(ncol, anchor_transform).get_window_extent(renderer).width <= room:
+    room = ax.get_window_extent(renderer).width * 1.25
+    for ncol in (4, 3, 2):
+        if add(ncol).get_window_extent(renderer).width <= room:
             return
-    drop = scale_box.get_window_extent(renderer).height * 72.0 / fig.dpi + 6.0
-    add(3, offset_copy(anchor_transform, fig=fig, y=-drop, units="points"))      # under the scale box
+    add(1)
 
 
-def _keep_labels_inside(fig, ax, labels) -> None:
+def _keep_labels_inside(fig, ax, labels, fixed=()) -> None:
     """Shift zone labels that would cross the map frame back inside it, and a label that would
-    cover an earlier one to just below it (above it where below would leave the map)."""
+    cover an earlier one (or one of the ``fixed`` texts, e.g. the entrances') to just below it
+    (above it where below would leave the map)."""
     renderer = fig.canvas.get_renderer()
     frame = ax.get_window_extent(renderer)
-    placed = []
+    placed = [t.get_window_extent(renderer) for t in fixed]
     for text in labels:
         box = text.get_window_extent(renderer)
 
@@ -135,7 +134,7 @@ def _preview_figure(*, height: np.ndarray, classes: np.ndarray, class_labels: li
                     class_colours: list[str], cell_size_m: float, title: str, subtitle: str = "",
                     vertical_exaggeration: float = 2.0, plants: dict | None = None, water: list | None = None,
                     zones: list | None = None, buildings: list | None = None, paths: np.ndarray | None = None,
-                    entrances: list | None = None):
+                    entrances: list | None = None, hard_areas: list | None = None):
     """The preview as a matplotlib Figure (Agg): what write_preview saves, open for inspection."""
     import matplotlib
 
@@ -151,6 +150,7 @@ def _preview_figure(*, height: np.ndarray, classes: np.ndarray, class_labels: li
     width_m, depth_m = cols * cell_size_m, rows * cell_size_m
     extent = (0.0, width_m, 0.0, depth_m)
     zones, buildings, entrances, water = zones or [], buildings or [], entrances or [], water or []
+    hard_areas = hard_areas or []
     for zone in zones:
         if zone["function"] not in ZONE_COLOURS:
             raise ValueError(f"zone {zone['name']!r}: function must be one of {sorted(ZONE_COLOURS)}, "
@@ -174,6 +174,8 @@ def _preview_figure(*, height: np.ndarray, classes: np.ndarray, class_labels: li
         handles.append(Patch(facecolor=WATER_COLOUR, edgecolor=WATER_EDGE, alpha=0.85, label="water"))
     if buildings:
         handles.append(Patch(facecolor=BUILDING_COLOUR, edgecolor=BUILDING_EDGE, label="building"))
+    if hard_areas:
+        handles.append(Patch(facecolor=HARD_COLOUR, edgecolor=HARD_EDGE, label="paving (hard area)"))
     if has_paths:
         handles.append(Patch(facecolor=PATH_COLOUR, edgecolor="0.45", linewidth=0.5, label="paved path"))
     if entrances:
@@ -181,7 +183,7 @@ def _preview_figure(*, height: np.ndarray, classes: np.ndarray, class_labels: li
                               markeredgecolor="white", label="entrance"))
     if has_plants:
         handles += [Patch(facecolor=c, edgecolor="0.3", label=label) for label, c in plants["legend"].items()]
-    legend_rows = -(-len(handles) // 2)
+    legend_rows = -(-len(handles) // 3)
 
     # Each map gets about 4.4 in of the 13 in width (the rest: colour bar, class legend, labels);
     # the height holds the map at that width, the titles, and the legend or scale box below.
@@ -216,14 +218,18 @@ def _preview_figure(*, height: np.ndarray, classes: np.ndarray, class_labels: li
         ax_h.add_patch(PolygonPatch(zone["polygon"], closed=True, facecolor=to_rgba(colour, ZONE_FILL_ALPHA),
                                     edgecolor=to_rgba("0.15", 0.55) if hatch else "none", linewidth=0.0,
                                     hatch=hatch, zorder=1))
-    if has_paths:
+    if has_paths:      # above the canopies: the network must stay readable under the trees
         overlay = np.zeros((rows, cols, 4))
-        overlay[np.asarray(paths, dtype=bool)] = to_rgba(PATH_COLOUR, 0.92)
-        ax_h.imshow(overlay, extent=extent, origin="upper", interpolation="nearest", zorder=2)
+        overlay[np.asarray(paths, dtype=bool)] = to_rgba(PATH_COLOUR, 0.9)
+        ax_h.imshow(overlay, extent=extent, origin="upper", interpolation="nearest", zorder=5.5)
     for ring in water:
         for ax in (ax_h, ax_c):
             ax.add_patch(PolygonPatch(ring, closed=True, facecolor=WATER_COLOUR, edgecolor=WATER_EDGE,
                                       linewidth=0.6, alpha=0.85, zorder=3))
+    for footprint in hard_areas:
+        for ax in (ax_h, ax_c):
+            ax.add_patch(PolygonPatch(footprint, closed=True, facecolor=HARD_COLOUR, edgecolor=HARD_EDGE,
+                                      linewidth=0.7, zorder=4))
     for footprint in buildings:
         for ax in (ax_h, ax_c):
             ax.add_patch(PolygonPatch(footprint, closed=True, facecolor=BUILDING_COLOUR, edgecolor=BUILDING_EDGE,
@@ -250,11 +256,12 @@ def _preview_figure(*, height: np.ndarray, classes: np.ndarray, class_labels: li
             point = area.representative_point() if not area.is_empty else shapely.Point(ring.mean(axis=0))
             labels.append(ax_h.text(point.x, point.y, _zone_label(zone), ha="center", va="center", fontsize=7.5,
                                     linespacing=1.1, color="0.05", zorder=7, path_effects=_halo()))
+    entrance_labels = []
     for name, x, y in entrances:
         ax_h.plot([x], [y], marker="^", markersize=9, markerfacecolor="black", markeredgecolor="white",
                   markeredgewidth=1.0, linestyle="none", zorder=8, clip_on=False)
-        ax_h.annotate(name, (x, y), xytext=(6, 4), textcoords="offset points", fontsize=7, fontweight="bold",
-                      zorder=8, path_effects=_halo())
+        entrance_labels.append(ax_h.annotate(name, (x, y), xytext=(6, 4), textcoords="offset points", fontsize=7,
+                                             fontweight="bold", zorder=8, path_effects=_halo()))
 
     for ax in (ax_h, ax_c):
         ax.set_xlim(0.0, width_m)
@@ -262,7 +269,7 @@ def _preview_figure(*, height: np.ndarray, classes: np.ndarray, class_labels: li
     # Below the map, clear of its tick labels and x label: the legend on the left, the scale bar
     # and north arrow on the right, so that neither hides any of the plan.
     below = offset_copy(ax_h.transAxes, fig=fig, y=-34, units="points")
-    scale_box = _add_scale_and_north(ax_h, width_m, below)
+    _add_scale_and_north(ax_h, width_m, ax_h.transAxes)
     legend_title = "Legend" + (" (plant canopies to scale)" if has_plants else "")
 
     n = len(class_labels)
@@ -281,10 +288,10 @@ def _preview_figure(*, height: np.ndarray, classes: np.ndarray, class_labels: li
         ax.set_ylabel("y north (m)")
         ax.set_aspect("equal")
     if handles:
-        _place_legend(fig, ax_h, handles, legend_title, below, scale_box)
+        _place_legend(fig, ax_h, handles, legend_title, below)
     if labels:
         fig.draw_without_rendering()          # settle the layout, then keep labels inside the map
-        _keep_labels_inside(fig, ax_h, labels)
+        _keep_labels_inside(fig, ax_h, labels, entrance_labels)
     return fig
 
 
@@ -293,7 +300,7 @@ def write_preview(path: str | Path, *, height: np.ndarray, classes: np.ndarray,
                   title: str, subtitle: str = "", vertical_exaggeration: float = 2.0,
                   plants: dict | None = None, water: list | None = None, zones: list | None = None,
                   buildings: list | None = None, paths: np.ndarray | None = None,
-                  entrances: list | None = None) -> None:
+                  entrances: list | None = None, hard_areas: list | None = None) -> None:
     """Write a two-panel preview PNG: the left panel a map (a site plan when zones are given),
     the right one the slope classes.
 
@@ -318,9 +325,11 @@ def write_preview(path: str | Path, *, height: np.ndarray, classes: np.ndarray,
     buildings : list of (n, 2) arrays, optional
         Footprints in site metres, grey with a dark edge on both panels.
     paths : bool ndarray (rows, cols), optional
-        Paved path cells (row 0 north), an opaque tan overlay on the map under the plants.
+        Paved path cells (row 0 north), a tan overlay on the map above the plants.
     entrances : list of (name, x, y), optional
         Marked with a black triangle and the name on the map.
+    hard_areas : list of (n, 2) arrays, optional
+        Paving (plazas, courts) in site metres, light stone with a thin edge on both panels.
 
     The map always carries a scale bar in metres and a north arrow, and one legend below it
     of everything drawn (zones, groups, water, buildings, paths, entrances, plant species).
@@ -330,7 +339,7 @@ def write_preview(path: str | Path, *, height: np.ndarray, classes: np.ndarray,
     fig = _preview_figure(height=height, classes=classes, class_labels=class_labels,
                           class_colours=class_colours, cell_size_m=cell_size_m, title=title, subtitle=subtitle,
                           vertical_exaggeration=vertical_exaggeration, plants=plants, water=water, zones=zones,
-                          buildings=buildings, paths=paths, entrances=entrances)
+                          buildings=buildings, paths=paths, entrances=entrances, hard_areas=hard_areas)
     try:
         fig.savefig(str(path), format="png", metadata={"Software": None})
     finally:

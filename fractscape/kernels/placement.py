@@ -54,6 +54,22 @@ def stamp_disk(cover, px, py, r, depth_m, sub_m, cell_region, sub, covered):
     return new
 
 
+@helper()
+def _spills_into_met_region(px, py, r, own, cell_region, cell_m, depth_m, targets, covered):
+    """Whether the canopy disk reaches (at its four extreme points) a region other than ``own``
+    whose target is already met: such a plant would push that region over its target."""
+    rows, cols = cell_region.shape
+    for q in range(4):
+        qx = px + (r if q == 0 else (-r if q == 1 else 0.0))
+        qy = py + (r if q == 2 else (-r if q == 3 else 0.0))
+        c = min(cols - 1, max(0, int(qx / cell_m)))
+        rr = min(rows - 1, max(0, int((depth_m - qy) / cell_m)))
+        k = cell_region[rr, c]
+        if k != own and targets[k] > 0 and covered[k] >= targets[k]:
+            return True
+    return False
+
+
 @kernel()
 def accept_plants(x, y, spacing, radius, order, factor, bucket_m, width_m, depth_m, cover, sub_m, region,
                   cell_region, sub, targets, covered, accepted):
@@ -85,6 +101,8 @@ def accept_plants(x, y, spacing, radius, order, factor, bucket_m, width_m, depth
         i = order[n]
         k = region[i]
         if targets[k] <= 0 or covered[k] >= targets[k]:
+            continue
+        if _spills_into_met_region(x[i], y[i], radius[i], k, cell_region, sub_m * sub, depth_m, targets, covered):
             continue
         bx = min(nbx - 1, int(x[i] / bucket_m))
         by = min(nby - 1, int(y[i] / bucket_m))

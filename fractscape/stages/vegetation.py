@@ -133,6 +133,7 @@ class PlantingRegions:
     coverage: list
     species: list               # indices into the plant species, per region
     cell_region: np.ndarray     # int grid
+    rules: list                 # per region: the slope rules (vegetation config, the zone's flat_shrub_share)
     profiles: list              # Profile; 0 is the plain one
     profile_of: np.ndarray      # region -> profile index
     keep_open: np.ndarray       # bool grid: the social zones' open interiors
@@ -153,16 +154,20 @@ def zone_species(zone, plant_species) -> list[int]:
 def planting_regions(layout, config, plant_species, grid) -> PlantingRegions:
     from scipy.ndimage import distance_transform_edt
 
+    import dataclasses as dc
+
     names, coverage, species = ["site"], [config.coverage], [list(range(len(plant_species)))]
+    rules = [config]
     profiles, profile_of = [Profile()], [0]
     keep_open = np.zeros(grid.shape, dtype=bool)
     if layout is None:
-        return PlantingRegions(names, coverage, species, np.zeros(grid.shape, dtype=np.int64), profiles,
+        return PlantingRegions(names, coverage, species, np.zeros(grid.shape, dtype=np.int64), rules, profiles,
                                np.zeros(1, dtype=np.int64), keep_open)
     for z, inside in zip(layout.zones, layout.inside):
         names.append(z.name)
         coverage.append(z.coverage if z.coverage is not None else config.coverage)
         species.append(zone_species(z, plant_species))
+        rules.append(config if z.flat_shrub_share is None else dc.replace(config, flat_shrub_share=z.flat_shrub_share))
         profile = Profile(theta_range_deg=z.theta_range_deg, perturbation=z.perturbation,
                           growth_length=z.growth_length)
         if profile not in profiles:
@@ -170,7 +175,7 @@ def planting_regions(layout, config, plant_species, grid) -> PlantingRegions:
         profile_of.append(profiles.index(profile))
         if z.open_space_m2:
             keep_open |= inside & (distance_transform_edt(inside) * grid.cell_size_m > SOCIAL_EDGE_M)
-    return PlantingRegions(names, coverage, species, layout.zone_id.astype(np.int64), profiles,
+    return PlantingRegions(names, coverage, species, layout.zone_id.astype(np.int64), rules, profiles,
                            np.array(profile_of, dtype=np.int64), keep_open)
 
 
@@ -313,7 +318,7 @@ class VegetationStage:
             where = region == k
             if members and where.any():
                 local = choose_species(u[where, 3], u[where, 4], slope[where], [plant_species[m] for m in members],
-                                       config)
+                                       regions.rules[k])
                 pick[where] = np.where(local >= 0, np.asarray(members)[np.maximum(local, 0)], -1)
         ok = pick >= 0
         no_species = int(np.count_nonzero(~ok))
