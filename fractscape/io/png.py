@@ -54,9 +54,22 @@ def _halo(width: float = 2.2, colour: str = "white"):
     return [patheffects.withStroke(linewidth=width, foreground=colour)]
 
 
-def _add_scale_and_north(ax, width_m: float, anchor_transform):
+def _scale_corner(width_m: float, depth_m: float, entrances) -> tuple[str, tuple[float, float]]:
+    """The map corner for the scale box: the one farthest from every entrance (whose labels it
+    would hide), lower right when there are none."""
+    corners = [("lower right", (1.0, 0.0)), ("lower left", (0.0, 0.0)), ("upper right", (1.0, 1.0)),
+               ("upper left", (0.0, 1.0))]
+    if not entrances:
+        return corners[0]
+    def clearance(corner):
+        cx, cy = corner[1][0] * width_m, corner[1][1] * depth_m
+        return min(np.hypot((x - cx) / width_m, (y - cy) / depth_m) for _, x, y in entrances)
+    return max(corners, key=clearance)
+
+
+def _add_scale_and_north(ax, width_m: float, anchor_transform, corner=("lower right", (1.0, 0.0))):
     """A north arrow and a scale bar in metres (black/white quarters, labelled 0 and its length) in a
-    white box in the lower right corner of the map (``anchor_transform``: the map's axes), as on a
+    white box in a corner of the map (``anchor_transform``: the map's axes; ``corner``: where), as on a
     drawn site plan. The bar is drawn in data units, so it is true to scale."""
     from matplotlib.offsetbox import (AnchoredOffsetbox, AuxTransformBox, DrawingArea, HPacker, TextArea,
                                       VPacker)
@@ -77,8 +90,8 @@ def _add_scale_and_north(ax, width_m: float, anchor_transform):
     compass = VPacker(children=[TextArea("N", textprops={"fontsize": 8, "fontweight": "bold"}), north],
                       align="center", pad=0, sep=1)
     packed = HPacker(children=[compass, bar], align="center", pad=0, sep=10)
-    box = AnchoredOffsetbox(loc="lower right", child=packed, pad=0.4, borderpad=0.4, frameon=True,
-                            bbox_to_anchor=(1.0, 0.0), bbox_transform=anchor_transform)
+    box = AnchoredOffsetbox(loc=corner[0], child=packed, pad=0.4, borderpad=0.4, frameon=True,
+                            bbox_to_anchor=corner[1], bbox_transform=anchor_transform)
     box.patch.set(facecolor="white", alpha=0.9, edgecolor="0.5", linewidth=0.5)
     box.set_clip_on(False)
     box.set_zorder(9)              # above the plan's paths and canopies
@@ -269,7 +282,7 @@ def _preview_figure(*, height: np.ndarray, classes: np.ndarray, class_labels: li
     # Below the map, clear of its tick labels and x label: the legend on the left, the scale bar
     # and north arrow on the right, so that neither hides any of the plan.
     below = offset_copy(ax_h.transAxes, fig=fig, y=-34, units="points")
-    _add_scale_and_north(ax_h, width_m, ax_h.transAxes)
+    _add_scale_and_north(ax_h, width_m, ax_h.transAxes, _scale_corner(width_m, depth_m, entrances))
     legend_title = "Legend" + (" (plant canopies to scale)" if has_plants else "")
 
     n = len(class_labels)

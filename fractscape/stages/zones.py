@@ -36,12 +36,13 @@ FREE_TALUS_DEG = 89.0
 #: beyond a zone's blend band its slope limit relaxes by this much per metre
 TALUS_RAMP_DEG_PER_M = 4.0
 #: buildings' pads fade out over this distance
-PAD_BLEND_M = 2.0
+PAD_BLEND_M = 4.0
 #: mound slope: this far below the upper limit (or above the lower one when there is no upper limit)
 MOUND_MARGIN_DEG = 0.5
 #: mounds use this share of the zone's relief limit
 MOUND_RELIEF_SHARE = 0.8
 MOUND_PITCH_MAX_M = 8.0
+MOUND_MIN_CELLS = 4
 #: a failing lower bound steepens the mounds by this factor per round (up to the upper limit)
 MOUND_STEP = 1.15
 #: relaxation stops once no neighbour difference exceeds its talus step by more than this (≈ 0.01° on 0.5 m cells)
@@ -131,13 +132,14 @@ def mound_slope_deg(zone) -> float | None:
     return zone.slope_min_deg + 2.0
 
 
-def mound_pitch_m(zone, slope: float) -> float:
+def mound_pitch_m(zone, slope: float, cell_size_m: float) -> float:
     """Feature spacing of the mounds: their height tan(s)·F1_max ≈ tan(s)·pitch stays within
-    MOUND_RELIEF_SHARE of the zone's relief limit."""
+    MOUND_RELIEF_SHARE of the zone's relief limit, and a mound spans at least MOUND_MIN_CELLS cells
+    (finer ones are not resolved by the grid's slope, eq. (6))."""
     if zone.relief_max_m is None:
-        return MOUND_PITCH_MAX_M
-    return float(np.clip(MOUND_RELIEF_SHARE * zone.relief_max_m / max(1e-6, math.tan(math.radians(slope))),
-                         1.0, MOUND_PITCH_MAX_M))
+        return max(MOUND_PITCH_MAX_M, MOUND_MIN_CELLS * cell_size_m)
+    pitch = MOUND_RELIEF_SHARE * zone.relief_max_m / max(1e-6, math.tan(math.radians(slope)))
+    return float(max(min(pitch, MOUND_PITCH_MAX_M), MOUND_MIN_CELLS * cell_size_m))
 
 
 def shaping_talus(zones, weights, cell_size_m: float) -> np.ndarray:
@@ -192,7 +194,7 @@ class ZonesStage:
         for i, z in enumerate(zones):
             s = mound_slope_deg(z)
             if s is not None:
-                pitch = mound_pitch_m(z, s)
+                pitch = mound_pitch_m(z, s, cell)
                 f1 = cell_distance(grid.shape, cell_size_m=cell, pitch_m=pitch,
                                    seed=derive_seed(config.seed, 0x40D, i))
                 mounds[i] = {"slope_deg": s, "pitch_m": pitch, "shape": f1.max() - f1}
