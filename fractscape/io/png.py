@@ -54,17 +54,29 @@ def _halo(width: float = 2.2, colour: str = "white"):
     return [patheffects.withStroke(linewidth=width, foreground=colour)]
 
 
+#: the scale box's size and an entrance label's, as shares of the map (for choosing the box's corner)
+_SCALE_BOX = (0.40, 0.17)
+_ENTRANCE_LABEL = (0.20, 0.06)
+
+
 def _scale_corner(width_m: float, depth_m: float, entrances) -> tuple[str, tuple[float, float]]:
-    """The map corner for the scale box: the one farthest from every entrance (whose labels it
-    would hide), lower right when there are none."""
+    """The map corner for the scale box: the first of lower right, lower left, upper right, upper
+    left whose box would cover no entrance or its label."""
     corners = [("lower right", (1.0, 0.0)), ("lower left", (0.0, 0.0)), ("upper right", (1.0, 1.0)),
                ("upper left", (0.0, 1.0))]
-    if not entrances:
-        return corners[0]
-    def clearance(corner):
-        cx, cy = corner[1][0] * width_m, corner[1][1] * depth_m
-        return min(np.hypot((x - cx) / width_m, (y - cy) / depth_m) for _, x, y in entrances)
-    return max(corners, key=clearance)
+
+    def covered(corner) -> int:
+        (cx, cy), (bw, bh) = corner[1], _SCALE_BOX
+        x0, y0 = cx - bw if cx else 0.0, cy - bh if cy else 0.0
+        hits = 0
+        for _, x, y in entrances:
+            px, py = x / width_m, y / depth_m
+            lw, lh = _ENTRANCE_LABEL
+            if px < x0 + bw and px + lw > x0 and py - 0.02 < y0 + bh and py + lh > y0:
+                hits += 1
+        return hits
+
+    return min(corners, key=covered)
 
 
 def _add_scale_and_north(ax, width_m: float, anchor_transform, corner=("lower right", (1.0, 0.0))):
@@ -273,7 +285,9 @@ def _preview_figure(*, height: np.ndarray, classes: np.ndarray, class_labels: li
     for name, x, y in entrances:
         ax_h.plot([x], [y], marker="^", markersize=9, markerfacecolor="black", markeredgecolor="white",
                   markeredgewidth=1.0, linestyle="none", zorder=8, clip_on=False)
-        entrance_labels.append(ax_h.annotate(name, (x, y), xytext=(6, 4), textcoords="offset points", fontsize=7,
+        # on the north edge the label goes below the marker (above it is the panel title)
+        offset = (6, -11) if y >= depth_m - 1e-6 else (6, 4)
+        entrance_labels.append(ax_h.annotate(name, (x, y), xytext=offset, textcoords="offset points", fontsize=7,
                                              fontweight="bold", zorder=8, path_effects=_halo()))
 
     for ax in (ax_h, ax_c):
