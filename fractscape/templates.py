@@ -164,6 +164,11 @@ def site_plan_problems(v) -> list:
                 out.append((("zones", i, "polygon"), f"overlaps zone {other!r} (zones[{j}]) by "
                             f"{poly.intersection(earlier).area:.1f} m²; zones may touch but not overlap"))
         shapes.append((zone.name, poly))
+    cell = v.site.cell_size_m
+    for i, zone in enumerate(v.zones):
+        if shapes[i] is not None and not _holds_a_cell_centre(shapes[i][1], cell, depth):
+            out.append((("zones", i, "polygon"), f"covers no cell centre of the {cell:g} m grid "
+                        f"({shapes[i][1].area:.2g} m²); enlarge it or remove the zone"))
     shapes = [s for s in shapes if s is not None]
     seen = {}
     for i, zone in enumerate(v.zones):
@@ -179,9 +184,15 @@ def site_plan_problems(v) -> list:
             out.append((("entrances", i, "point"), f"({x:g}, {y:g}) is {edge.distance(Point(x, y)):.1f} m from the "
                         f"site's edge; an entrance lies on it (within {ENTRANCE_EDGE_M:g} m)"))
         else:
+            # the entrance's grid cell (its centre) must not lie in a building: routes start there
+            col = min(int(x / cell), int(round(width / cell)) - 1)
+            row = min(int((depth - y) / cell), int(round(depth / cell)) - 1)
+            centre = Point((col + 0.5) * cell, depth - (row + 0.5) * cell)
             for b, building in enumerate(v.buildings):
-                if building.kind == "building" and Polygon(building.polygon).buffer(0).contains(Point(x, y)):
-                    out.append((("entrances", i, "point"), f"lies inside building {building.name or b + 1!r}"))
+                footprint = Polygon(building.polygon).buffer(0)
+                if building.kind == "building" and (footprint.covers(Point(x, y)) or footprint.covers(centre)):
+                    out.append((("entrances", i, "point"), f"lies on building {building.name or b + 1!r}; "
+                                "move it to open ground"))
     for i, path in enumerate(v.paths):
         line = LineString(path.points)
         if not box(0.0, 0.0, width, depth).buffer(1e-9).contains(line):
@@ -190,6 +201,20 @@ def site_plan_problems(v) -> list:
         out.append((("entrances",), "zones are given but no entrance: paths and accessibility start at an "
                                     "entrance on the site's edge"))
     return out
+
+
+def _holds_a_cell_centre(polygon, cell: float, depth: float) -> bool:
+    """Whether any grid cell centre lies inside ``polygon`` (large polygons always do)."""
+    import numpy as np
+    import shapely
+
+    x0, y0, x1, y1 = polygon.bounds
+    if (x1 - x0) * (y1 - y0) > 250_000 * cell * cell and polygon.area > 0.25 * (x1 - x0) * (y1 - y0):
+        return True                  # a polygon that large and that full holds cell centres (and is slow to test)
+    xs = (np.arange(int(x0 / cell), int(x1 / cell) + 1) + 0.5) * cell
+    ys = depth - (np.arange(int((depth - y1) / cell), int((depth - y0) / cell) + 1) + 0.5) * cell
+    gx, gy = np.meshgrid(xs, ys)
+    return bool(shapely.contains_xy(polygon, gx.ravel(), gy.ravel()).any())
 
 
 def templates_table() -> list[dict]:

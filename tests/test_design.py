@@ -332,3 +332,57 @@ def test_water_keeps_out_of_leisure_zones_and_youth_zones_set_the_ripple(tmp_pat
     checks = {c["constraint"]: c for z in report["metrics"]["design"]["zones"] if z["zone"] == "wood"
               for c in z["checks"]}
     assert checks["dynamic_water"]["passed"] and checks["dynamic_water"]["measured"] == 0.0
+
+
+# --- edge cases a user will hit ------------------------------------------------------------------
+
+@pytest.mark.parametrize("edit, where", [
+    (("zones:\n", "zones:\n  - {name: tiny, function: leisure, polygon: [[29.1, 1.1], [29.2, 1.1], [29.15, 1.2]]}\n"),
+     "zones[0].polygon: covers no cell centre"),
+    (("entrances:\n", "buildings:\n  - {name: lodge, polygon: [[0, 9], [1.5, 9], [1.5, 11], [0, 11]]}\nentrances:\n"
+      "  - {name: side, point: [0, 10]}\n"), "entrances[0].point: lies on building 'lodge'"),
+])
+def test_plans_that_cannot_be_built_are_refused_before_generating(tmp_path, edit, where):
+    path = tmp_path / "p.yaml"
+    path.write_text(textwrap.dedent(SITE).replace(*edit, 1))
+    result = CliRunner().invoke(main, ["validate", str(path)])
+    assert result.exit_code == 2 and where in result.output, result.output
+
+
+def test_a_youth_zone_without_dynamic_water_fails_its_check_without_crashing(tmp_path):
+    path = tmp_path / "p.yaml"
+    path.write_text(textwrap.dedent(SITE).replace("{name: wood, function: ecological,",
+                                                  "{name: wood, function: ecological, group: youth,"))
+    result = CliRunner().invoke(main, ["generate", str(path), "-o", str(tmp_path / "o"), "-q", "--strict"])
+    assert result.exit_code == 3, result.output
+    report = json.loads((tmp_path / "o" / "report.json").read_text())
+    wood = next(z for z in report["metrics"]["design"]["zones"] if z["zone"] == "wood")
+    water = next(c for c in wood["checks"] if c["constraint"] == "dynamic_water")
+    assert water["measured"] is None and not water["passed"] and "has none" in water["statistic"]
+
+
+def test_zone_caps_hold_against_the_neighbours_canopies():
+    from fractscape.pipeline import STAGES, Context
+
+    text = SITE.replace("{name: rest, function: leisure, group: elderly,",
+                        "{name: rest, function: leisure, group: elderly, coverage: 0, coverage_max: 0.02,")
+    p = project(text)
+    ctx = Context(project=p, grid=SiteGrid.from_site(p.config.site))
+    for stage in STAGES:
+        if stage.enabled(p.config):
+            stage.run(ctx)
+    rest = ctx.objects["layout"].inside[0]
+    assert ctx.grids["vegetation"][rest].mean() <= 0.02 + 1e-9
+    assert "rest" not in ctx.objects["plants"].zone
+    # the ground around it is still planted
+    assert ctx.metrics["vegetation"]["plants"] > 10
+
+
+def test_without_vegetation_the_planting_checks_are_not_applicable(tmp_path):
+    path = tmp_path / "p.yaml"
+    path.write_text(textwrap.dedent(SITE).replace("vegetation:\n", "vegetation:\n  enabled: false\n"))
+    result = CliRunner().invoke(main, ["generate", str(path), "-o", str(tmp_path / "o"), "-q", "--strict"])
+    report = json.loads((tmp_path / "o" / "report.json").read_text())
+    names = {c["constraint"] for z in report["metrics"]["design"]["zones"] for c in z["checks"]}
+    assert not names & {"coverage", "arbor_species", "shrub_species", "theta_range_deg"}
+    assert result.exit_code == 0, report["metrics"]["design"]["failed"]

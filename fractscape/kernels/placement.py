@@ -33,15 +33,21 @@ def candidate_deviates(lattice_rows, lattice_cols, seed, out):
 
 
 @helper()
-def stamp_disk(cover, px, py, r, depth_m, sub_m, cell_region, sub, covered):
-    """Set the sub-cells of ``cover`` whose centres lie within r of (px, py); each newly set sub-cell
-    adds 1 to ``covered[region]`` of its cell's region (``cell_region``, one entry per grid cell,
-    ``sub`` sub-cells per cell edge). Returns how many were new."""
+def _disk_bounds(cover, px, py, r, depth_m, sub_m):
     sub_rows, sub_cols = cover.shape
     c0 = max(0, int((px - r) / sub_m))
     c1 = min(sub_cols - 1, int((px + r) / sub_m))
     r0 = max(0, int((depth_m - py - r) / sub_m))
     r1 = min(sub_rows - 1, int((depth_m - py + r) / sub_m))
+    return r0, r1, c0, c1
+
+
+@helper()
+def stamp_disk(cover, px, py, r, depth_m, sub_m, cell_region, sub, covered):
+    """Set the sub-cells of ``cover`` whose centres lie within r of (px, py); each newly set sub-cell
+    adds 1 to ``covered[region]`` of its cell's region (``cell_region``, one entry per grid cell,
+    ``sub`` sub-cells per cell edge). Returns how many were new."""
+    r0, r1, c0, c1 = _disk_bounds(cover, px, py, r, depth_m, sub_m)
     new = 0
     for rr in range(r0, r1 + 1):
         cy = depth_m - (rr + 0.5) * sub_m
@@ -55,24 +61,27 @@ def stamp_disk(cover, px, py, r, depth_m, sub_m, cell_region, sub, covered):
 
 
 @helper()
-def _spills_into_met_region(px, py, r, own, cell_region, cell_m, depth_m, targets, covered):
-    """Whether the canopy disk reaches (at its four extreme points) a region other than ``own``
-    whose target is already met: such a plant would push that region over its target."""
-    rows, cols = cell_region.shape
-    for q in range(4):
-        qx = px + (r if q == 0 else (-r if q == 1 else 0.0))
-        qy = py + (r if q == 2 else (-r if q == 3 else 0.0))
-        c = min(cols - 1, max(0, int(qx / cell_m)))
-        rr = min(rows - 1, max(0, int((depth_m - qy) / cell_m)))
-        k = cell_region[rr, c]
-        if k != own and targets[k] > 0 and covered[k] >= targets[k]:
-            return True
-    return False
+def _exceeds_a_cap(cover, px, py, r, depth_m, sub_m, cell_region, sub, covered, caps, adds):
+    """Whether stamping the disk would take any region past its cap (``caps[k]`` < 0: no cap).
+    ``adds`` is scratch space of one entry per region, left zeroed."""
+    r0, r1, c0, c1 = _disk_bounds(cover, px, py, r, depth_m, sub_m)
+    for rr in range(r0, r1 + 1):
+        cy = depth_m - (rr + 0.5) * sub_m
+        for cc in range(c0, c1 + 1):
+            cx = (cc + 0.5) * sub_m
+            if cover[rr, cc] == 0 and (cx - px) ** 2 + (cy - py) ** 2 <= r * r:
+                adds[cell_region[rr // sub, cc // sub]] += 1
+    over = False
+    for k in range(adds.size):
+        if adds[k] > 0 and caps[k] >= 0 and covered[k] + adds[k] > caps[k]:
+            over = True
+        adds[k] = 0
+    return over
 
 
 @kernel()
 def accept_plants(x, y, spacing, radius, order, factor, bucket_m, width_m, depth_m, cover, sub_m, region,
-                  cell_region, sub, targets, covered, accepted):
+                  cell_region, sub, targets, caps, covered, accepted):
     """Greedy Poisson-disk acceptance in ``order`` with canopy stamping, up to a coverage target per region.
 
     Plants i and j may not stand closer than ``factor · (spacing[i] + spacing[j])``, whatever
@@ -81,15 +90,19 @@ def accept_plants(x, y, spacing, radius, order, factor, bucket_m, width_m, depth
 
     ``cover`` (rows·s, cols·s) uint8, row 0 north; a plant of canopy radius r at (x, y)
     covers the sub-cells whose centres lie within r of it. Regions (zones; 0 the ground outside
-    them) have their own targets: ``covered[k]`` counts the covered sub-cells of region k
-    (``cell_region`` per grid cell); a candidate of ``region[i]`` is skipped once its region's
-    target is met (target ≤ 0: never), and acceptance stops when every region is met.
+    them; one more for ground that does not count, such as water) have their own targets:
+    ``covered[k]`` counts the covered sub-cells of region k (``cell_region`` per grid cell). A
+    candidate of ``region[i]`` is skipped once its region's target is met (target ≤ 0: met from
+    the start), and so is one whose canopy would take any region past its cap (``caps[k]``
+    sub-cells, < 0: none), its own included, so that neither the last plant nor a neighbour's
+    canopy overshoots a zone. Acceptance stops when every region with a target is met.
     Returns the covered sub-cells in all.
     """
     nbx = max(1, int(math.ceil(width_m / bucket_m)))
     nby = max(1, int(math.ceil(depth_m / bucket_m)))
     head = np.full(nbx * nby, -1, dtype=np.int64)
     nxt = np.full(x.size, -1, dtype=np.int64)
+    adds = np.zeros(targets.size, dtype=np.int64)
     open_regions = 0
     for k in range(targets.size):
         if targets[k] > 0 and covered[k] < targets[k]:
@@ -101,8 +114,6 @@ def accept_plants(x, y, spacing, radius, order, factor, bucket_m, width_m, depth
         i = order[n]
         k = region[i]
         if targets[k] <= 0 or covered[k] >= targets[k]:
-            continue
-        if _spills_into_met_region(x[i], y[i], radius[i], k, cell_region, sub_m * sub, depth_m, targets, covered):
             continue
         bx = min(nbx - 1, int(x[i] / bucket_m))
         by = min(nby - 1, int(y[i] / bucket_m))
@@ -121,6 +132,8 @@ def accept_plants(x, y, spacing, radius, order, factor, bucket_m, width_m, depth
             if not ok:
                 break
         if not ok:
+            continue
+        if _exceeds_a_cap(cover, x[i], y[i], radius[i], depth_m, sub_m, cell_region, sub, covered, caps, adds):
             continue
         accepted[i] = True
         b = by * nbx + bx

@@ -50,6 +50,9 @@ def zone_checks(ctx, zone, inside: np.ndarray, use: dict) -> list[dict]:
         from scipy.ndimage import distance_transform_edt
 
         ground &= distance_transform_edt(~water) * grid.cell_size_m > BANK_EXCLUDE_M
+    if not (inside & ~layout.buildings & ~water).any():
+        return [check("open_ground", "dry ground of the zone not under a building", "> 0 m²", 0.0, False,
+                      "a zone is activity ground: one under a building or water holds nothing to check")]
     out = list(terrain_checks(zone, ctx.grids["height"], ctx.grids["slope"], ground))
     plants = ctx.objects.get("plants")
     dry_zone = inside & ~water & ~layout.buildings
@@ -62,10 +65,11 @@ def zone_checks(ctx, zone, inside: np.ndarray, use: dict) -> list[dict]:
     if zone.coverage_max is not None:
         out.append(check("coverage_max", "union of canopies over the zone (eq. (10))", f"≤ {zone.coverage_max:.0%}",
                          coverage, within(coverage, None, zone.coverage_max), zone.sources["coverage_max"]))
-    in_zone = [i for i, name in enumerate(plants.zone) if name == zone.name] if plants is not None else []
+    planted = plants is not None and ctx.config.vegetation.enabled
+    in_zone = [i for i, name in enumerate(plants.zone) if name == zone.name] if planted else []
     for kind, key in (("arbor", "arbor_species"), ("shrub", "shrub_species")):
         wanted = zone.values.get(key)
-        if wanted is None:
+        if wanted is None or not planted:        # nothing planted: not applicable (like coverage)
             continue
         present = sorted({plants.species[i] for i in in_zone if plants.species_info[plants.species[i]].kind == kind})
         out.append(check(key, f"{kind} species planted in the zone ({', '.join(present) or 'none'})",
@@ -98,10 +102,11 @@ def zone_checks(ctx, zone, inside: np.ndarray, use: dict) -> list[dict]:
             if b["config"].kind == "dynamic":
                 dynamic |= b["mask"]
         distance = float(distance_transform_edt(~dynamic)[inside].min() * grid.cell_size_m) if dynamic.any() \
-            else float("inf")
-        out.append(check("dynamic_water", "distance from the zone to the nearest dynamic water body",
-                         f"≤ {design.water_reach_m:g} m", distance, distance <= design.water_reach_m,
-                         zone.sources["dynamic_water"]))
+            else None                                                # no dynamic water body at all
+        out.append(check("dynamic_water", "distance from the zone to the nearest dynamic water body"
+                         + ("" if dynamic.any() else " (the project has none)"),
+                         f"≤ {design.water_reach_m:g} m", distance,
+                         distance is not None and distance <= design.water_reach_m, zone.sources["dynamic_water"]))
     if use is not None:
         out.append(check("path_coverage", f"share of the zone within {design.reach_m:g} m walk of a path",
                          f"≥ {design.path_coverage_min:.0%}", use["path_coverage"],

@@ -46,6 +46,7 @@ class Network:
     fixed: np.ndarray       # bool: the fixed paths' cells
     reach: np.ndarray       # walking distance to the nearest path cell, inf beyond design.reach_m
     blocked: np.ndarray     # bool: buildings and water
+    moved_entrances: list   # indices of entrances whose cell was blocked (water): routes start at the nearest open cell
 
 
 def build_network(height, grid, config, layout, water) -> Network:
@@ -64,8 +65,18 @@ def build_network(height, grid, config, layout, water) -> Network:
         fixed |= polyline_cells(grid, p.points, p.width_m or design.path_width_m)
     preferred = (fixed | (layout.hard if layout is not None else False)) & ~blocked
     sources = [entrance_cell(grid, e.point) for e in config.entrances]
-    zones = list(zip(layout.zones, layout.inside)) if layout is not None else []
-    route = functools.partial(route_network, height, cell, sources, blocked=blocked & ~preferred,
+    moved = []
+    if any(blocked[r, c] for r, c in sources):          # e.g. water carved over an entrance
+        from scipy.ndimage import distance_transform_edt
+
+        _, (near_r, near_c) = distance_transform_edt(blocked, return_indices=True)
+        for i, (r, c) in enumerate(sources):
+            if blocked[r, c]:
+                sources[i] = (int(near_r[r, c]), int(near_c[r, c]))
+                moved.append(i)
+    zones = [(z, m) for z, m in zip(layout.zones, layout.inside) if (m & ~blocked).any()] \
+        if layout is not None else []
+    route = functools.partial(route_network, height, cell, sources, blocked=blocked,
                               walk_grade=design.walk_grade, ramp_grade=design.ramp_grade)
 
     def paved(centre):
@@ -96,7 +107,7 @@ def build_network(height, grid, config, layout, water) -> Network:
             path = paved(centre)
             reach = reach_of(path)
     return Network(routes=routes, unreachable=list(first.unreachable), path=path, fixed=fixed, reach=reach,
-                   blocked=blocked)
+                   blocked=blocked, moved_entrances=moved)
 
 
 class PathsStage:
@@ -119,6 +130,9 @@ class PathsStage:
         ctx.grids["exclusion"] = np.maximum(ctx.grids.get("exclusion", np.zeros(grid.shape)), ctx.grids["path"])
         ctx.objects["paths"] = {"network": net, "mask": net.path, "reach_m": net.reach, "blocked": net.blocked}
         names = [e.name or f"entrance_{i + 1}" for i, e in enumerate(config.entrances)]
+        for i in net.moved_entrances:
+            ctx.warnings.append(f"entrances[{i}] ({names[i]}): its cell is under water; paths start at the nearest "
+                                "open cell")
         for name in net.unreachable:
             ctx.warnings.append(f"paths: no walkable route (grades ≤ {design.ramp_grade:.2%}) reaches zone {name!r} "
                                 "from any entrance")

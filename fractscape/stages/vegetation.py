@@ -102,7 +102,8 @@ class Profile:
 
     def apply(self, params, species):
         """The variant's parameters adjusted: δ = δ_low + p·(δ_high − δ_low); θ₀ drawn inside the range that
-        keeps every angle θ₀ + Δθ ± δ of eq. (8) within theta_range_deg; trunk length × growth_length."""
+        keeps every angle θ₀ + Δθ ± δ of eq. (8) within theta_range_deg; an arbor's trunk × growth_length
+        (the elderly's "tall arbors")."""
         import dataclasses as dc
 
         delta = params.delta_deg
@@ -121,7 +122,8 @@ class Profile:
                 theta0 = a + u * (b - a)
             else:            # the species' own range misses the allowed one: the nearest allowed angle
                 theta0 = float(np.clip(0.5 * (s_lo + s_hi), lo_t, hi_t)) if lo_t <= hi_t else 0.5 * (lo_t + hi_t)
-        return dc.replace(params, delta_deg=delta, theta0_deg=theta0, trunk_factor=self.growth_length or 1.0)
+        trunk = self.growth_length if self.growth_length is not None and species.kind == "arbor" else 1.0
+        return dc.replace(params, delta_deg=delta, theta0_deg=theta0, trunk_factor=trunk)
 
 
 @dataclass
@@ -131,7 +133,9 @@ class PlantingRegions:
 
     names: list
     coverage: list
+    cap: list                   # most coverage per region (the zone's coverage_max, or its target + tolerance)
     species: list               # indices into the plant species, per region
+    reserve: list               # per region: the species that must each get the first chance (count ranges)
     cell_region: np.ndarray     # int grid
     rules: list                 # per region: the slope rules (vegetation config, the zone's flat_shrub_share)
     profiles: list              # Profile; 0 is the plain one
@@ -151,22 +155,26 @@ def zone_species(zone, plant_species) -> list[int]:
     return sorted(out)
 
 
-def planting_regions(layout, config, plant_species, grid) -> PlantingRegions:
+def planting_regions(layout, config, plant_species, grid, tolerance: float = 0.05) -> PlantingRegions:
     from scipy.ndimage import distance_transform_edt
 
     import dataclasses as dc
 
     names, coverage, species = ["site"], [config.coverage], [list(range(len(plant_species)))]
+    cap, reserve = [None], [[]]
     rules = [config]
     profiles, profile_of = [Profile()], [0]
     keep_open = np.zeros(grid.shape, dtype=bool)
     if layout is None:
-        return PlantingRegions(names, coverage, species, np.zeros(grid.shape, dtype=np.int64), rules, profiles,
-                               np.zeros(1, dtype=np.int64), keep_open)
+        return PlantingRegions(names, coverage, cap, species, reserve, np.zeros(grid.shape, dtype=np.int64), rules,
+                               profiles, np.zeros(1, dtype=np.int64), keep_open)
     for z, inside in zip(layout.zones, layout.inside):
         names.append(z.name)
-        coverage.append(z.coverage if z.coverage is not None else config.coverage)
+        target = z.coverage if z.coverage is not None else config.coverage
+        coverage.append(target)
+        cap.append(min(z.coverage_max if z.coverage_max is not None else 1.0, target + tolerance))
         species.append(zone_species(z, plant_species))
+        reserve.append(species[-1] if (z.arbor_species is not None or z.shrub_species is not None) else [])
         rules.append(config if z.flat_shrub_share is None else dc.replace(config, flat_shrub_share=z.flat_shrub_share))
         profile = Profile(theta_range_deg=z.theta_range_deg, perturbation=z.perturbation,
                           growth_length=z.growth_length)
@@ -175,8 +183,28 @@ def planting_regions(layout, config, plant_species, grid) -> PlantingRegions:
         profile_of.append(profiles.index(profile))
         if z.open_space_m2:
             keep_open |= inside & (distance_transform_edt(inside) * grid.cell_size_m > SOCIAL_EDGE_M)
-    return PlantingRegions(names, coverage, species, layout.zone_id.astype(np.int64), rules, profiles,
+    return PlantingRegions(names, coverage, cap, species, reserve, layout.zone_id.astype(np.int64), rules, profiles,
                            np.array(profile_of, dtype=np.int64), keep_open)
+
+
+def reserve_species(order: np.ndarray, region: np.ndarray, pick: np.ndarray, regions: PlantingRegions) -> np.ndarray:
+    """The acceptance order with, for each zone that asks for a number of species, the first candidate
+    of each of its species moved to the front, so a small zone does not miss a species by chance."""
+    if not any(regions.reserve) or order.size == 0:
+        return order
+    first = []
+    rank = np.empty(order.size, dtype=np.int64)
+    rank[order] = np.arange(order.size)
+    for k, members in enumerate(regions.reserve):
+        for s in members:
+            where = np.flatnonzero((region == k) & (pick == s))
+            if where.size:
+                first.append(int(where[np.argmin(rank[where])]))
+    if not first:
+        return order
+    first = np.array(sorted(set(first), key=lambda i: rank[i]), dtype=np.int64)
+    rest = order[~np.isin(order, first)]
+    return np.concatenate([first, rest])
 
 
 def shrub_share(slope_deg: np.ndarray, flat: float, steep: float, flat_share: float) -> np.ndarray:
@@ -284,7 +312,8 @@ class VegetationStage:
         for mask in config.exclude:
             excluded |= polygon_mask(grid, mask.polygon, invert=mask.invert) > 0.5
         density = ctx.grids.get("plant_density")
-        regions = planting_regions(ctx.objects.get("layout"), config, plant_species, grid)
+        regions = planting_regions(ctx.objects.get("layout"), config, plant_species, grid,
+                                   tolerance=ctx.config.design.coverage_tolerance)
         excluded |= regions.keep_open
 
         # 1. candidates on a lattice fine enough for the smallest canopy
@@ -354,23 +383,32 @@ class VegetationStage:
         layout = ctx.objects.get("layout")
         if layout is not None:
             dry &= ~layout.buildings
-        region_cells = np.bincount(regions.cell_region[dry], minlength=len(regions.coverage))
-        targets = np.array([int(math.ceil(c * n * sub * sub)) for c, n in zip(regions.coverage, region_cells)],
-                           dtype=np.int64)
+        n_regions = len(regions.coverage)
+        region_cells = np.bincount(regions.cell_region[dry], minlength=n_regions)
+        # canopy over water and buildings counts towards no region (the last, uncounted one)
+        count_region = np.where(dry, regions.cell_region, n_regions).astype(np.int64)
+        targets = np.zeros(n_regions + 1, dtype=np.int64)
+        caps = np.full(n_regions + 1, -1, dtype=np.int64)
+        for k in range(n_regions):
+            targets[k] = int(math.ceil(regions.coverage[k] * region_cells[k] * sub * sub))
+            if regions.cap[k] is not None:
+                caps[k] = int(math.floor(regions.cap[k] * region_cells[k] * sub * sub))
         target = int(targets.sum())
         covered_by_region = np.zeros(targets.size, dtype=np.int64)
         # the density weight d acts twice, so that it holds before and after the ground fills up:
         # exponential clocks of rate d order the candidates (early plants arrive with intensity ∝ d)
         # and spacing grows as 1/√d (a full stand holds ∝ d plants per area)
         order = np.argsort(-np.log1p(-u[:, 6]) / weight, kind="stable")
+        order = reserve_species(order, region, pick, regions)
         spacing = radius / np.sqrt(weight)
         accepted = np.zeros(x.size, dtype=np.bool_)
         bucket = max(1e-3, 2.0 * factor * float(spacing.max(initial=r_min)))
         covered = 0
         if target > 0 and x.size:
             covered = accept_plants(x, y, spacing, radius, order, factor, bucket, grid.width_m, grid.depth_m,
-                                    cover, cell / sub, region, regions.cell_region, sub, targets,
+                                    cover, cell / sub, region, count_region, sub, targets, caps,
                                     covered_by_region, accepted)
+        targets, covered_by_region = targets[:n_regions], covered_by_region[:n_regions]
         cover_share = cover.reshape(grid.rows, sub, grid.columns, sub).mean(axis=(1, 3))
         ctx.grids["vegetation"] = cover_share
 

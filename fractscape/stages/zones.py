@@ -33,6 +33,9 @@ from ..templates import complement, percentile, resolve_zone, within
 
 #: talus where no zone sets a slope limit: no relaxation there
 FREE_TALUS_DEG = 89.0
+#: the relaxation aims this far under a zone's upper slope limit, so that its stopping tolerance
+#: (RELAX_TOLERANCE_M) cannot leave slopes a hair above the limit
+TALUS_MARGIN_DEG = 0.1
 #: beyond a zone's blend band its slope limit relaxes by this much per metre
 TALUS_RAMP_DEG_PER_M = 4.0
 #: buildings' pads fade out over this distance
@@ -152,7 +155,8 @@ def shaping_talus(zones, weights, cell_size_m: float) -> np.ndarray:
     for z, w in zip(zones, weights):
         if z.slope_max_deg is not None and (w > 0).any():
             beyond = distance_transform_edt(w <= 0) * cell_size_m
-            talus = np.minimum(talus, z.slope_max_deg + TALUS_RAMP_DEG_PER_M * beyond)
+            limit = max(0.1, z.slope_max_deg - TALUS_MARGIN_DEG)
+            talus = np.minimum(talus, limit + TALUS_RAMP_DEG_PER_M * beyond)
     return np.minimum(talus, FREE_TALUS_DEG)
 
 
@@ -182,7 +186,10 @@ class ZonesStage:
 
         # the talus per cell: each zone's upper slope limit inside it and over its blend band
         talus = shaping_talus(zones, layout.weight, cell)
-        means = [float(base[m].mean()) if m.any() else 0.0 for m in layout.inside]
+        # the zones' own ground (pads are flat by construction and not the zone's to shape)
+        ground = [m & ~layout.buildings & ~layout.hard for m in layout.inside]
+        means = [float(base[g].mean()) if g.any() else float(base[m].mean()) if m.any() else float(base.mean())
+                 for g, m in zip(ground, layout.inside)]
         pads = []
         for b in config.buildings:
             from ..geometry import polygon_mask
@@ -200,6 +207,8 @@ class ZonesStage:
                 mounds[i] = {"slope_deg": s, "pitch_m": pitch, "shape": f1.max() - f1}
 
         k = [float(z.elevation_coefficient) for z in zones]
+        previous = [None] * len(zones)
+        stuck = [False] * len(zones)
         k_start = list(k)
         history = []
         checks = []
@@ -216,7 +225,7 @@ class ZonesStage:
             height, sweeps, converged = thermal_relax(height, cell_size_m=cell, talus_deg=talus,
                                                       iterations=design.relax_sweeps, tolerance_m=RELAX_TOLERANCE_M)
             slope = slope_deg(height, cell)
-            checks = [terrain_checks(z, height, slope, m) for z, m in zip(zones, layout.inside)]
+            checks = [terrain_checks(z, height, slope, m) for z, m in zip(zones, ground)]
             failing = [i for i, c in enumerate(checks) if not all(x["passed"] for x in c)]
             history.append({"round": round_index, "elevation_coefficients": [round(v, 6) for v in k],
                             "relax_sweeps": sweeps, "relax_converged": converged,
@@ -225,8 +234,17 @@ class ZonesStage:
                 break
             for i in failing:
                 names = {x["constraint"] for x in checks[i] if not x["passed"]}
-                if names & {"slope_max_deg", "relief_max_m"}:
-                    k[i] *= 0.5                      # bisect towards 0 (flat at the zone's mean)
+                measured = {x["constraint"]: x["measured"] for x in checks[i]}
+                if names & {"slope_max_deg", "relief_max_m"} and not stuck[i]:
+                    # halving k that no longer changes what fails cannot help: the limit is set by the
+                    # ground around the zone (or by the mounds), so stop bisecting and report it
+                    if previous[i] is not None and all(
+                            abs(measured[c] - previous[i].get(c, math.inf)) <= 1e-3 * max(1.0, abs(measured[c]))
+                            for c in names & {"slope_max_deg", "relief_max_m"}):
+                        stuck[i] = True
+                    else:
+                        k[i] *= 0.5                  # bisect towards 0 (flat at the zone's mean)
+                previous[i] = measured
                 if "slope_min_deg" in names and i in mounds:
                     top = zones[i].slope_max_deg or 89.0
                     mounds[i]["slope_deg"] = min(top, mounds[i]["slope_deg"] * MOUND_STEP)
