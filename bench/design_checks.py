@@ -3,6 +3,7 @@
     python bench/design_checks.py                 # the three communities, each with --strict
     python bench/design_checks.py --previews      # also copy their preview.png to docs/design_*.png
     python bench/design_checks.py --quick         # community B at 1 m cells (a smoke run)
+    python bench/design_checks.py --timings 3     # median stage times of 3 warm runs per community
 
 Prints, per community: the zones, how many design constraints pass, the space utilisation and
 path coverage of the design and of the conventional layout (flat grading, lawn, tree rows),
@@ -42,11 +43,46 @@ def short(value) -> str:
     return str(value)
 
 
+STAGE_COLUMNS = ("terrain", "zones", "water", "paths", "materials", "vegetation", "design checks")
+
+
+def stage_timings(names: list[str], repeats: int) -> None:
+    """Median seconds per stage and per group of files over ``repeats`` warm in-process runs."""
+    import statistics
+
+    sys.path.insert(0, str(ROOT))
+    from fractscape.config import load_project
+    from fractscape.pipeline import generate
+
+    print("| community | grid | " + " | ".join(STAGE_COLUMNS) + " | preview.png | glb files | other files | total |")
+    print("|---|---|" + "---|" * (len(STAGE_COLUMNS) + 4))
+    for name in names:
+        project = load_project(ROOT / "configs" / f"{name}.yaml")
+        runs = []
+        with tempfile.TemporaryDirectory() as tmp:
+            generate(project, Path(tmp) / "warm")                 # compile and import outside the measurement
+            for i in range(repeats):
+                runs.append(generate(project, Path(tmp) / f"r{i}").report["timings_s"])
+        def median(key_filter):
+            return statistics.median(sum(v for k, v in r.items() if key_filter(k)) for r in runs)
+        cells = [f"{median(lambda k, s=s: k == s):.2f}" for s in STAGE_COLUMNS]
+        preview = median(lambda k: k == "write preview.png")
+        glb = median(lambda k: k.startswith("write ") and k.endswith(".glb"))
+        other = median(lambda k: k.startswith("write ") and not k.endswith(".glb") and k != "write preview.png")
+        site = project.config.site
+        print(f"| {name[-1].upper()} | {site.rows} × {site.columns} | " + " | ".join(cells)
+              + f" | {preview:.2f} | {glb:.2f} | {other:.2f} | {median(lambda k: k == 'total'):.2f} |")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="community B at 1 m cells only")
     parser.add_argument("--previews", action="store_true", help="copy the previews into docs/")
+    parser.add_argument("--timings", type=int, metavar="N", help="median stage times of N warm runs instead")
     args = parser.parse_args()
+    if args.timings:
+        stage_timings(["community_b"] if args.quick else ["community_a", "community_b", "community_c"], args.timings)
+        return
     names = ["community_b"] if args.quick else ["community_a", "community_b", "community_c"]
     extra = ["--set", "site.cell_size_m=1.0"] if args.quick else []
     rows, zone_rows = [], []
