@@ -220,3 +220,13 @@ def test_the_starters_commented_water_example_is_valid_when_uncommented():
     text = re.sub(r"\n#     (- )", r"\n    \1", text)
     project = parse_project(text, "starter.yaml")
     assert project.config.water.bodies[0].area_m2 == 200 and project.warnings == []
+
+
+def test_the_starters_commented_site_plan_is_valid_when_uncommented():
+    import re
+    from fractscape.cli.init import STARTER
+    text = re.sub(r"\n# (entrances:|buildings:|zones:)", r"\n\1", STARTER.read_text(encoding="utf-8"))
+    text = re.sub(r"\n#   (- )", r"\n  \1", text)
+    project = parse_project(text, "starter.yaml")
+    assert [z.function for z in project.config.zones] == ["leisure", "ecological", "social"]
+    assert project.config.entrances[0].point == (50.0, 0.0) and project.warnings == []

@@ -44,6 +44,18 @@ vegetation:                 # L-system arbors and shrubs (paper II.C), placed by
     - {name: zoysia_lawn}
   exclude: []               # polygons kept free of plants, e.g. - polygon: [[10, 10], [30, 10], [30, 20]]
 
+# The site plan (paper IV.A; docs/design.md): uncomment to design by zones. Each zone takes its
+# limits from the templates of its function and group (`fractscape templates`); keys override them,
+# e.g. {name: lawn, ..., slope_max_deg: 6}. `fractscape generate --strict` exits 3 if one fails.
+# entrances:                # on the site's edge: where the path network starts
+#   - {name: gate, point: [50, 0]}
+# buildings:                # level pads, no planting; kind: hard for paving
+#   - {name: block, polygon: [[60, 50], [90, 50], [90, 70], [60, 70]], height_m: 15}
+# zones:                    # function: leisure | ecological | social; group: children | elderly | youth
+#   - {name: play_lawn, function: leisure, group: children, polygon: [[5, 5], [45, 5], [45, 35], [5, 35]]}
+#   - {name: garden, function: ecological, polygon: [[50, 5], [95, 5], [95, 40], [50, 40]]}
+#   - {name: square, function: social, polygon: [[5, 40], [45, 40], [45, 75], [5, 75]]}
+
 output:
   exr_compression: zip      # zip | piz | none (lossless only)
-  preview: true             # preview.png: hillshade and slope classes
+  preview: true             # preview.png: site plan (or hillshade) and slope classes
