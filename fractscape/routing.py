@@ -239,11 +239,7 @@ def route_network(height, cell_size_m, sources, targets, *, blocked=None,
     if pref.shape != height.shape:
         raise ValueError(f"preferred has shape {pref.shape}, the grid {height.shape}")
 
-    u, v, length, grade = _edges(height, cell, blocked, _OFFSETS_16)
-    keep = grade <= ramp_grade
-    u, v, length, grade = u[keep], v[keep], length[keep], grade[keep]
-    indptr = _indptr(u, rows * cols)
-    base = length * grade_cost(grade, walk_grade, ramp_grade)
+    u, v, indptr, base, grade = _walk_edges(height, cell, blocked, _OFFSETS_16, ramp_grade, walk_grade)
 
     flat_h = height.ravel()
     routes, unreachable = [], []
@@ -327,10 +323,8 @@ def reach_distance(height, cell_size_m, from_mask, *, blocked=None, max_grade=RA
     start = np.flatnonzero(from_mask)
     if start.size == 0:
         return np.full(height.shape, np.inf)
-    u, v, length, grade = _edges(height, cell, blocked, _OFFSETS_8)
-    keep = grade <= max_grade
-    u, v, length = u[keep], v[keep], length[keep]
-    graph = csr_matrix((length, v, _indptr(u, rows * cols)), shape=(rows * cols, rows * cols))
+    u, v, indptr, length, _ = _walk_edges(height, cell, blocked, _OFFSETS_8, max_grade)
+    graph = csr_matrix((length, v, indptr), shape=(rows * cols, rows * cols))
     dist = dijkstra(graph, indices=start, min_only=True, limit=float(limit_m))
     return dist.reshape(height.shape)
 
@@ -430,6 +424,37 @@ def _beside(dr, dc):
     if abs(dc) == 2:
         return ((0, sc), (dr, sc))
     return ()
+
+
+_EDGE_CACHE: dict = {}
+_EDGE_CACHE_SIZE = 4
+
+
+def _walk_edges(height, cell, blocked, offsets, max_grade, walk_grade=None):
+    """The edges no steeper than ``max_grade`` as (u, v, CSR row pointer, weight, grade): weight is
+    the plan length times :func:`grade_cost` (``walk_grade`` given) or the plan length alone.
+
+    The result is kept for the last few grids (keyed by a digest of the heights and the blocked
+    cells): a network is routed target by target and spur by spur over the same terrain, and
+    building the edges is most of a small route's cost."""
+    import hashlib
+
+    key = (hashlib.blake2b(np.ascontiguousarray(height).tobytes(), digest_size=16).digest(),
+           hashlib.blake2b(np.packbits(blocked).tobytes(), digest_size=16).digest(), height.shape,
+           float(cell), tuple(offsets), float(max_grade), None if walk_grade is None else float(walk_grade))
+    hit = _EDGE_CACHE.get(key)
+    if hit is not None:
+        return hit
+    rows, cols = height.shape
+    u, v, length, grade = _edges(height, cell, blocked, offsets)
+    keep = grade <= max_grade
+    u, v, length, grade = u[keep], v[keep], length[keep], grade[keep]
+    weight = length if walk_grade is None else length * grade_cost(grade, walk_grade, max_grade)
+    result = (u, v, _indptr(u, rows * cols), weight, grade)
+    if len(_EDGE_CACHE) >= _EDGE_CACHE_SIZE:
+        _EDGE_CACHE.pop(next(iter(_EDGE_CACHE)))
+    _EDGE_CACHE[key] = result
+    return result
 
 
 def _edges(height, cell, blocked, offsets):
