@@ -52,3 +52,17 @@ def test_numpy_baseline_counts_equal_the_kernel_with_and_without_shortcut():
 def test_bad_size_is_a_usage_error():
     result = CliRunner().invoke(main, ["bench", "--quick", "--size", "big"])
     assert result.exit_code == 2 and "--size expects COLSxROWS" in result.output
+
+
+def test_cold_start_and_peak_memory_are_measured_in_fresh_processes(write_project):
+    from fractscape.benchmark import cold_start, peak_memory
+
+    project = write_project()
+    cold = cold_start(project)
+    assert cold["kernels"]["compiled"] > 0 and cold["kernels"]["loaded_from_cache"] == 0   # an empty cache
+    assert cold["wall_s"] > cold["pipeline_s"] > 0
+    memory = peak_memory(project)
+    assert memory["cells"] == 40 * 30 and memory["output_grid_bytes"] % (8 * 1200) == 0
+    assert memory["output_grid_bytes"] >= 8 * 1200 * 4            # height, slope, dimension, material at least
+    assert memory["peak_bytes"] > 0 and memory["max_rss_bytes"] > memory["peak_bytes"]
+    assert memory["ratio"] == memory["peak_bytes"] / memory["output_grid_bytes"]

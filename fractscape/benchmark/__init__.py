@@ -166,6 +166,67 @@ def startup(config, *, repeats: int = 3, progress=lambda line: None) -> dict:
     return out
 
 
+def cold_start(config, *, progress=lambda line: None) -> dict:
+    """A first `generate` of ``config`` with an empty kernel cache (a fresh NUMBA_CACHE_DIR), as after
+    installing: the process wall time, the kernels it compiled and its pipeline's own time."""
+    import json
+    import os
+    import subprocess
+    import sys
+    import tempfile
+    from pathlib import Path
+
+    with tempfile.TemporaryDirectory(prefix="fractscape-cold-") as tmp:
+        env = dict(os.environ, NUMBA_CACHE_DIR=str(Path(tmp) / "cache"))
+        command = [sys.executable, "-m", "fractscape", "generate", str(config), "-o", str(Path(tmp) / "o"), "-q"]
+        t0 = time.perf_counter()
+        subprocess.run(command, check=True, capture_output=True, timeout=1200, env=env)
+        wall = time.perf_counter() - t0
+        report = json.loads((Path(tmp) / "o" / "report.json").read_text())
+    out = {"config": str(config), "wall_s": wall, "pipeline_s": report["timings_s"]["total"],
+           "kernels": report["run"]["kernels"], "target_s": 60.0, "within_target": wall <= 60.0}
+    progress(f"  cold first run of {Path(config).name}: {wall:.1f} s (target ≤ 60 s), kernels {out['kernels']}")
+    return out
+
+
+def peak_memory(config, *, progress=lambda line: None) -> dict:
+    """Peak memory of a whole `generate` of ``config`` above the interpreter's, in a separate process:
+    tracemalloc's peak (it sees NumPy's and Numba's allocations) and the process's maximum RSS, beside
+    the size of its output grids (every terrain.exr channel as float64, the ripple field and the
+    vegetation cover raster)."""
+    import json
+    import subprocess
+    import sys
+
+    script = f"""
+import json, resource, tempfile, tracemalloc
+from pathlib import Path
+from fractscape.config import load_project
+from fractscape.pipeline import generate
+project = load_project({str(config)!r})
+with tempfile.TemporaryDirectory() as tmp:
+    generate(project, Path(tmp) / "warm")               # libraries, kernels and caches in place first
+    tracemalloc.start()
+    base = tracemalloc.get_traced_memory()[0]
+    result = generate(project, Path(tmp) / "o")
+    peak = tracemalloc.get_traced_memory()[1] - base
+    tracemalloc.stop()
+grid = result.report["grid"]
+cells = grid["rows"] * grid["columns"]
+arrays = 8 * cells * len(result.report["channels"])
+print(json.dumps({{"peak_bytes": peak, "output_grid_bytes": arrays, "cells": cells,
+                   "max_rss_bytes": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024}}))
+"""
+    done = subprocess.run([sys.executable, "-c", script], check=True, capture_output=True, text=True, timeout=1200)
+    out = json.loads(done.stdout.strip().splitlines()[-1])
+    out["ratio"] = out["peak_bytes"] / out["output_grid_bytes"]
+    out["target_ratio"] = 4.0
+    progress(f"  peak memory of generate {config}: {out['peak_bytes'] / 2**20:.1f} MiB above the interpreter "
+             f"(tracemalloc) = {out['ratio']:.1f}× its {out['output_grid_bytes'] / 2**20:.1f} MiB of output grids "
+             f"(target ≤ 4×); max RSS {out['max_rss_bytes'] / 2**20:.0f} MiB")
+    return out
+
+
 def lsystem_forest(plants: int, iterations: int):
     """Derive and interpret a forest: ``plants`` stochastic fractal plants (two weighted variants of
     X's production, a seed each) at ``iterations``; returns the turtle geometry."""

@@ -20,8 +20,10 @@ from .options import echo_err, handle_errors, threads_option
 @click.option("--scaling", is_flag=True, help="Also time the terrain at 0.25×, 1×, 4× and 16× the pixels.")
 @click.option("--pipeline", "configs", multiple=True, type=click.Path(exists=True, dir_okay=False),
               help="Also time a whole `generate` of this project file (repeatable).")
+@click.option("--cold", is_flag=True, help="With --pipeline: also time a first run with an empty kernel cache "
+              "and the peak memory of a run of the last project file.")
 @handle_errors
-def bench_command(threads, size, n_max, repeats, quick, json_file, scaling, configs) -> None:
+def bench_command(threads, size, n_max, repeats, quick, json_file, scaling, configs, cold) -> None:
     """Time the kernels at the paper's setting (1920×1080, N_max 300) with baselines and checks.
 
     Exit 1 if a check fails (outputs differ between 1 and N threads, or the kernel and the
@@ -53,6 +55,11 @@ def bench_command(threads, size, n_max, repeats, quick, json_file, scaling, conf
         result["pipeline"] = pipeline_timings(configs, threads=n, repeats=1 if quick else 3, progress=click.echo)
         click.echo("start-up (separate processes, warm cache):")
         result["startup"] = startup(configs[0], repeats=1 if quick else 3, progress=click.echo)
+        if cold:
+            from ..benchmark import cold_start, peak_memory
+            click.echo("cold start and memory (separate processes):")
+            result["cold_start"] = cold_start(configs[0], progress=click.echo)
+            result["memory"] = peak_memory(configs[-1], progress=click.echo)
     m = result["machine"]
     click.echo(f"machine: {m['cpu']}, {m['cores']} cores, Numba {m['numba_threads']} threads, "
                f"layer {m['threading_layer']}; rows: {m['row_schedule']}")
