@@ -457,6 +457,11 @@ def _walk_edges(height, cell, blocked, offsets, max_grade, walk_grade=None):
     return result
 
 
+def clear_cache() -> None:
+    """Forget the kept edges (a network is built; their memory is better given back)."""
+    _EDGE_CACHE.clear()
+
+
 def _edges(height, cell, blocked, offsets):
     """Every open edge of the grid graph, vectorised over cells.
 

@@ -360,8 +360,12 @@ class VegetationStage:
         variant_seed = np.minimum((u[:, 5] * config.variants).astype(np.int64), config.variants - 1)
 
         # 3. grow every variant that a candidate may use
-        cand_keys = list(zip(pick.tolist(), profile.tolist(), angle_class.tolist(), variant_seed.tolist()))
-        keys = sorted(set(cand_keys))
+        # one variant per distinct (species, profile, angle class, seed), in lexicographic order
+        stacked = np.stack([pick, profile, angle_class, variant_seed], axis=1).astype(np.int64) if pick.size \
+            else np.zeros((0, 4), dtype=np.int64)
+        unique, cand_variant = np.unique(stacked, axis=0, return_inverse=True)
+        cand_variant = cand_variant.reshape(-1).astype(np.int64)
+        keys = [tuple(int(v) for v in row) for row in unique]
         params = [replace(regions.profiles[p].apply(
                       draw_variant(plant_species[s], variant=v, angle_class=a, delta_theta_deg=a * config.angle_step_deg,
                                    seed=derive_seed(ctx.config.seed, 0x7EE, s, a + 10_000, v)), plant_species[s]),
@@ -369,8 +373,6 @@ class VegetationStage:
                   for s, p, a, v in keys]
         check = getattr(ctx, "check_stop", None)
         grown = grow_variants(params, max_symbols=config.max_symbols, check_stop=check)
-        index = {k: i for i, k in enumerate(keys)}
-        cand_variant = np.array([index[k] for k in cand_keys], dtype=np.int64)
         radius = np.array([g.canopy_radius_m for g in grown])[cand_variant] if grown else np.zeros(0)
 
         # 4. Poisson-disk acceptance up to the coverage target
