@@ -45,6 +45,20 @@ def main() -> None:
                  f"{m['cpu']}, {m['threading_layer']} layer", fontsize=9)
     fig.savefig(args.out, metadata={"Software": None})
     print(f"wrote {args.out}")
+    site = figures.get("site_scaling")
+    if site:                    # the whole pipeline against site area, with its stages
+        out = Path(args.out).with_name(Path(args.out).stem + "_site.png")
+        area = np.array([p["area_m2"] for p in site["points"]], dtype=float)
+        fig, ax = plt.subplots(figsize=(6, 4), layout="constrained", dpi=120)
+        ax.loglog(area, [p["median_s"] for p in site["points"]], "o-", color="black",
+                  label=f"whole generate (k = {site['exponent']:.2f})")
+        for stage in ("zones", "paths", "vegetation", "design checks", "terrain", "water"):
+            ax.loglog(area, [max(1e-3, p["stages_s"].get(stage, 0.0)) for p in site["points"]], ".--", label=stage)
+        ax.set_xlabel("site area (m², 0.5 m cells)")
+        ax.set_ylabel("seconds")
+        ax.legend(fontsize=7)
+        fig.savefig(out, metadata={"Software": None})
+        print(f"wrote {out}")
 
 
 if __name__ == "__main__":

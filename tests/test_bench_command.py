@@ -34,12 +34,15 @@ def test_bench_scaling_and_pipeline_figures(tmp_path):
     assert [p["pixels"] for p in points] == sorted(p["pixels"] for p in points) and len(points) == 4
     assert figures["pipeline"][0]["name"] == "generate community_a.yaml" and figures["pipeline"][0]["cells"] == 32800
     assert figures["startup"]["kernels_second_run"]["compiled"] == 0 and figures["startup"]["generate_startup_s"] > 0
+    site = figures["site_scaling"]["points"]
+    assert [p["area_m2"] for p in site] == [300, 1200, 4800] and all("zones" in p["stages_s"] for p in site)
     import subprocess
     import sys
     plot = subprocess.run([sys.executable, str(ROOT / "bench" / "plot_scaling.py"), str(out), "--out",
                            str(tmp_path / "scaling.png")], capture_output=True, text=True, timeout=120)
     assert plot.returncode == 0, plot.stderr
     assert (tmp_path / "scaling.png").stat().st_size > 10_000
+    assert (tmp_path / "scaling_site.png").stat().st_size > 10_000
 
 
 def test_numpy_baseline_counts_equal_the_kernel_with_and_without_shortcut():

@@ -110,6 +110,68 @@ def scaling(*, threads: int, size=(1920, 1080), n_max: int = 300, repeats: int =
     return {"points": points, "exponent": exponent}
 
 
+def site_project(width_m: float, depth_m: float, cell_m: float = 0.5) -> str:
+    """A project of the given size with a layered terrain, a basin, vegetation and a site plan whose
+    zones, building and entrance scale with the site (for the pipeline-against-area curve)."""
+    def box(x0, y0, x1, y1):
+        return f"[[{x0 * width_m:g}, {y0 * depth_m:g}], [{x1 * width_m:g}, {y0 * depth_m:g}], " \
+               f"[{x1 * width_m:g}, {y1 * depth_m:g}], [{x0 * width_m:g}, {y1 * depth_m:g}]]"
+    return f"""name: site scaling {width_m:g} x {depth_m:g} m
+seed: 5
+site: {{width_m: {width_m:g}, depth_m: {depth_m:g}, cell_size_m: {cell_m:g}}}
+terrain:
+  method: layered
+  h_min_m: 0.3
+  h_max_m: 3.0
+  layers:
+    - {{method: mandelbrot, scale: macro}}
+    - {{method: perlin, scale: meso, weight: 2.0}}
+  post:
+    - {{op: thermal, talus_deg: 30}}
+water:
+  frames: false
+  bodies:
+    - {{name: pond, area_m2: {0.02 * width_m * depth_m:g}}}
+vegetation:
+  species: [{{name: camphor, weight: 2}}, {{name: ginkgo}}, {{name: zelkova}}, {{name: nandina}}, {{name: azalea}},
+            {{name: zoysia_lawn}}]
+buildings:
+  - {{name: block, polygon: {box(0.55, 0.75, 0.9, 0.9)}}}
+entrances:
+  - {{name: gate, point: [{0.5 * width_m:g}, 0]}}
+zones:
+  - {{name: play, function: leisure, group: children, polygon: {box(0.05, 0.05, 0.45, 0.45)}}}
+  - {{name: wild, function: ecological, polygon: {box(0.55, 0.05, 0.95, 0.7)}}}
+  - {{name: square, function: social, polygon: {box(0.05, 0.55, 0.45, 0.95)}}}
+"""
+
+
+def site_scaling(*, threads: int, sizes=((50, 40), (100, 80), (200, 160)), repeats: int = 1,
+                 progress=lambda line: None) -> dict:
+    """The whole pipeline (every stage and file) against site area at 0.5 m cells: time per cell and
+    the fitted exponent of time ∝ area^k."""
+    import tempfile
+    from pathlib import Path
+
+    from ..config import parse_project
+    from ..pipeline import generate
+
+    points = []
+    with tempfile.TemporaryDirectory(prefix="fractscape-bench-") as tmp:
+        for width, depth in sizes:
+            project = parse_project(site_project(width, depth), f"site_{width}x{depth}.yaml")
+            timing, result = time_call(f"generate {width}×{depth} m", lambda: generate(
+                project, Path(tmp) / f"o{width}", threads=threads, force=True), repeats=repeats, threads=threads)
+            cells = project.config.site.rows * project.config.site.columns
+            stages = {k: v for k, v in result.report["timings_s"].items() if not k.startswith("write ")}
+            points.append({"area_m2": width * depth, "cells": cells, "median_s": timing.median_s,
+                           "us_per_cell": 1e6 * timing.median_s / cells, "stages_s": stages})
+            progress(f"  site {width}×{depth} m ({cells:,} cells): {timing.median_s:.2f} s, "
+                     f"{points[-1]['us_per_cell']:.1f} µs/cell")
+    exponent = float(np.polyfit(np.log([p["area_m2"] for p in points]), np.log([p["median_s"] for p in points]), 1)[0])
+    return {"points": points, "exponent": exponent}
+
+
 def pipeline_timings(configs, *, threads: int, repeats: int = 3, progress=lambda line: None) -> list[dict]:
     """Whole `generate` runs (all outputs) of each project file, into a temporary folder."""
     import tempfile
