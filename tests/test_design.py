@@ -386,3 +386,22 @@ def test_without_vegetation_the_planting_checks_are_not_applicable(tmp_path):
     names = {c["constraint"] for z in report["metrics"]["design"]["zones"] for c in z["checks"]}
     assert not names & {"coverage", "arbor_species", "shrub_species", "theta_range_deg"}
     assert result.exit_code == 0, report["metrics"]["design"]["failed"]
+
+
+def test_a_design_is_byte_identical_for_one_and_two_threads(tmp_path):
+    import hashlib
+
+    from fractscape import _jit
+
+    if _jit.max_threads() < 2:
+        pytest.skip("needs 2 threads")
+    path = tmp_path / "p.yaml"
+    path.write_text(textwrap.dedent(SITE))
+    digests = []
+    for threads in (1, 2):
+        out = tmp_path / f"t{threads}"
+        result = CliRunner().invoke(main, ["generate", str(path), "-o", str(out), "-q", "--threads", str(threads)])
+        assert result.exit_code == 0, result.output
+        digests.append({p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in out.iterdir()
+                        if p.name != "report.json"})
+    assert digests[0] == digests[1] and "scene.glb" in digests[0]
