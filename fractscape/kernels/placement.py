@@ -79,6 +79,16 @@ def _exceeds_a_cap(cover, px, py, r, depth_m, sub_m, cell_region, sub, covered, 
     return over
 
 
+@helper()
+def _open_regions(targets, covered):
+    """How many regions with a target have not reached it."""
+    n = 0
+    for k in range(targets.size):
+        if targets[k] > 0 and covered[k] < targets[k]:
+            n += 1
+    return n
+
+
 @kernel()
 def accept_plants(x, y, spacing, radius, order, factor, bucket_m, width_m, depth_m, cover, sub_m, region,
                   cell_region, sub, targets, caps, covered, accepted):
@@ -103,10 +113,7 @@ def accept_plants(x, y, spacing, radius, order, factor, bucket_m, width_m, depth
     head = np.full(nbx * nby, -1, dtype=np.int64)
     nxt = np.full(x.size, -1, dtype=np.int64)
     adds = np.zeros(targets.size, dtype=np.int64)
-    open_regions = 0
-    for k in range(targets.size):
-        if targets[k] > 0 and covered[k] < targets[k]:
-            open_regions += 1
+    open_regions = _open_regions(targets, covered)
     total = 0
     for n in range(order.size):
         if open_regions == 0:
@@ -139,22 +146,19 @@ def accept_plants(x, y, spacing, radius, order, factor, bucket_m, width_m, depth
         b = by * nbx + bx
         nxt[i] = head[b]
         head[b] = i
-        was_open = np.zeros(targets.size, dtype=np.bool_)
-        for q in range(targets.size):
-            was_open[q] = targets[q] > 0 and covered[q] < targets[q]
         total += stamp_disk(cover, x[i], y[i], radius[i], depth_m, sub_m, cell_region, sub, covered)
-        for q in range(targets.size):
-            if was_open[q] and covered[q] >= targets[q]:
-                open_regions -= 1
+        open_regions = _open_regions(targets, covered)
     return total
 
 
 @kernel()
 def stamp_disks(x, y, radius, depth_m, cover, sub_m):
     """Stamp canopy disks (as in :func:`accept_plants`) into ``cover``; returns the sub-cells set."""
+    # one region for the whole raster: every sub-cell index divided by a sub larger than the raster is 0
     cell_region = np.zeros((1, 1), dtype=np.int64)
     covered = np.zeros(1, dtype=np.int64)
+    whole = max(cover.shape[0], cover.shape[1])
     total = 0
     for i in range(x.size):
-        total += stamp_disk(cover, x[i], y[i], radius[i], depth_m, sub_m, cell_region, cover.shape[0] + cover.shape[1], covered)
+        total += stamp_disk(cover, x[i], y[i], radius[i], depth_m, sub_m, cell_region, whole, covered)
     return total

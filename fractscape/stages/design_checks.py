@@ -29,6 +29,16 @@ PAPER_REFERENCE = {
 }
 
 
+def water_distance_m(ctx) -> np.ndarray:
+    """Distance of every cell to the nearest water cell in metres (inf without water), computed once a run."""
+    def make():
+        from scipy.ndimage import distance_transform_edt
+
+        water = ctx.grids.get("water_mask", np.zeros(ctx.grid.shape)) > 0.5
+        return distance_transform_edt(~water) * ctx.grid.cell_size_m if water.any() else np.full(ctx.grid.shape, np.inf)
+    return ctx.derived("water_distance_m", make)
+
+
 def check(constraint: str, statistic: str, target: str, measured, passed: bool, source: str | None) -> dict:
     return {"constraint": constraint, "statistic": statistic, "target": target, "measured": measured,
             "passed": bool(passed), "source": source or "fractscape"}
@@ -45,11 +55,8 @@ def zone_checks(ctx, zone, inside: np.ndarray, use: dict) -> list[dict]:
     design = ctx.config.design
     canopy = ctx.grids.get("vegetation", np.zeros(grid.shape))
     water = ctx.grids.get("water_mask", np.zeros(grid.shape)) > 0.5
-    ground = inside & ~layout.buildings
-    if water.any():          # the banks are the water's own constraint (bank_height), not the zone's ground
-        from scipy.ndimage import distance_transform_edt
-
-        ground &= distance_transform_edt(~water) * grid.cell_size_m > BANK_EXCLUDE_M
+    # the banks are the water's own constraint (bank_height), not the zone's ground
+    ground = inside & ~layout.buildings & (water_distance_m(ctx) > BANK_EXCLUDE_M)
     if not (inside & ~layout.buildings & ~water).any():
         return [check("open_ground", "dry ground of the zone not under a building", "> 0 m²", 0.0, False,
                       "a zone is activity ground: one under a building or water holds nothing to check")]
@@ -136,9 +143,7 @@ def site_checks(ctx) -> list[dict]:
             path = ctx.grids["path"] > 0.5
             out.append(check("no_plants_on_paths", "plants standing on paths", "0", on(path), on(path) == 0, None))
         if water.any():
-            from scipy.ndimage import distance_transform_edt
-
-            near = distance_transform_edt(~water) * cell <= BANK_BAND_M
+            near = water_distance_m(ctx) <= BANK_BAND_M
             veg = ctx.config.vegetation
             bank = sample_nearest(near, plants.x, plants.y, cell) & (plants.slope_deg > veg.steep_slope_deg)
             wrong = int(sum(1 for i in np.flatnonzero(bank)

@@ -180,6 +180,7 @@ class TerrainStage:
             from .zones import site_layout
 
             layout = site_layout(ctx.config, grid)
+            ctx.objects["layout"] = layout            # the zones stage shapes with the same layout
             zone_n_max = [(w, z.n_max) for z, w in zip(layout.zones, layout.weight) if z.n_max is not None]
         for layer, raw in zip(layers, layers_of(t, grid)):
             field = layer_field(layer, t, grid, ctx.config.seed)

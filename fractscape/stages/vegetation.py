@@ -104,8 +104,6 @@ class Profile:
         """The variant's parameters adjusted: δ = δ_low + p·(δ_high − δ_low); θ₀ drawn inside the range that
         keeps every angle θ₀ + Δθ ± δ of eq. (8) within theta_range_deg; an arbor's trunk × growth_length
         (the elderly's "tall arbors")."""
-        import dataclasses as dc
-
         delta = params.delta_deg
         if self.perturbation is not None:
             lo, hi = species.delta_deg
@@ -123,7 +121,7 @@ class Profile:
             else:            # the species' own range misses the allowed one: the nearest allowed angle
                 theta0 = float(np.clip(0.5 * (s_lo + s_hi), lo_t, hi_t)) if lo_t <= hi_t else 0.5 * (lo_t + hi_t)
         trunk = self.growth_length if self.growth_length is not None and species.kind == "arbor" else 1.0
-        return dc.replace(params, delta_deg=delta, theta0_deg=theta0, trunk_factor=trunk)
+        return replace(params, delta_deg=delta, theta0_deg=theta0, trunk_factor=trunk)
 
 
 @dataclass
@@ -158,8 +156,6 @@ def zone_species(zone, plant_species) -> list[int]:
 def planting_regions(layout, config, plant_species, grid, tolerance: float = 0.05) -> PlantingRegions:
     from scipy.ndimage import distance_transform_edt
 
-    import dataclasses as dc
-
     names, coverage, species = ["site"], [config.coverage], [list(range(len(plant_species)))]
     cap, reserve = [None], [[]]
     rules = [config]
@@ -175,7 +171,7 @@ def planting_regions(layout, config, plant_species, grid, tolerance: float = 0.0
         cap.append(min(z.coverage_max if z.coverage_max is not None else 1.0, target + tolerance))
         species.append(zone_species(z, plant_species))
         reserve.append(species[-1] if (z.arbor_species is not None or z.shrub_species is not None) else [])
-        rules.append(config if z.flat_shrub_share is None else dc.replace(config, flat_shrub_share=z.flat_shrub_share))
+        rules.append(config if z.flat_shrub_share is None else replace(config, flat_shrub_share=z.flat_shrub_share))
         profile = Profile(theta_range_deg=z.theta_range_deg, perturbation=z.perturbation,
                           growth_length=z.growth_length)
         if profile not in profiles:

@@ -180,7 +180,7 @@ class ZonesStage:
         design = config.design
         grid = ctx.grid
         cell = grid.cell_size_m
-        layout = site_layout(config, grid)
+        layout = ctx.objects.get("layout") or site_layout(config, grid)
         base = ctx.grids["height"]
         zones = layout.zones
 
@@ -191,9 +191,9 @@ class ZonesStage:
         means = [float(base[g].mean()) if g.any() else float(base[m].mean()) if m.any() else float(base.mean())
                  for g, m in zip(ground, layout.inside)]
         pads = []
-        for b in config.buildings:
-            from ..geometry import polygon_mask
+        from ..geometry import polygon_mask
 
+        for b in config.buildings:
             inside = polygon_mask(grid, b.polygon) > 0.5
             level = float(np.median(base[inside])) if inside.any() else float(base.mean())
             pads.append((polygon_mask(grid, b.polygon, feather_m=PAD_BLEND_M), level))
