@@ -4,16 +4,17 @@
     python bench/water_checks.py --quick    # one seed, two targets
     python bench/water_checks.py --timings  # only the cost of the R/S calibration and the nominal-H table
 
-Prints: shoreline targets × seeds at two roughnesses; the ceiling at a finer lattice (detail
-cell/8); the Koch-type prototype docs/water.md mentions; B_H's Hurst by R/S and variogram at its
-nominal H; what the calibration tables cost.
-
-Shorelines around a 700 m² pond outline (roughness 1.8 m) on a 0.5 m grid (detail 0.125 m).
+Prints: shorelines for targets × seeds as the water stage makes them (``fit_shoreline``, default
+roughness, 0.5 m cells) around two outlines; D against the field's H at a fixed band (the two
+regimes of the construction); B_H's Hurst by R/S and variogram at its nominal H; what the
+calibration tables cost.
 """
 
 from __future__ import annotations
 
+import math
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -24,22 +25,51 @@ sys.path.insert(0, str(ROOT))
 from fractscape.analysis.dimension import hurst_from_variogram  # noqa: E402
 from fractscape.analysis.hurst import rescaled_range_hurst  # noqa: E402
 from fractscape.kernels.diamond_square import midpoint_fbm  # noqa: E402
-from fractscape.shoreline import fractal_shoreline  # noqa: E402
+from fractscape.shoreline import (DIMENSION_TOLERANCE, fit_shoreline, fractal_shoreline,  # noqa: E402
+                                  polygon_area, shoreline_detail)
 
-OUTLINE = np.array([[15, 15], [40, 12], [45, 30], [30, 42], [12, 35]], dtype=float)
+#: a 700 m² pentagon on an 80 × 60 m site, and community C's 24 m pond on its 160 × 140 m site
+OUTLINES = {
+    "pentagon 700 m²": (np.array([[15, 15], [40, 12], [45, 30], [30, 42], [12, 35]], dtype=float), (80, 60)),
+    "community C pond": (np.array([[102, 70], [98.5, 78.5], [90, 82], [81.5, 78.5], [78, 70], [81.5, 61.5],
+                                   [90, 58], [98.5, 61.5]], dtype=float), (160, 140)),
+}
+CELL_M = 0.5
 
 
-def shorelines(targets, seeds, roughness_m: float = 1.8) -> None:
-    print(f"roughness {roughness_m} m:")
-    print("| target D | measured D (min–max) | field H | box range m |")
-    print("|---|---|---|---|")
-    for target in targets:
-        runs = [fractal_shoreline(OUTLINE, dimension=target, roughness_m=roughness_m, seed=s, stream=0,
-                                  site_size_m=(80, 60), detail_m=0.125, edge_margin_m=0.75) for s in seeds]
-        d = [r.dimension for r in runs]
-        h = [r.hurst for r in runs]
-        box = runs[0].box_px[0] * runs[0].pixel_m, runs[0].box_px[1] * runs[0].pixel_m
-        print(f"| {target} | {min(d):.3f}–{max(d):.3f} | {min(h):.2f} … {max(h):.2f} | {box[0]:.2f}–{box[1]:.1f} |")
+def shorelines(targets, seeds) -> None:
+    print("| outline | target D | measured D (min–max) | met | band w m | field H | realisation | vertices | s each |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for name, (outline, site) in OUTLINES.items():
+        for target in targets:
+            t0 = time.perf_counter()
+            runs = [fit_shoreline(outline, dimension=target, roughness_m=None, seed=s, stream=0, site_size_m=site,
+                                  cell_size_m=CELL_M, edge_margin_m=1.5 * CELL_M) for s in seeds]
+            each = (time.perf_counter() - t0) / len(runs)
+            d = [r.dimension for r in runs]
+            met = sum(abs(x - target) <= DIMENSION_TOLERANCE for x in d)
+            w = [r.half_width_m for r in runs]
+            h = [r.hurst for r in runs]
+            print(f"| {name} | {target} | {min(d):.3f}–{max(d):.3f} | {met}/{len(runs)} | {min(w):.1f}–{max(w):.1f} "
+                  f"| {min(h):.2f} … {max(h):.2f} | {max(r.realisation for r in runs)} "
+                  f"| {int(np.median([len(r.polygon) for r in runs]))} | {each:.2f} |", flush=True)
+    r = runs[0]
+    print(f"(box range {r.box_px[0]}–{r.box_px[1]} px of {r.pixels}: "
+          f"{r.box_px[0] * r.pixel_m:.2f}–{r.box_px[1] * r.pixel_m:.1f} m for the last row)")
+
+
+def dimension_against_hurst(seeds=(1, 2, 3)) -> None:
+    """One attempt per H (a target of (3 − H)/2 starts there), band w = half the equivalent radius,
+    lattice an eighth of a cell: D(H) for the critical loop."""
+    outline, site = OUTLINES["pentagon 700 m²"]
+    radius = math.sqrt(abs(polygon_area(outline)) / math.pi)
+    print(f"D against the field's H (band w = {0.5 * radius:.1f} m, lattice {shoreline_detail(1.7, CELL_M)} m):")
+    for h in (0.8, 0.6, 0.4, 0.2, 0.0, -0.5, -1.0, -2.0, -3.0):
+        d = [fractal_shoreline(outline, dimension=(3.0 - h) / 2.0, roughness_m=0.5 * radius, seed=s, stream=0,
+                               site_size_m=site, detail_m=shoreline_detail(1.7, CELL_M), edge_margin_m=0.75,
+                               max_iterations=1).dimension for s in seeds]
+        print(f"  H {h:5.2f}: D {np.mean(d):.3f} (seeds {min(d):.3f}–{max(d):.3f}); Kondev–Henley (3 − H)/2 = "
+              f"{min(1.75, (3.0 - h) / 2.0):.3f}" + ("" if h >= 0 else " (H < 0: percolation hull 7/4)"), flush=True)
 
 
 def ripple_hurst(levels: int = 8, seeds=(1, 2, 3)) -> None:
@@ -54,49 +84,6 @@ def ripple_hurst(levels: int = 8, seeds=(1, 2, 3)) -> None:
             vg.append(hurst_from_variogram(f).hurst)
         print(f"B_H target H {h}: R/S calibrated {min(rs):.3f}–{max(rs):.3f}, variogram {min(vg):.3f}–{max(vg):.3f} "
               f"({size}² field, seeds {seeds[0]}–{seeds[-1]})")
-
-
-def finer_lattice() -> None:
-    """The ceiling for D = 1.7 at detail cell/8 (lattice twice as fine, wider box range)."""
-    for detail in (0.125, 0.0625):
-        runs = [fractal_shoreline(OUTLINE, dimension=1.7, roughness_m=4.5, seed=s, stream=0, site_size_m=(80, 60),
-                                  detail_m=detail, edge_margin_m=0.75) for s in (1, 2, 3)]
-        d = [r.dimension for r in runs]
-        print(f"target 1.7, roughness 4.5 m, detail {detail} m ({runs[0].pixels} px, boxes {runs[0].box_px}): "
-              f"D {min(d):.3f}–{max(d):.3f}")
-
-
-def koch_prototype(levels: int = 4) -> None:
-    """A Koch-type replacement (spike angle θ from D = ln 4 / ln(2 + 2cos θ)) on a 24-gon, measured alike;
-    with 30 % of the spikes pointing inward it is no longer simple."""
-    import math
-
-    import shapely
-
-    from fractscape._rng import uniform_py
-    from fractscape.shoreline import shoreline_dimension
-
-    t = np.linspace(0, 2 * np.pi, 24, endpoint=False)
-    circle = np.stack([30 + 12 * np.cos(t), 30 + 12 * np.sin(t)], 1)
-    for target in (1.5, 1.6, 1.7):
-        c = 4 ** (1 / target) / 2 - 1
-        theta = math.acos(c)
-        for inward in (0.0, 0.3):
-            pts = circle
-            for level in range(levels):
-                a, b = pts, np.roll(pts, -1, axis=0)
-                d = b - a
-                length = np.hypot(d[:, 0], d[:, 1])[:, None]
-                tangent = d / length
-                normal = np.stack([tangent[:, 1], -tangent[:, 0]], 1)
-                sign = np.array([-1.0 if uniform_py(1, level, i, 0) < inward else 1.0 for i in range(len(a))])[:, None]
-                s = 1 / (2 + 2 * c)
-                p1 = a + d * s
-                apex = p1 + (tangent * math.cos(theta) + normal * sign * math.sin(theta)) * (length * s)
-                pts = np.stack([a, p1, apex, b - d * s], 1).reshape(-1, 2)
-            dim, _ = shoreline_dimension(pts, pixels=1024, box_px=(4, 128))
-            print(f"Koch prototype D {target}, {int(100 * inward)} % inward: measured {dim:.3f}, "
-                  f"simple {shapely.LinearRing(pts).is_simple}")
 
 
 def timings() -> None:
@@ -119,10 +106,8 @@ if __name__ == "__main__":
         timings()
         sys.exit(0)
     quick = "--quick" in sys.argv[1:]
-    shorelines((1.2, 1.5) if quick else (1.2, 1.3, 1.5, 1.7), (1,) if quick else (1, 2, 3))
+    shorelines((1.2, 1.5) if quick else (1.2, 1.3, 1.5, 1.6, 1.7), (1,) if quick else (1, 2, 3, 4, 5, 6))
     if not quick:
-        shorelines((1.5, 1.7), (1, 2, 3), roughness_m=4.5)
-        finer_lattice()
-        koch_prototype()
+        dimension_against_hurst()
         ripple_hurst()
         timings()

@@ -36,8 +36,8 @@ terrain:
 water:
   # Quality and a natural feel: a pond with a fountain (a dynamic waterscape for the youth grove
   # beside it, paper IV.A.2) in the wetland. The paper tuned Project C's shoreline from D = 1.5 to
-  # 1.7; a simple closed shoreline built as an fBm level set reaches about 1.5 at most
-  # (docs/water.md), so the run warns that 1.7 is missed and reports the D it reached.
+  # 1.7: a frayed, percolation-like edge, the roughest a simple closed shoreline reaches here
+  # (docs/water.md); real ponds measure about 1.2–1.3.
   bodies:
     - name: pond
       outline: [[102, 70], [98.5, 78.5], [90, 82], [81.5, 78.5], [78, 70], [81.5, 61.5], [90, 58], [98.5, 61.5]]

@@ -72,9 +72,10 @@ def vegetation_bytes(config) -> int:
 
 def water_bytes(config) -> int:
     """The shoreline lattice of the largest body (about 10 float grids of (2^L + 1)², L from the
-    body's square over a quarter cell) and the ripple field and water grids."""
-    from .shoreline import MAX_LEVELS, MIN_LEVELS
-    from .stages.water import ROUGHNESS_SHARE
+    body's square, widened by its widest band, over ``shoreline_detail``) and the ripple field and
+    water grids."""
+    from .shoreline import (BAND_SIGMA_SHARE, DEFAULT_ROUGHNESS_SHARE, MAX_LEVELS, MIN_LEVELS, ROUGHNESS_STEPS,
+                            shoreline_detail)
 
     site = config.site
     largest = 0
@@ -86,9 +87,10 @@ def water_bytes(config) -> int:
         else:
             radius = math.sqrt(body.area_m2 / math.pi)
             size = 2 * radius
-        roughness = body.roughness_m or ROUGHNESS_SHARE * radius
-        side = size + 6 * roughness
-        levels = min(MAX_LEVELS, max(MIN_LEVELS, math.ceil(math.log2(side / (site.cell_size_m / 4)))))
+        band = body.roughness_m or ROUGHNESS_STEPS[-1] * DEFAULT_ROUGHNESS_SHARE * radius
+        side = size + 2 * band * (1 + 3 * BAND_SIGMA_SHARE)
+        detail = shoreline_detail(body.dimension, site.cell_size_m)
+        levels = min(MAX_LEVELS, max(MIN_LEVELS, math.ceil(math.log2(side / detail))))
         largest = max(largest, ((1 << levels) + 1) ** 2 * 8 * 10)
     ripple_side = (1 << max(1, math.ceil(math.log2(max(site.rows, site.columns))))) + 1
     return largest + ripple_side ** 2 * 8 * 2 + site.rows * site.columns * 8 * 6

@@ -1,21 +1,20 @@
 """Natural shorelines of a target fractal dimension (paper II.D, eq. (12)–(13)).
 
-Displacing an outline's vertices by midpoint displacement cannot reach D ≥ 1.5 without
-the curve crossing itself; a construction that is simple by design is the level set
+Displacing an outline's vertices by midpoint displacement cannot reach D ≥ 1.5 without the
+curve crossing itself; a construction that is simple by design is a level set. The shoreline is
+the outermost loop about the outline of
 
-    F(x, y) = s(x, y) + σ · B_H(x, y),      shoreline = {F = 0}
+    F(x, y) = b_w(s(x, y)) + σ · B_H(x, y),      b_w(s) = sign(s) · max(|s| − w, 0),
 
-of the signed distance s to the outline (negative inside) plus σ (``roughness_m``) times a
-fractional Brownian field B_H of unit standard deviation (midpoint displacement, eq. (12)).
-The whole level set of an fBm surface (every island and lake) has dimension 2 − H, but one
-contour loop, which a shoreline is, has D = (3 − H)/2 (Kondev & Henley 1995), and 1 at
-scales where the ramp s dominates; so H is iterated (secant steps inside a bracket, from
-H = 3 − 2D, and below 0, where the displacement grows at finer levels) until the measured D
-(eq. (13), box counting on the vector shoreline drawn at ``pixels`` across) is within the
-tolerance of the target, or stops rising. Measured here, a loop saturates near D ≈ 1.5:
-targets above that are not reachable by a simple closed curve built this way (docs/water.md). The contour of a continuous field at a regular value is a simple closed
-curve; the outermost one around the outline is kept (islands and detached pools are
-dropped), and ``shapely`` confirms it is simple.
+s the signed distance to the outline (negative inside), B_H a midpoint field (eq. (12)) with
+successive random additions. Within the band |s| < w the loop is a critical contour loop of B_H,
+whose dimension is (3 − H)/2 for 0 ≤ H ≤ 1 (Kondev & Henley 1995) and, as B_H tends to white
+noise for H < 0, the percolation hull's 7/4 (Sapoval, Rosso & Gouyet 1985); the ramp beyond
+holds it near the outline. Without the band (the plain s + σB_H) the ramp picks the loop's side
+at every scale above σ and D stays below about 1.5. H is iterated until the measured D (box
+counting on the vector shoreline, eq. (13)) is within tolerance; ``fit_shoreline`` widens the
+band and tries other realisations when it is not (docs/water.md). The contour of a continuous
+field at a regular value is a simple closed curve; ``shapely`` confirms it.
 """
 
 from __future__ import annotations
@@ -35,6 +34,22 @@ BOX_MIN_PX = 4
 SHORELINE_PIXELS = 1024
 BOX_RANGE_PX = (4, 128)
 DIMENSION_TOLERANCE = 0.05
+#: the band's half-width w is at most this share of the outline's inradius (the loop needs a wet core)
+MAX_BAND_SHARE = 0.6
+#: a disc of this share of the inradius about the outline's pole is always water
+CORE_SHARE = 0.25
+#: σ, the field's amplitude, is this share of w: how far the loop leaks beyond the band
+BAND_SIGMA_SHARE = 0.5
+#: default roughness_m: this share of the outline's equivalent radius √(area/π)
+DEFAULT_ROUGHNESS_SHARE = 0.2
+#: with the default roughness, a target not reached is tried again with the band this many times wider
+ROUGHNESS_STEPS = (1.0, 1.6, 2.5)
+#: then this many realisations of the field at the widest band
+REALISATIONS = 3
+#: targets above this get a lattice twice as fine (``shoreline_detail``)
+FINE_DETAIL_ABOVE = 1.5
+#: H is searched in this bracket: below 0 the field is no longer fBm and tends to white noise
+HURST_BRACKET = (-3.0, 0.98)
 
 
 @dataclass
@@ -48,6 +63,10 @@ class Shoreline:
     box_px: tuple = BOX_RANGE_PX
     pixels: int = SHORELINE_PIXELS
     pixel_m: float = 0.0
+    half_width_m: float = 0.0    # w, the band's half-width
+    sigma_m: float = 0.0         # σ, the field's amplitude
+    realisation: int = 0         # which realisation of the field ``fit_shoreline`` kept (0: the first)
+    roughness_m: float = 0.0     # the roughness asked for (before the band's clamp)
 
     @property
     def area_m2(self) -> float:
@@ -140,11 +159,37 @@ def simple_part(ring: np.ndarray) -> np.ndarray | None:
     return exterior if polygon_area(exterior) > 0 else exterior[::-1]
 
 
+def shoreline_detail(dimension: float, cell_size_m: float) -> float:
+    """The lattice spacing asked of the shoreline field: a quarter of the site's cell, an eighth for
+    targets above 1.5 (a critical loop needs more scales below the band to show D near 7/4)."""
+    return cell_size_m / (8.0 if dimension > FINE_DETAIL_ABOVE else 4.0)
+
+
+def band_profile(signed: np.ndarray, half_width_m: float) -> np.ndarray:
+    """b_w(s) = sign(s)·max(|s| − w, 0): zero within ``half_width_m`` of the outline, the signed
+    distance's slope of 1 beyond it (the critical band of the shoreline field)."""
+    return np.sign(signed) * np.maximum(np.abs(signed) - half_width_m, 0.0)
+
+
 def fractal_shoreline(outline, *, dimension: float, roughness_m: float, seed: int, stream: int,
                       site_size_m: tuple[float, float], detail_m: float, edge_margin_m: float = 0.0,
                       form: str = "standard",
-                      tolerance: float = DIMENSION_TOLERANCE, max_iterations: int = 10) -> Shoreline:
+                      tolerance: float = DIMENSION_TOLERANCE, max_iterations: int = 12) -> Shoreline:
     """A simple closed shoreline around ``outline`` (site metres) with box dimension ≈ ``dimension``.
+
+    The shoreline is the outermost loop around the outline of {F = 0},
+
+        F(x, y) = b_w(s(x, y)) + σ · B_H(x, y),   b_w(s) = sign(s)·max(|s| − w, 0),
+
+    s the signed distance to the outline (negative inside), w = ``roughness_m`` (at most
+    0.6 of the outline's inradius) the half-width of a band in which F is the fBm field alone,
+    σ = w/2, and B_H a midpoint field (eq. (12)) with successive random additions, unit standard
+    deviation. Inside the band the loop is a critical contour loop of B_H: D = (3 − H)/2 for
+    0 ≤ H ≤ 1 (Kondev & Henley 1995), and for H < 0, as B_H tends to white noise, the hull of
+    critical percolation, D → 7/4 (Sapoval, Rosso & Gouyet 1985); beyond the band the ramp holds
+    it within about w + 2σ of the outline. H is iterated (from H = 3 − 2D, secant steps inside a
+    bracket [−3, 0.98]) until the measured D (eq. (13), box counting on the vector shoreline drawn
+    over 2^L pixels) is within ``tolerance``, or stops rising (docs/water.md).
 
     The shoreline stays ``edge_margin_m`` (and at least one lattice spacing) inside the site
     (``site_size_m`` = width, depth). Raises ValueError if no closed shoreline around the outline exists (an outline too
@@ -156,32 +201,42 @@ def fractal_shoreline(outline, *, dimension: float, roughness_m: float, seed: in
     from .kernels.polygon import polygon_inside_and_distance
 
     outline = np.asarray(outline, dtype=np.float64)
-    margin = 3.0 * roughness_m + 1e-9
+    shape_outline = shapely.Polygon(outline)
+    pole, inradius = _pole(shape_outline)
+    half_width = min(float(roughness_m), MAX_BAND_SHARE * inradius)
+    sigma = BAND_SIGMA_SHARE * half_width
+    margin = half_width + 3.0 * sigma + 1e-9
     side = float(max(outline.max(axis=0) - outline.min(axis=0))) + 2 * margin
-    # the field resolves ``detail_m`` (the site's cell / 4): the shoreline's detail is what the grid sees
+    # the field resolves ``detail_m``: the shoreline's detail is what the lattice sees
     levels = int(min(MAX_LEVELS, max(MIN_LEVELS, math.ceil(math.log2(side / detail_m)))))
     (x0, y0), spacing, n = _square_frame(outline, margin, levels)
     pixels = 1 << levels
     box_px = (BOX_MIN_PX, max(2 * BOX_MIN_PX, pixels // 8))
-    shifted = outline - [x0, y0]
-    inside, distance = polygon_inside_and_distance((n, n), spacing, [tuple(p) for p in shifted])
-    signed = np.where(inside, -distance, distance)
+    inside, distance = polygon_inside_and_distance((n, n), spacing, [tuple(p) for p in outline - [x0, y0]])
+    ramp = band_profile(np.where(inside, -distance, distance), half_width)
+    del inside, distance
     xs = x0 + (np.arange(n) + 0.5) * spacing
     ys = y0 + n * spacing - (np.arange(n) + 0.5) * spacing           # row 0 north
-    gx, gy = np.meshgrid(xs, ys)
+    gx, gy = xs[None, :], ys[:, None]
+    # a wet core: F < 0 on a disc about the pole, so some loop always encloses it
+    core = np.hypot(gx - pole[0], gy - pole[1]) - CORE_SHARE * inradius
     width, depth = site_size_m
     # positive (dry) within one spacing of the site's edge and of the lattice's border, so the
     # shoreline stays on the site and is always a closed loop
     side_m = n * spacing
-    edge = np.minimum.reduce([np.minimum.reduce([gx, width - gx, gy, depth - gy]) - edge_margin_m,
-                              np.minimum.reduce([gx - x0, x0 + side_m - gx, gy - y0, y0 + side_m - gy]) - spacing])
-    centroid = np.asarray(shapely.Polygon(outline).representative_point().coords[0])   # inside, even for a U
+    to_site_edge = np.minimum(np.minimum(gx, width - gx), np.minimum(gy, depth - gy)) - edge_margin_m
+    to_lattice_edge = np.minimum(np.minimum(gx - x0, x0 + side_m - gx), np.minimum(gy - y0, y0 + side_m - gy)) - spacing
+    edge = np.minimum(to_site_edge, to_lattice_edge)
+    del to_site_edge, to_lattice_edge
 
     def attempt(hurst: float):
-        b = midpoint_fbm(levels, hurst=hurst, seed=seed, stream=stream, form=form)
-        b = (b - b.mean()) / (b.std() or 1.0)
-        f = np.maximum(signed + roughness_m * b, -edge)
-        ring = _outer_contour(xs, ys, f, centroid)
+        b = midpoint_fbm(levels, hurst=hurst, seed=seed, stream=stream, form=form, additions=True)
+        b -= b.mean()
+        b *= sigma / (b.std() or 1.0)
+        b += ramp
+        np.minimum(b, core, out=b)
+        np.maximum(b, -edge, out=b)
+        ring = _outer_contour(xs, ys, b, pole)
         if ring is None:
             return None, float("nan"), float("nan")
         if not shapely.Polygon(ring).is_valid:
@@ -195,17 +250,17 @@ def fractal_shoreline(outline, *, dimension: float, roughness_m: float, seed: in
 
     history = []
     best = None
-    lo_h, hi_h = -0.95, 0.98                 # D(H) falls as H rises
-    h = min(hi_h, max(lo_h, 3.0 - 2.0 * dimension))     # one contour loop: D = (3 − H)/2
+    lo_h, hi_h = HURST_BRACKET                 # D(H) falls as H rises
+    h = min(hi_h, max(lo_h, 3.0 - 2.0 * dimension))     # a critical contour loop: D = (3 − H)/2
     prev = None
-    for it in range(1, max_iterations + 1):
+    for _ in range(max_iterations):
         ring, d, r2 = attempt(h)
         if ring is None:
             h = 0.5 * (h + hi_h)             # no usable loop at this H: try a smoother field
             continue
         history.append((h, d))
         if best is None or abs(d - dimension) < abs(best[2] - dimension):
-            best = (ring, h, d, r2, it)
+            best = (ring, h, d, r2)
         if abs(d - dimension) <= 0.4 * tolerance:
             break
         if len(history) >= 3 and max(x[1] for x in history[-3:]) - min(x[1] for x in history[-3:]) < 0.01:
@@ -224,9 +279,50 @@ def fractal_shoreline(outline, *, dimension: float, roughness_m: float, seed: in
         h = h_next
     if best is None:
         raise ValueError("no closed shoreline encloses the outline; lower roughness_m or enlarge the outline")
-    ring, h, d, r2, it = best
+    ring, h, d, r2 = best
     return Shoreline(polygon=ring, hurst=h, dimension=d, r2=r2, iterations=len(history), history=history,
-                     box_px=box_px, pixels=pixels, pixel_m=_extent(ring) / (pixels - 1))
+                     box_px=box_px, pixels=pixels, pixel_m=_extent(ring) / (pixels - 1),
+                     half_width_m=half_width, sigma_m=sigma, roughness_m=float(roughness_m))
+
+
+def fit_shoreline(outline, *, dimension: float, roughness_m: float | None, seed: int, stream: int,
+                  site_size_m: tuple[float, float], cell_size_m: float, edge_margin_m: float = 0.0,
+                  form: str = "standard", tolerance: float = DIMENSION_TOLERANCE) -> Shoreline:
+    """``fractal_shoreline`` on a lattice of ``shoreline_detail`` for a site cell, as the water stage uses it.
+
+    With ``roughness_m`` None the band starts at DEFAULT_ROUGHNESS_SHARE of the outline's equivalent
+    radius; a target not met is tried again with the band widened (ROUGHNESS_STEPS), then with other
+    realisations of the field at the widest (REALISATIONS: D scatters by about ±0.03 between them),
+    keeping the closest. A given ``roughness_m`` is used as it is, once.
+    """
+    from ._rng import derive_seed
+
+    outline = np.asarray(outline, dtype=np.float64)
+    if roughness_m is None:
+        base = DEFAULT_ROUGHNESS_SHARE * math.sqrt(abs(polygon_area(outline)) / math.pi)
+        steps = [(f, 0) for f in ROUGHNESS_STEPS] + [(ROUGHNESS_STEPS[-1], k) for k in range(1, REALISATIONS)]
+    else:
+        base, steps = float(roughness_m), [(1.0, 0)]
+    best = None
+    for factor, realisation in steps:
+        shore = fractal_shoreline(outline, dimension=dimension, roughness_m=base * factor,
+                                  seed=seed if realisation == 0 else derive_seed(seed, realisation), stream=stream,
+                                  site_size_m=site_size_m, detail_m=shoreline_detail(dimension, cell_size_m),
+                                  edge_margin_m=edge_margin_m, form=form, tolerance=tolerance)
+        shore.realisation = realisation
+        if best is None or abs(shore.dimension - dimension) < abs(best.dimension - dimension):
+            best = shore
+        if abs(shore.dimension - dimension) <= tolerance or shore.dimension > dimension:
+            break
+    return best
+
+
+def _pole(polygon) -> tuple[np.ndarray, float]:
+    """The centre and radius of the largest disc inside ``polygon`` (shapely's pole of inaccessibility)."""
+    from shapely.ops import polylabel
+
+    pole = polylabel(polygon, tolerance=max(1e-3, 0.01 * math.sqrt(polygon.area)))
+    return np.asarray(pole.coords[0]), float(polygon.exterior.distance(pole))
 
 
 def basin_outline(height: np.ndarray, cell_size_m: float, area_m2: float, *, margin_m: float,

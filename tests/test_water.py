@@ -17,7 +17,7 @@ from fractscape.kernels.diamond_square import midpoint_fbm
 from fractscape.kernels.ripple import ripple_frame
 from fractscape.lsystem import PLANAR, LSystem, interpret_many
 from fractscape.pipeline import Context
-from fractscape.shoreline import fractal_shoreline, shoreline_dimension
+from fractscape.shoreline import fractal_shoreline, shoreline_detail, shoreline_dimension
 from fractscape.stages.water import WaterStage, carve, shore_ring
 from tests.conftest import generate_once, gltf_validator
 
@@ -33,30 +33,63 @@ def test_box_counting_reads_one_on_a_line_and_log4_log3_on_the_koch_curve():
     assert d == pytest.approx(math.log(4) / math.log(3), abs=0.05)
 
 
-@pytest.mark.parametrize("target", [1.2, 1.3])
+@pytest.mark.parametrize("target", [1.2, 1.3, 1.5])
 @pytest.mark.parametrize("seed", [1, 2, 3])
 def test_shorelines_meet_their_target_dimension_and_are_simple(target, seed):
-    s = fractal_shoreline(OUTLINE, dimension=target, roughness_m=1.5, seed=seed, stream=0, site_size_m=(40, 30),
-                          detail_m=0.125)
+    s = fractal_shoreline(OUTLINE, dimension=target, roughness_m=1.5, seed=seed, stream=0,
+                          site_size_m=(40, 30), detail_m=shoreline_detail(target, 0.5), edge_margin_m=0.75)
     assert abs(s.dimension - target) <= 0.05 and s.r2 > 0.99
+    assert_simple_and_on_site(s)
+
+
+def test_the_papers_1_7_is_reached_on_average_and_each_field_comes_close():
+    """1.7 is the critical-percolation end of the construction (7/4 asymptotically): with a band half
+    the outline's equivalent radius on an eighth of a cell, fields scatter by about ±0.03 about 1.68;
+    the stage keeps trying realisations until one is within ±0.05."""
+    radius = math.sqrt(shapely.Polygon(OUTLINE).area / math.pi)
+    runs = [fractal_shoreline(OUTLINE, dimension=1.7, roughness_m=0.5 * radius, seed=seed, stream=0,
+                              site_size_m=(40, 30), detail_m=shoreline_detail(1.7, 0.5), edge_margin_m=0.75)
+            for seed in (1, 2, 3, 4)]
+    assert all(s.dimension > 1.6 and s.r2 > 0.99 for s in runs)
+    assert abs(np.mean([s.dimension for s in runs]) - 1.7) <= 0.05
+    assert sum(abs(s.dimension - 1.7) <= 0.05 for s in runs) >= 3
+    for s in runs:
+        assert_simple_and_on_site(s)
+
+
+def assert_simple_and_on_site(s):
     ring = shapely.Polygon(s.polygon)
     assert ring.is_valid and shapely.LinearRing(s.polygon).is_simple
-    assert s.polygon[:, 0].min() > 0 and s.polygon[:, 0].max() < 40 and s.polygon[:, 1].max() < 30
+    lo, hi = s.polygon.min(axis=0), s.polygon.max(axis=0)
+    assert lo.min() >= 0.75 - 1e-9 and hi[0] <= 40 - 0.75 + 1e-9 and hi[1] <= 30 - 0.75 + 1e-9
+    # the shoreline wanders within the band (w = roughness, clamped) plus the field's reach beyond it
+    assert ring.hausdorff_distance(shapely.Polygon(OUTLINE)) < s.half_width_m + 4 * s.sigma_m
 
 
-def test_higher_targets_saturate_and_say_so():
-    """One contour loop of a Gaussian field has D ≤ (3 − H)/2 (Kondev & Henley 1995): the paper's
-    1.7 is out of reach of a simple closed shoreline built this way (docs/water.md)."""
-    s = fractal_shoreline(OUTLINE, dimension=1.7, roughness_m=1.5, seed=1, stream=0, site_size_m=(40, 30),
-                          detail_m=0.125)
-    assert 1.3 < s.dimension < 1.6 and s.hurst < 0.2
-    assert shapely.Polygon(s.polygon).is_valid
-    ctx = water_stage_on(flat_height(), "    - {outline: [[10, 8], [30, 7], [34, 18], [24, 25], [9, 20]], "
-                                         "dimension: 1.7}\n")
+def test_shoreline_dimension_rises_as_the_field_roughens_towards_white_noise():
+    """D(H) falls as H rises: (3 − H)/2 for a critical loop of fBm, towards the percolation hull's
+    7/4 below H = 0; the iteration relies on it."""
+    radius = math.sqrt(shapely.Polygon(OUTLINE).area / math.pi)
+    reached = [fractal_shoreline(OUTLINE, dimension=d, roughness_m=0.5 * radius, seed=4, stream=0,
+                                 site_size_m=(40, 30), detail_m=0.125).dimension for d in (1.2, 1.4, 1.6)]
+    assert reached == sorted(reached)
+    assert midpoint_fbm(5, hurst=-3.0, seed=1, additions=True).std() > 0
+    with pytest.raises(ValueError, match="hurst"):
+        midpoint_fbm(5, hurst=-3.5, seed=1)
+
+
+def test_a_target_the_given_roughness_cannot_reach_warns_and_the_default_retries():
+    """A band too narrow for 1.7 (an explicit roughness_m is not retried) misses and says so; with
+    the default roughness the stage widens the band until 1.7 is met."""
+    outline = "[[10, 8], [30, 7], [34, 18], [24, 25], [9, 20]]"
+    ctx = water_stage_on(flat_height(), f"    - {{outline: {outline}, dimension: 1.7, roughness_m: 0.3}}\n")
     body = ctx.metrics["water"]["bodies"][0]
-    assert not body["shoreline"]["met"] and body["shoreline"]["dimension"] > 1.35
-    assert body["shoreline"]["roughness_m"] > 0.2 * math.sqrt(shapely.Polygon(OUTLINE).area / math.pi)  # retried
-    assert any("misses the target 1.7" in w and "reaches about 1.5 at most" in w for w in ctx.warnings)
+    assert not body["shoreline"]["met"] and body["shoreline"]["dimension"] < 1.65
+    assert any("misses the target 1.7" in w and "roughness_m" in w for w in ctx.warnings)
+    ctx = water_stage_on(flat_height(), f"    - {{outline: {outline}, dimension: 1.7}}\n")
+    body = ctx.metrics["water"]["bodies"][0]
+    assert body["shoreline"]["met"] and body["shoreline"]["image_px"] >= 512
+    assert not any("misses the target" in w for w in ctx.warnings)
 
 
 def flat_height(rows=60, cols=80):

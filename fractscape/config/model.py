@@ -456,13 +456,15 @@ class WaterBodyConfig:
         "float", "Automatic placement: a basin of about this area at the lowest ground of the site "
         "(only without outline).", default=None, nullable=True, unit="m²", exclusive_minimum=0.0)
     dimension: float = option(
-        "float", "Target box-counting dimension D of the shoreline (eq. (13)); met within ±0.05 up to "
-        "about 1.5 (docs/water.md). Default: a natural shoreline; the paper uses 1.5–1.7.",
+        "float", "Target box-counting dimension D of the shoreline (eq. (13)), met within ±0.05 "
+        "(docs/water.md). Default: a natural shoreline; the paper uses 1.5–1.7.",
         default=1.3, minimum=1.1, maximum=1.7, recommended=(1.2, 1.7),
         source="paper II.D: 1.5–1.7 (Project C: 1.5 → 1.7); real shorelines measure about 1.2–1.3")
     roughness_m: float = option(
-        "float", "How far the shoreline may wander from the outline: the fBm amplitude added to the "
-        "signed distance. Null: 20 % of the outline's equivalent radius.", default=None, nullable=True,
+        "float", "How far the shoreline may wander from the outline: the half-width of the band about "
+        "it in which the shoreline is a contour of the fBm field alone (at most 0.6 of the outline's "
+        "inradius). Null: 20 % of the outline's equivalent radius, widened to 32 % and 50 % if the "
+        "target is not met.", default=None, nullable=True,
         unit="m", exclusive_minimum=0.0, maximum=1000.0)
     level_m: float = option(
         "float", "Water level. Null: the median ground height on the shoreline minus the middle of bank_m.",

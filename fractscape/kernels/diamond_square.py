@@ -85,6 +85,17 @@ def _square_step(lattice, step, amplitude, seed, stream, normal, pairs):
 
 
 @kernel(parallel=True)
+def _add_to_old_points(lattice, step, amplitude, seed, stream, level):
+    """Successive random additions: every point already on the lattice (spacing ``step``) gets a
+    level-``level`` deviate too, keyed by (i + level·2²¹, j) so it is not the point's own."""
+    shift = level << 21
+    for a in prange((lattice.shape[0] - 1) // step + 1):
+        i = a * step
+        for j in range(0, lattice.shape[1], step):
+            lattice[i, j] += amplitude * gaussian(seed, stream, i + shift, j)
+
+
+@kernel(parallel=True)
 def _bilinear_sample(lattice, out, row0, col0, rows_total, cell, spacing, lo, inv_range):
     """Sample the lattice (point (i, j) at x = j·s, y = depth − i·s) at cell centres, map to [0, 1]."""
     depth = rows_total * cell
@@ -140,21 +151,26 @@ def diamond_square_lattice(squares_rc: tuple[int, int], levels: int, *, roughnes
     return _refine(squares_rc, levels, roughness, seed, stream, normal=False, pairs=False)
 
 
-def _refine(squares_rc, levels: int, roughness: float, seed: int, stream: int, *, normal: bool, pairs: bool):
+def _refine(squares_rc, levels: int, roughness: float, seed: int, stream: int, *, normal: bool, pairs: bool,
+            additions: bool = False):
     step = 1 << levels
     lattice = np.zeros((squares_rc[0] * step + 1, squares_rc[1] * step + 1), dtype=np.float64)
     _corners(lattice, step, seed, stream, normal)
     amplitude = 1.0
+    level = 0
     while step > 1:
         amplitude *= roughness
+        level += 1
         _diamond_step(lattice, step, amplitude, seed, stream, normal, pairs)
         _square_step(lattice, step, amplitude, seed, stream, normal, pairs)
+        if additions:
+            _add_to_old_points(lattice, step, amplitude, seed, stream, level)
         step //= 2
     return lattice
 
 
 def midpoint_fbm(levels: int, *, hurst: float, seed: int, stream: int = 0, form: str = "standard",
-                 squares_rc: tuple[int, int] = (1, 1)) -> np.ndarray:
+                 squares_rc: tuple[int, int] = (1, 1), additions: bool = False) -> np.ndarray:
     """A 2-D fractional Brownian field B_H by midpoint displacement (paper eq. (12)), raw lattice.
 
     Shape (K_r·2^L + 1, K_c·2^L + 1). Corners are N(0, 1); at level k = 1 … L every new
@@ -162,10 +178,10 @@ def midpoint_fbm(levels: int, *, hurst: float, seed: int, stream: int = 0, form:
 
     Parameters
     ----------
-    hurst : float in (−1, 1)
+    hurst : float in [−3, 1)
         H > 0 gives fBm (larger is smoother); H ≤ 0 is no longer fBm: the displacement grows
-        at finer levels and the field tends to white noise (used for shorelines above D ≈ 1.45,
-        docs/water.md).
+        at finer levels and, with ``additions``, the field tends to white noise (the shorelines
+        above D ≈ 1.5 use it, docs/water.md).
     form : {"standard", "paper"}
         ``standard``: the mean of the 4 (diamond) or 2–4 (square) neighbours, the usual
         midpoint displacement, whose field has Hurst exponent H. ``paper``: eq. (12) as
@@ -173,12 +189,20 @@ def midpoint_fbm(levels: int, *, hurst: float, seed: int, stream: int = 0, form:
         the square centres, the edge's two ends for the edge midpoints). Its 1/√2 is not a
         mean: the pair's sum keeps √2 of their common part, so coarse structure grows by
         √2 at every level (docs/water.md).
+    additions : bool
+        Successive random additions (Voss; Saupe's ``MidPointFM2D(…, addition)`` in *The Science
+        of Fractal Images*, 1988, ch. 2): at every level the points already on the lattice get a
+        deviate of the level's amplitude too, not only the new ones. The field is then more nearly
+        stationary, and as H falls below 0 every point's variance comes from the finest levels alike,
+        so it tends to white noise; without additions the older points keep their smaller coarse
+        deviates.
     """
-    if not -1.0 < hurst < 1.0:
-        raise ValueError(f"hurst must be in (−1, 1), got {hurst!r}")
+    if not -3.0 <= hurst < 1.0:
+        raise ValueError(f"hurst must be in [−3, 1), got {hurst!r}")
     if form not in ("standard", "paper"):
         raise ValueError(f"form must be 'standard' or 'paper', got {form!r}")
-    return _refine(squares_rc, int(levels), 2.0 ** -hurst, seed, stream, normal=True, pairs=form == "paper")
+    return _refine(squares_rc, int(levels), 2.0 ** -hurst, seed, stream, normal=True, pairs=form == "paper",
+                   additions=bool(additions))
 
 
 def diamond_square(shape: tuple[int, int], *, cell_size_m: float, wavelength_m: float, roughness: float,

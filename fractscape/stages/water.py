@@ -26,10 +26,6 @@ import numpy as np
 from .._rng import derive_seed
 
 BANK_BLEND_M = 3.0
-#: default roughness_m: this share of the outline's equivalent radius √(area/π)
-ROUGHNESS_SHARE = 0.2
-#: with the default roughness, a target not reached is tried again this many times rougher
-ROUGHNESS_STEPS = (1.0, 1.6, 2.5)
 #: ground moved by more than this (or water this much deeper than depth_m) warns: a far-off level
 LEVEE_WARN_M = 1.5
 RS_LINES = 128          # rows + columns of B_H whose increments the R/S check reads
@@ -136,26 +132,6 @@ class WaterStage:
     def enabled(self, config) -> bool:
         return bool(config.water.bodies)
 
-    @staticmethod
-    def _shoreline(ctx, index: int, body, outline, roughness: float):
-        """The shoreline and the roughness used: with the default roughness, a target the field cannot
-        reach is retried with a rougher one (ROUGHNESS_STEPS), keeping the closest."""
-        from ..shoreline import DIMENSION_TOLERANCE, fractal_shoreline
-
-        grid = ctx.grid
-        steps = (1.0,) if body.roughness_m is not None else ROUGHNESS_STEPS
-        best = None
-        for factor in steps:
-            shore = fractal_shoreline(outline, dimension=body.dimension, roughness_m=roughness * factor,
-                                      seed=derive_seed(ctx.config.seed, 0x3A7E, index), stream=index,
-                                      site_size_m=(grid.width_m, grid.depth_m), detail_m=grid.cell_size_m / 4,
-                                      edge_margin_m=1.5 * grid.cell_size_m, form=ctx.config.water.midpoint)
-            if best is None or abs(shore.dimension - body.dimension) < abs(best[0].dimension - body.dimension):
-                best = (shore, roughness * factor)
-            if abs(shore.dimension - body.dimension) <= DIMENSION_TOLERANCE or shore.dimension > body.dimension:
-                break
-        return best
-
     def run(self, ctx) -> None:
         from ..analysis.dimension import hurst_from_variogram
         from ..analysis.hurst import rescaled_range_hurst
@@ -164,7 +140,7 @@ class WaterStage:
         from ..kernels.diamond_square import midpoint_fbm
         from ..kernels.noise import fractal_noise
         from ..kernels.slope import slope_deg
-        from ..shoreline import DIMENSION_TOLERANCE, basin_outline, polygon_area
+        from ..shoreline import DEFAULT_ROUGHNESS_SHARE, DIMENSION_TOLERANCE, basin_outline, fit_shoreline
 
         config = ctx.config.water
         grid = ctx.grid
@@ -182,14 +158,15 @@ class WaterStage:
                 outline = np.asarray(body.outline, dtype=np.float64)
             else:
                 radius = math.sqrt(body.area_m2 / math.pi)
-                rough = body.roughness_m or ROUGHNESS_SHARE * radius
+                rough = body.roughness_m or DEFAULT_ROUGHNESS_SHARE * radius
                 layout = ctx.objects.get("layout")
                 avoid = mask_all if layout is None else mask_all | layout.no_water
                 outline = basin_outline(height, cell, body.area_m2, margin_m=3.0 * rough, avoid=avoid)
-            equivalent_r = math.sqrt(abs(polygon_area(outline)) / math.pi)
-            roughness = body.roughness_m or ROUGHNESS_SHARE * equivalent_r
             try:
-                shore, roughness = self._shoreline(ctx, index, body, outline, roughness)
+                shore = fit_shoreline(outline, dimension=body.dimension, roughness_m=body.roughness_m,
+                                      seed=derive_seed(ctx.config.seed, 0x3A7E, index), stream=index,
+                                      site_size_m=(grid.width_m, grid.depth_m), cell_size_m=cell,
+                                      edge_margin_m=1.5 * cell, form=config.midpoint)
                 water = cells_inside(shore.polygon, grid)
                 if (water & mask_all).any():
                     raise ValueError("its shoreline overlaps an earlier water body's; move it or merge the two")
@@ -211,8 +188,8 @@ class WaterStage:
             if abs(shore.dimension - body.dimension) > DIMENSION_TOLERANCE:
                 ctx.warnings.append(
                     f"water body {name!r}: shoreline dimension {shore.dimension:.3f} misses the target "
-                    f"{body.dimension:g} by more than ±{DIMENSION_TOLERANCE:g}: a simple closed shoreline built "
-                    "as an fBm level set reaches about 1.5 at most (docs/water.md)")
+                    f"{body.dimension:g} by more than ±{DIMENSION_TOLERANCE:g} (docs/water.md: about 1.68 is the most "
+                    "a shoreline reaches on this lattice; a larger roughness_m widens the band it may fill)")
             bank = height[ring] - level
             ok = (bank >= body.bank_m[0] - 1e-9) & (bank <= body.bank_m[1] + 1e-9)
             a = body.amplitude_m if body.amplitude_m is not None else float(np.mean(RIPPLE_RANGES[body.kind]["amplitude_m"]))
@@ -236,10 +213,11 @@ class WaterStage:
                 "shoreline": {"target_dimension": body.dimension, "dimension": shore.dimension, "r2": shore.r2,
                               "met": bool(abs(shore.dimension - body.dimension) <= DIMENSION_TOLERANCE),
                               "tolerance": DIMENSION_TOLERANCE, "field_hurst": shore.hurst,
-                              "iterations": shore.iterations, "box_px": list(shore.box_px),
+                              "iterations": shore.iterations, "realisation": shore.realisation,
+                              "band_half_width_m": shore.half_width_m, "field_sigma_m": shore.sigma_m, "box_px": list(shore.box_px),
                               "box_m": [shore.box_px[0] * shore.pixel_m, shore.box_px[1] * shore.pixel_m],
                               "image_px": shore.pixels, "vertices": int(len(shore.polygon)),
-                              "roughness_m": roughness, "midpoint": config.midpoint},
+                              "roughness_m": shore.roughness_m, "midpoint": config.midpoint},
                 "bank": {"range_m": list(body.bank_m), "cells": int(ring.sum()),
                          "share_within": float(ok.mean()) if ok.size else 1.0,
                          "min_m": float(bank.min()) if bank.size else None,
