@@ -14,6 +14,9 @@ ZONE_COLOURS = {"leisure": "#e69f00", "ecological": "#009e73", "social": "#cc79a
 # Hatches by population group (no hatch: everyone).
 GROUP_HATCHES = {"children": "..", "elderly": "////", "youth": "xx"}
 WATER_COLOUR, WATER_EDGE = "#3b7fb0", "#1d4766"
+#: shorelines are drawn simplified to this share of the site's longer side (about a screen pixel):
+#: a D = 1.7 shoreline's 86,000 vertices would otherwise draw its edge as a dark smudge
+PREVIEW_DETAIL = 0.002
 BUILDING_COLOUR, BUILDING_EDGE = "#8c8c8c", "#262626"
 PATH_COLOUR = "#b9894a"
 HARD_COLOUR, HARD_EDGE = "#e3ddd0", "#6b6358"
@@ -155,6 +158,16 @@ def _keep_labels_inside(fig, ax, labels, fixed=()) -> None:
         placed.append(box.translated(dx, dy))
 
 
+def _drawn_at(ring, tolerance: float):
+    """``ring`` simplified (Douglas–Peucker, shapely) to ``tolerance`` for drawing."""
+    import shapely
+
+    simple = shapely.Polygon(ring).simplify(tolerance, preserve_topology=True)
+    if simple.is_empty or not isinstance(simple, shapely.Polygon):
+        return np.asarray(ring)
+    return np.asarray(simple.exterior.coords)
+
+
 def _preview_figure(*, height: np.ndarray, classes: np.ndarray, class_labels: list[str],
                     class_colours: list[str], cell_size_m: float, title: str, subtitle: str = "",
                     vertical_exaggeration: float = 2.0, plants: dict | None = None, water: list | None = None,
@@ -248,9 +261,10 @@ def _preview_figure(*, height: np.ndarray, classes: np.ndarray, class_labels: li
         overlay[np.asarray(paths, dtype=bool)] = to_rgba(PATH_COLOUR, 0.9)
         ax_h.imshow(overlay, extent=extent, origin="upper", interpolation="nearest", zorder=5.5)
     for ring in water:
+        ring = _drawn_at(ring, PREVIEW_DETAIL * max(extent[1] - extent[0], extent[3] - extent[2]))
         for ax in (ax_h, ax_c):
             ax.add_patch(PolygonPatch(ring, closed=True, facecolor=WATER_COLOUR, edgecolor=WATER_EDGE,
-                                      linewidth=0.6, alpha=0.85, zorder=3))
+                                      linewidth=0.4, alpha=0.85, zorder=3))
     for footprint in hard_areas:
         for ax in (ax_h, ax_c):
             ax.add_patch(PolygonPatch(footprint, closed=True, facecolor=HARD_COLOUR, edgecolor=HARD_EDGE,
