@@ -323,6 +323,34 @@ def lsystem_scaling(*, threads: int, repeats: int = 3, progress=lambda line: Non
     return out
 
 
+def box_against_porespy(at, threads: int, checks: dict, ratios: dict, *, side: int = 2048,
+                        progress=lambda line: None) -> None:
+    """Boundary-mode box counting on a side² binary image (a thresholded fBm field, a fractal
+    boundary) against porespy's ``metrics.boxcount`` on its own box sizes: the same counts, and
+    the speed ratio of the kernel (1 and N threads) to that call."""
+    from ..kernels.box_counting import box_counts
+    from ..kernels.noise import fractal_noise
+
+    try:
+        import porespy
+    except ImportError:
+        progress("  (porespy not installed: pip install '.[bench]' to compare box counting with porespy)")
+        return
+    porespy.settings.tqdm["disable"] = True
+    mask = fractal_noise((side, side), cell_size_m=1.0, wavelength_m=side / 4, seed=3, octaves=8) > 0.5
+    t_ps, result = at(1, f"porespy metrics.boxcount {side}² (boundary)", lambda: porespy.metrics.boxcount(mask),
+                      reps=1)
+    sizes = np.asarray(result.size, dtype=np.int64)
+    mine1, counts = at(1, f"box counting {side}² (boundary, porespy sizes)",
+                       lambda: box_counts(mask, sizes, mode="boundary"))
+    minen, counts_n = at(threads, f"box counting {side}² (boundary, porespy sizes)",
+                         lambda: box_counts(mask, sizes, mode="boundary"))
+    checks["box counts equal porespy's metrics.boxcount"] = bool(
+        np.array_equal(counts, np.asarray(result.count)) and np.array_equal(counts, counts_n))
+    ratios["box counting: N threads vs porespy"] = t_ps.median_s / minen.median_s
+    ratios["box counting per thread: fractscape vs porespy"] = t_ps.median_s / mine1.median_s
+
+
 def run_bench(*, threads: int, size=(1920, 1080), n_max: int = 300, repeats: int = 5,
               quick: bool = False, progress=lambda line: None) -> dict:
     """Run every case; returns the figures (the --json document)."""
@@ -419,6 +447,7 @@ def run_bench(*, threads: int, size=(1920, 1080), n_max: int = 300, repeats: int
     mask = height > 1.0
     at(threads, "box counting (occupied)", lambda: box_counting_dimension(mask))
     at(threads, "box counting (boundary, porespy sizes)", lambda: box_counting_dimension(mask, mode="boundary"))
+    box_against_porespy(at, threads, checks, ratios, side=512 if quick else 2048, progress=progress)
 
     # L-system rewriting + turtle for a forest, 1 and N threads, against Python strings
     plants, iterations = (16, 5) if quick else (64, 6)

@@ -65,15 +65,36 @@ def _perlin_keyed(x, y, key):
     iy = np.int64(fy0)
     dx = x - fx0
     dy = y - fy0
-    n00 = _gradient_dot(hash_cell(key, ix, iy), dx, dy)
-    n10 = _gradient_dot(hash_cell(key, ix + 1, iy), dx - 1.0, dy)
-    n01 = _gradient_dot(hash_cell(key, ix, iy + 1), dx, dy - 1.0)
-    n11 = _gradient_dot(hash_cell(key, ix + 1, iy + 1), dx - 1.0, dy - 1.0)
-    u = _fade(dx)
     v = _fade(dy)
-    nx0 = n00 + u * (n10 - n00)
-    nx1 = n01 + u * (n11 - n01)
-    return _PERLIN_SCALE * (nx0 + v * (nx1 - nx0))
+    a0, b0 = _column_coefficients(hash_cell(key, ix, iy), hash_cell(key, ix, iy + 1), dy, v)
+    a1, b1 = _column_coefficients(hash_cell(key, ix + 1, iy), hash_cell(key, ix + 1, iy + 1), dy, v)
+    return _perlin_from_columns(a0, b0, a1, b1, dx, _fade(dx))
+
+
+@helper()
+def _column_coefficients(h_low, h_high, dy, v):
+    """(A, B) of one lattice column at a row: the v-lerp of its two gradients' dot products,
+    A·dx + B = g₀·(dx, dy) + v·(g₁·(dx, dy − 1) − g₀·(dx, dy)), as a linear function of dx."""
+    k0 = np.int64(h_low & np.uint64(7))
+    k1 = np.int64(h_high & np.uint64(7))
+    return _gradient_coefficients(_GRAD_X[k0], _GRAD_Y[k0], _GRAD_X[k1], _GRAD_Y[k1], dy, v)
+
+
+@helper()
+def _gradient_coefficients(g0x, g0y, g1x, g1y, dy, v):
+    return g0x + v * (g1x - g0x), g0y * dy + v * (g1y * (dy - 1.0) - g0y * dy)
+
+
+@helper()
+def _perlin_from_columns(a0, b0, a1, b1, dx, u):
+    """Perlin noise from its cell's two column coefficients: lerp in u of A₀·dx + B₀ and A₁·(dx − 1) + B₁.
+
+    The bilinear blend of the four corner dot products, taken in v first (per column, shared by
+    a row's pixels) and then in u; ``_perlin_keyed`` and the row kernel both use it, so they agree
+    bit for bit."""
+    left = a0 * dx + b0
+    right = a1 * (dx - 1.0) + b1
+    return _PERLIN_SCALE * (left + u * (right - left))
 
 
 @helper()
@@ -149,85 +170,99 @@ def fractal_value(x, y, octave_keys, lacunarity, gain, basis, fractal):
 
 
 @helper()
-def _perlin_row_octave(acc, y, col0, cell, inv_wavelength, freq, key, amp, fractal, gx0, gy0, gx1, gy1):
-    """Add one Perlin octave along a row: acc[c] += amp · shape(n(x_c · freq, y)), with
-    x_c = (col0 + c + ½) · cell/λ computed exactly as the per-pixel path does.
-
-    The row's lattice gradients are hashed once per lattice column (two lattice rows),
-    so the pixel loop does arithmetic only; the values equal :func:`perlin` bit for bit.
-    """
-    fy0 = math.floor(y)
-    iy = np.int64(fy0)
-    dy = y - fy0
-    v = _fade(dy)
-    ix0 = np.int64(math.floor((col0 + 0.5) * cell * inv_wavelength * freq))
-    last = np.int64(math.floor((col0 + acc.size - 1 + 0.5) * cell * inv_wavelength * freq))
-    for j in range(last - ix0 + 2):
-        h0 = hash_cell(key, ix0 + j, iy)
-        h1 = hash_cell(key, ix0 + j, iy + 1)
-        k0 = np.int64(h0 & np.uint64(7))
-        k1 = np.int64(h1 & np.uint64(7))
-        gx0[j] = _GRAD_X[k0]
-        gy0[j] = _GRAD_Y[k0]
-        gx1[j] = _GRAD_X[k1]
-        gy1[j] = _GRAD_Y[k1]
-    if fractal == 1:
-        for c in range(acc.size):
-            r = 1.0 - abs(_perlin_at(c, col0, cell, inv_wavelength, freq, ix0, dy, v, gx0, gy0, gx1, gy1))
-            acc[c] += amp * r * r
-    elif fractal == 2:
-        for c in range(acc.size):
-            acc[c] += amp * abs(_perlin_at(c, col0, cell, inv_wavelength, freq, ix0, dy, v, gx0, gy0, gx1, gy1))
-    else:
-        for c in range(acc.size):
-            acc[c] += amp * _perlin_at(c, col0, cell, inv_wavelength, freq, ix0, dy, v, gx0, gy0, gx1, gy1)
+def _hash_lattice_row(gx, gy, key, ix0, iy, count):
+    """Gradients of lattice points (ix0 … ix0 + count − 1, iy) into gx, gy."""
+    for j in range(count):
+        k = np.int64(hash_cell(key, ix0 + j, iy) & np.uint64(7))
+        gx[j] = _GRAD_X[k]
+        gy[j] = _GRAD_Y[k]
 
 
-@helper()
-def _perlin_at(c, col0, cell, inv_wavelength, freq, ix0, dy, v, gx0, gy0, gx1, gy1):
-    x = (col0 + c + 0.5) * cell * inv_wavelength * freq
-    fx = math.floor(x)
-    j = np.int64(fx) - ix0
-    dx = x - fx
-    n00 = gx0[j] * dx + gy0[j] * dy
-    n10 = gx0[j + 1] * (dx - 1.0) + gy0[j + 1] * dy
-    n01 = gx1[j] * dx + gy1[j] * (dy - 1.0)
-    n11 = gx1[j + 1] * (dx - 1.0) + gy1[j + 1] * (dy - 1.0)
-    u = _fade(dx)
-    nx0 = n00 + u * (n10 - n00)
-    nx1 = n01 + u * (n11 - n01)
-    return _PERLIN_SCALE * (nx0 + v * (nx1 - nx0))
+ROWS_PER_CHUNK = 32     # rows a thread takes at once: scratch and cached lattice rows live per chunk
 
 
 @kernel(parallel=True)
 def _perlin_rows_kernel(out, row0, col0, rows_total, cell, inv_wavelength, octave_keys,
                         lacunarity, gain, fractal):
-    """Perlin fractal sums, octave loop outside the pixel loop of each row."""
+    """Perlin fractal sums, octave loop outside the pixel loop of each row.
+
+    A pixel's x is the same in every row, so its lattice column, dx and fade u are computed once
+    per octave. Per row and octave the lattice rows iy, iy + 1 are hashed only when iy changes
+    (consecutive rows share them; the chunk keeps them per octave), and each lattice column's
+    coefficients (A, B) are computed once; the pixel loop is then two pairs of loads and a few
+    multiply-adds (``_perlin_from_columns``), equal bit for bit to :func:`perlin`.
+    """
     rows, cols = out.shape
     depth = rows_total * cell
     octaves = octave_keys.size if fractal != 3 else 1
-    span = cols * cell * inv_wavelength * lacunarity ** (octaves - 1) + 4.0
     norm = 0.0
     amp = 1.0
     for o in range(octaves):
         norm += amp
         amp *= gain
-    n_lattice = int(span) + 2
-    rows_per_chunk = 8          # scratch arrays are allocated once per chunk, not per row
-    for chunk in prange((rows + rows_per_chunk - 1) // rows_per_chunk):
+    column = np.empty((octaves, cols), dtype=np.int64)
+    dxs = np.empty((octaves, cols))
+    fades = np.empty((octaves, cols))
+    first = np.empty(octaves, dtype=np.int64)
+    span = 2
+    freq = 1.0
+    for o in range(octaves):
+        ix0 = np.int64(math.floor((col0 + 0.5) * cell * inv_wavelength * freq))
+        first[o] = ix0
+        for c in range(cols):
+            x = (col0 + c + 0.5) * cell * inv_wavelength * freq
+            fx = math.floor(x)
+            column[o, c] = np.int64(fx) - ix0
+            dxs[o, c] = x - fx
+            fades[o, c] = _fade(x - fx)
+        span = max(span, column[o, cols - 1] + 2)
+        freq *= lacunarity
+    for chunk in prange((rows + ROWS_PER_CHUNK - 1) // ROWS_PER_CHUNK):
         acc = np.empty(cols)
-        gx0 = np.empty(n_lattice)
-        gy0 = np.empty(n_lattice)
-        gx1 = np.empty(n_lattice)
-        gy1 = np.empty(n_lattice)
-        for r in range(chunk * rows_per_chunk, min(rows, (chunk + 1) * rows_per_chunk)):
+        a = np.empty(span)
+        b = np.empty(span)
+        gx = np.empty((octaves, 2, span))
+        gy = np.empty((octaves, 2, span))
+        cached = np.empty(octaves, dtype=np.int64)
+        valid = np.zeros(octaves, dtype=np.bool_)
+        for r in range(chunk * ROWS_PER_CHUNK, min(rows, (chunk + 1) * ROWS_PER_CHUNK)):
             acc[:] = 0.0
             y = (depth - (row0 + r + 0.5) * cell) * inv_wavelength
             amp = 1.0
             freq = 1.0
             for o in range(octaves):
-                _perlin_row_octave(acc, y * freq, col0, cell, inv_wavelength, freq, octave_keys[o], amp, fractal,
-                                   gx0, gy0, gx1, gy1)
+                yf = y * freq
+                fy0 = math.floor(yf)
+                iy = np.int64(fy0)
+                dy = yf - fy0
+                v = _fade(dy)
+                count = column[o, cols - 1] + 2
+                if not valid[o] or iy != cached[o]:
+                    if valid[o] and iy == cached[o] - 1:       # a row further south: old iy is the new iy + 1
+                        gx[o, 1, :count] = gx[o, 0, :count]
+                        gy[o, 1, :count] = gy[o, 0, :count]
+                        _hash_lattice_row(gx[o, 0], gy[o, 0], octave_keys[o], first[o], iy, count)
+                    else:
+                        _hash_lattice_row(gx[o, 0], gy[o, 0], octave_keys[o], first[o], iy, count)
+                        _hash_lattice_row(gx[o, 1], gy[o, 1], octave_keys[o], first[o], iy + 1, count)
+                    cached[o] = iy
+                    valid[o] = True
+                for j in range(count):
+                    a[j], b[j] = _gradient_coefficients(gx[o, 0, j], gy[o, 0, j], gx[o, 1, j], gy[o, 1, j], dy, v)
+                if fractal == 1:
+                    for c in range(cols):
+                        j = column[o, c]
+                        r_ = 1.0 - abs(_perlin_from_columns(a[j], b[j], a[j + 1], b[j + 1], dxs[o, c], fades[o, c]))
+                        acc[c] += amp * r_ * r_
+                elif fractal == 2:
+                    for c in range(cols):
+                        j = column[o, c]
+                        acc[c] += amp * abs(_perlin_from_columns(a[j], b[j], a[j + 1], b[j + 1], dxs[o, c],
+                                                                 fades[o, c]))
+                else:
+                    for c in range(cols):
+                        j = column[o, c]
+                        acc[c] += amp * _perlin_from_columns(a[j], b[j], a[j + 1], b[j + 1], dxs[o, c], fades[o, c])
                 amp *= gain
                 freq *= lacunarity
             for c in range(cols):
