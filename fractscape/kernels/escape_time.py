@@ -81,68 +81,70 @@ def escape_count(x, y, n_max, bailout_sq, smooth):
     return float(n_max)
 
 
-#: pixels iterated together: wide enough for LLVM to keep several AVX registers busy
-#: (measured best of 8/16/32/64 on this project's machine, docs/performance.md)
-BLOCK = 32
+#: pixels iterated together (measured best of 16/24/32/64 with 8 or 16 steps between
+#: checks on this project's machine, docs/performance.md)
+BLOCK = 16
 #: when at most this many pixels of a block are still iterating, finish them one by one
 TAIL = 4.0
+#: iteration steps between two counts of the block's live pixels
+STEPS = 8
 
 
 @helper()
 def _escape_block_row(out, r, row0, col0, rows_total, cols_total, centre_re, centre_im, width,
-                      n_max, bailout_sq, smooth, zr, zi, cx, count, alive):
+                      n_max, bailout_sq, smooth, zr, zi, cx, count, inside):
     """One output row, BLOCK pixels at a time with a branch-free freeze-on-escape update.
 
-    Every pixel of a block takes the same iteration steps; ``alive`` (1.0 or 0.0) gates the
-    update with a select, z ← (z² + c if alive else z), and the count with a sum,
-    count += alive, so a point that escaped keeps its z_n and stops counting. The loop body has no branch, which lets LLVM vectorise
-    it; the counts are exactly those of :func:`escape_count` (tested).
+    Every pixel of a block takes the same iteration steps. A step first tests z_n (eq. (4)),
+    live = |z_n|² ≤ bailout, then z ← (z² + c if live else z) with a select and count += live:
+    an escaped point keeps its z_n, so it stays escaped and stops counting, and the squares of
+    the test are the ones the step needs. The loop body has no branch and no state but z and the
+    count, which lets LLVM vectorise it; the counts are exactly those of :func:`escape_count`
+    (tested). Points the cardioid/bulb shortcut decides are frozen at z = ∞ and flagged ``inside``.
     """
     cols = out.shape[1]
     _, y = pixel_to_complex(row0 + r, col0, rows_total, cols_total, centre_re, centre_im, width)
     for c0 in range(0, cols, BLOCK):
         m = min(BLOCK, cols - c0)
+        left = 0.0
         for k in range(BLOCK):
             x, _ = pixel_to_complex(row0 + r, col0 + c0 + min(k, m - 1), rows_total, cols_total,
                                     centre_re, centre_im, width)
             cx[k] = x
-            zr[k] = 0.0
-            zi[k] = 0.0
+            count[k] = 0.0
             if in_cardioid_or_bulb(x, y):
-                count[k] = n_max
-                alive[k] = 0.0
+                inside[k] = 1.0
+                zr[k] = math.inf          # frozen: |z|² > bailout, never stepped
+                zi[k] = 0.0
             else:
-                count[k] = 0.0
-                alive[k] = 1.0
+                inside[k] = 0.0
+                zr[k] = 0.0
+                zi[k] = 0.0
+                left += 1.0
         n = 0
-        left = 1.0
-        for k in range(BLOCK):
-            left += alive[k]
         while n < n_max and left > TAIL:
-            for _ in range(8):
-                if n >= n_max:
-                    break
-                n += 1
+            steps = min(STEPS, n_max - n)
+            for _ in range(steps):
                 for k in range(BLOCK):
                     a = zr[k]
                     b = zi[k]
-                    t = a * a - b * b + cx[k]           # eq. (2)
-                    u = 2.0 * a * b + y                 # eq. (3)
-                    live = alive[k]
-                    count[k] += live
-                    # a select, not a blend (a + live·(t − a) would round): LLVM emits vector blends
-                    zr[k] = t if live > 0.0 else a
-                    zi[k] = u if live > 0.0 else b
-                    alive[k] = live * (t * t + u * u <= bailout_sq)   # eq. (4)
+                    aa = a * a
+                    bb = b * b
+                    live = aa + bb <= bailout_sq          # eq. (4) on z_n: escaped points stay frozen
+                    t = aa - bb + cx[k]                   # eq. (2)
+                    u = 2.0 * a * b + y                   # eq. (3)
+                    count[k] += 1.0 if live else 0.0
+                    zr[k] = t if live else a
+                    zi[k] = u if live else b
+            n += steps
             left = 0.0
             for k in range(BLOCK):
-                left += alive[k]
+                left += 1.0 if zr[k] * zr[k] + zi[k] * zi[k] <= bailout_sq else 0.0
         if left > 0.0:
-            # a few slow pixels left: finish them one by one instead of dragging the block along
             for k in range(BLOCK):
-                if alive[k] > 0.0:
-                    a = zr[k]
-                    b = zi[k]
+                a = zr[k]
+                b = zi[k]
+                if a * a + b * b <= bailout_sq:
                     steps = n
                     while steps < n_max:
                         t = a * a - b * b + cx[k]
@@ -151,16 +153,15 @@ def _escape_block_row(out, r, row0, col0, rows_total, cols_total, centre_re, cen
                         steps += 1
                         count[k] += 1.0
                         if a * a + b * b > bailout_sq:
-                            alive[k] = 0.0
                             break
                     zr[k] = a
                     zi[k] = b
         for k in range(m):
             value = count[k]
             mag_sq = zr[k] * zr[k] + zi[k] * zi[k]
-            if alive[k] > 0.0 or mag_sq <= bailout_sq:      # never escaped (or the shortcut said inside)
+            if inside[k] > 0.0 or mag_sq <= bailout_sq:
                 value = float(n_max)
-            elif smooth:                                    # escaped at n = count (possibly n = N_max)
+            elif smooth:
                 value = min(max(value + 1.0 - math.log2(0.5 * math.log2(mag_sq)), 0.0), float(n_max))
             out[r, c0 + k] = value
 
@@ -177,10 +178,10 @@ def _escape_time_kernel(out, row_order, row0, col0, rows_total, cols_total,
         zi = np.empty(BLOCK)
         cx = np.empty(BLOCK)
         count = np.empty(BLOCK)
-        alive = np.empty(BLOCK)
+        inside = np.empty(BLOCK)
         for k in range(task * ROWS_PER_TASK, min(n, (task + 1) * ROWS_PER_TASK)):
             _escape_block_row(out, row_order[k], row0, col0, rows_total, cols_total, centre_re, centre_im,
-                              width, n_max, bailout_sq, smooth, zr, zi, cx, count, alive)
+                              width, n_max, bailout_sq, smooth, zr, zi, cx, count, inside)
 
 
 @kernel(parallel=True)
