@@ -23,9 +23,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import ndimage
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import dijkstra
 
 __all__ = [
     "WALK_GRADE", "RAMP_GRADE", "RAMP_COST", "grade_cost",
@@ -222,6 +219,9 @@ def route_network(height, cell_size_m, sources, targets, *, blocked=None,
     >>> net.routes[0].length_m, int(net.centreline.sum())
     (8.0, 9)
     """
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import dijkstra
+
     height, cell, blocked = _check_grid(height, cell_size_m, blocked)
     rows, cols = height.shape
     if not (float(preferred_factor) > 0):
@@ -315,6 +315,9 @@ def reach_distance(height, cell_size_m, from_mask, *, blocked=None, max_grade=RA
     >>> reach_distance(np.zeros((3, 4)), 1.0, start, limit_m=2.5)[0].tolist()
     [0.0, 1.0, 2.0, inf]
     """
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import dijkstra
+
     height, cell, blocked = _check_grid(height, cell_size_m, blocked)
     rows, cols = height.shape
     from_mask = np.asarray(from_mask, dtype=bool)
@@ -360,6 +363,8 @@ def rasterise_paths(centreline, cell_size_m: float, width_m: float) -> np.ndarra
     >>> rasterise_paths(line, 0.5, 2.0)[:, 1].astype(int).tolist()
     [0, 1, 1, 1, 1, 1, 0]
     """
+    from scipy import ndimage
+
     centreline = np.asarray(centreline, dtype=bool)
     if centreline.ndim != 2:
         raise ValueError(f"centreline must be a 2-D array, got shape {centreline.shape}")

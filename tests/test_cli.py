@@ -124,3 +124,18 @@ def test_warnings_as_errors(write_project, tmp_path):
                                          "50–500 (paper II.B (200–300 at 1920×1080) and III.B.1 (50–500 across "
                                          "scales))")
     assert not (tmp_path / "o").exists()
+
+
+def test_the_console_entry_keeps_exit_codes_and_output_when_it_skips_teardown(tmp_path, write_project):
+    """`python -m fractscape` (like the console script) leaves by os._exit after flushing: exit codes
+    and every line of stdout and stderr must survive it."""
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("site: {width_m: -5}\n")
+    run = lambda *a: subprocess.run([sys.executable, "-m", "fractscape", *map(str, a)],  # noqa: E731
+                                    capture_output=True, text=True, timeout=300)
+    version = run("--version")
+    assert version.returncode == 0 and "fractscape, version" in version.stdout
+    refused = run("validate", bad)
+    assert refused.returncode == 2 and "site.width_m" in refused.stderr
+    ok = run("validate", write_project())
+    assert ok.returncode == 0, ok.stderr

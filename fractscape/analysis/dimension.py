@@ -13,7 +13,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.ndimage import map_coordinates
 
 from ..kernels.box_counting import box_counts
 from ..kernels.variogram import local_variograms, variogram
@@ -146,5 +145,7 @@ def local_dimension_map(height: np.ndarray, *, window: int = 32, stride: int = 8
     rr = np.interp(np.arange(rows), r_centres, np.arange(r_centres.size))
     cc = np.interp(np.arange(cols), c_centres, np.arange(c_centres.size))
     grid_r, grid_c = np.meshgrid(rr, cc, indexing="ij")
+    from scipy.ndimage import map_coordinates
+
     full = map_coordinates(dim, [grid_r, grid_c], order=1, mode="nearest")
     return np.clip(full, clamp[0], clamp[1])

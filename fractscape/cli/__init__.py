@@ -4,6 +4,9 @@ print. Numba is imported only by commands that generate."""
 
 from __future__ import annotations
 
+import os
+import sys
+
 import click
 
 from .._version import __version__
@@ -44,3 +47,37 @@ main.add_command(schema_command)
 main.add_command(check_command)
 main.add_command(bench_command)
 main.add_command(templates_command)
+
+
+def entry() -> None:
+    """The console script (and ``python -m fractscape``): run :func:`main`, then leave the process
+    without the interpreter's teardown.
+
+    After a ``generate`` every output is written, closed and committed, and what is left is
+    freeing modules: Numba's and llvmlite's compiled libraries, the thread pool, SciPy's
+    extension modules. That teardown took 0.5–0.6 s of wall time per process (docs/performance.md),
+    paid by every run of a batch. So the exit status is taken from click, the standard streams are
+    flushed, ``atexit`` handlers are run, and ``os._exit`` ends the process. Under coverage or a
+    tracer (which write their data in their own teardown) the normal exit is kept. Tests call
+    :func:`main` in process and never reach this.
+    """
+    try:
+        main()
+        code = 0
+    except SystemExit as exc:
+        code = exc.code
+    if isinstance(code, str):
+        print(code, file=sys.stderr)
+        code = 1
+    code = 0 if code is None else int(code)
+    if "coverage" in sys.modules or sys.gettrace() is not None:
+        sys.exit(code)
+    import atexit
+
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass
+    os._exit(code)

@@ -9,7 +9,6 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from scipy.ndimage import map_coordinates
 
 
 FLAT_TOLERANCE_M = 1e-9
@@ -56,6 +55,8 @@ def resample_to_samples(height: np.ndarray, samples_rc: tuple[int, int]) -> np.n
     rr = np.clip(np.arange(n_r) * rows / (n_r - 1) - 0.5, 0.0, rows - 1)
     cc = np.clip(np.arange(n_c) * cols / (n_c - 1) - 0.5, 0.0, cols - 1)
     grid_r, grid_c = np.meshgrid(rr, cc, indexing="ij")
+    from scipy.ndimage import map_coordinates    # SciPy is imported when first used: start-up
+
     return map_coordinates(np.asarray(height, dtype=np.float64), [grid_r, grid_c], order=1, mode="nearest")
 
 
