@@ -107,20 +107,19 @@ def _escape_block_row(out, r, row0, col0, rows_total, cols_total, centre_re, cen
     for c0 in range(0, cols, BLOCK):
         m = min(BLOCK, cols - c0)
         left = 0.0
-        for k in range(BLOCK):
+        for k in range(BLOCK):      # branch-free, so it vectorises like the steps
             x, _ = pixel_to_complex(row0 + r, col0 + c0 + min(k, m - 1), rows_total, cols_total,
                                     centre_re, centre_im, width)
+            xq = x - 0.25
+            q = xq * xq + y * y
+            xb = x + 1.0
+            shortcut = (q * (q + xq) <= 0.25 * y * y) | (xb * xb + y * y <= 0.0625)   # in_cardioid_or_bulb
             cx[k] = x
             count[k] = 0.0
-            if in_cardioid_or_bulb(x, y):
-                inside[k] = 1.0
-                zr[k] = math.inf          # frozen: |z|² > bailout, never stepped
-                zi[k] = 0.0
-            else:
-                inside[k] = 0.0
-                zr[k] = 0.0
-                zi[k] = 0.0
-                left += 1.0
+            inside[k] = 1.0 if shortcut else 0.0
+            zr[k] = math.inf if shortcut else 0.0        # frozen: |z|² > bailout, never stepped
+            zi[k] = 0.0
+            left += 0.0 if shortcut else 1.0
         n = 0
         while n < n_max and left > TAIL:
             steps = min(STEPS, n_max - n)
@@ -156,14 +155,18 @@ def _escape_block_row(out, r, row0, col0, rows_total, cols_total, centre_re, cen
                             break
                     zr[k] = a
                     zi[k] = b
-        for k in range(m):
-            value = count[k]
-            mag_sq = zr[k] * zr[k] + zi[k] * zi[k]
-            if inside[k] > 0.0 or mag_sq <= bailout_sq:
-                value = float(n_max)
-            elif smooth:
-                value = min(max(value + 1.0 - math.log2(0.5 * math.log2(mag_sq)), 0.0), float(n_max))
-            out[r, c0 + k] = value
+        if smooth:
+            for k in range(m):
+                mag_sq = zr[k] * zr[k] + zi[k] * zi[k]
+                if inside[k] > 0.0 or mag_sq <= bailout_sq:
+                    out[r, c0 + k] = float(n_max)
+                else:
+                    out[r, c0 + k] = min(max(count[k] + 1.0 - math.log2(0.5 * math.log2(mag_sq)), 0.0),
+                                         float(n_max))
+        else:
+            for k in range(m):
+                mag_sq = zr[k] * zr[k] + zi[k] * zi[k]
+                out[r, c0 + k] = float(n_max) if (inside[k] > 0.0) | (mag_sq <= bailout_sq) else count[k]
 
 
 ROWS_PER_TASK = 4   # scratch is allocated once per task: per-row allocation serialises threads
