@@ -33,13 +33,16 @@ OUTLINES = {
     "pentagon 700 m²": (np.array([[15, 15], [40, 12], [45, 30], [30, 42], [12, 35]], dtype=float), (80, 60)),
     "community C pond": (np.array([[102, 70], [98.5, 78.5], [90, 82], [81.5, 78.5], [78, 70], [81.5, 61.5],
                                    [90, 58], [98.5, 61.5]], dtype=float), (160, 140)),
+    "U, 6 m arms": (np.array([[5, 5], [35, 5], [35, 25], [29, 25], [29, 10], [11, 10], [11, 25], [5, 25]],
+                             dtype=float), (40, 30)),
 }
 CELL_M = 0.5
 
 
 def shorelines(targets, seeds) -> None:
-    print("| outline | target D | measured D (min–max) | met | band w m | field H | realisation | vertices | s each |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("| outline | target D | measured D (min–max) | met | band w m | field H | realisation | outline cover "
+          "| water / outline area | vertices | s each |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for name, (outline, site) in OUTLINES.items():
         for target in targets:
             t0 = time.perf_counter()
@@ -50,8 +53,11 @@ def shorelines(targets, seeds) -> None:
             met = sum(abs(x - target) <= DIMENSION_TOLERANCE for x in d)
             w = [r.half_width_m for r in runs]
             h = [r.hurst for r in runs]
+            cover = [r.outline_cover for r in runs]
+            grow = [r.area_m2 / abs(polygon_area(outline)) for r in runs]
             print(f"| {name} | {target} | {min(d):.3f}–{max(d):.3f} | {met}/{len(runs)} | {min(w):.1f}–{max(w):.1f} "
                   f"| {min(h):.2f} … {max(h):.2f} | {max(r.realisation for r in runs)} "
+                  f"| {min(cover):.2f}–{max(cover):.2f} | {min(grow):.2f}–{max(grow):.2f} "
                   f"| {int(np.median([len(r.polygon) for r in runs]))} | {each:.2f} |", flush=True)
     r = runs[0]
     print(f"(box range {r.box_px[0]}–{r.box_px[1]} px of {r.pixels}: "

@@ -13,6 +13,8 @@ import math
 import os
 import re
 
+import numpy as np
+
 from .errors import ResourceError
 
 FIXED_BYTES = 40 * 2 ** 20
@@ -75,7 +77,7 @@ def water_bytes(config) -> int:
     body's square, widened by its widest band, over ``shoreline_detail``) and the ripple field and
     water grids."""
     from .shoreline import (BAND_SIGMA_SHARE, DEFAULT_ROUGHNESS_SHARE, MAX_LEVELS, MIN_LEVELS, ROUGHNESS_STEPS,
-                            shoreline_detail)
+                            polygon_area, shoreline_detail)
 
     site = config.site
     largest = 0
@@ -83,12 +85,12 @@ def water_bytes(config) -> int:
         if body.outline is not None:
             xs, ys = zip(*body.outline)
             size = max(max(xs) - min(xs), max(ys) - min(ys))
-            radius = 0.5 * size
+            radius = max(0.5 * size, math.sqrt(abs(polygon_area(np.asarray(body.outline, dtype=float))) / math.pi))
         else:
             radius = math.sqrt(body.area_m2 / math.pi)
             size = 2 * radius
         band = body.roughness_m or ROUGHNESS_STEPS[-1] * DEFAULT_ROUGHNESS_SHARE * radius
-        side = size + 2 * band * (1 + 3 * BAND_SIGMA_SHARE)
+        side = size + 2 * band * (2 + 3 * BAND_SIGMA_SHARE)          # the band lies outside, 2w wide
         detail = shoreline_detail(body.dimension, site.cell_size_m)
         levels = min(MAX_LEVELS, max(MIN_LEVELS, math.ceil(math.log2(side / detail))))
         largest = max(largest, ((1 << levels) + 1) ** 2 * 8 * 10)

@@ -25,17 +25,22 @@ from dataclasses import dataclass, field
 import numpy as np
 
 #: lattice levels of the shoreline field: (2^L + 1)² points over the body's square, L chosen so
-#: that the spacing is about the detail asked for (a quarter of the site's cell), within these
+#: that the spacing is about the detail asked for (``shoreline_detail``), within these
 MIN_LEVELS, MAX_LEVELS = 8, 11        # at least 257² points: box sizes 4, 8, 16, 32 px at the least
 #: the vector shoreline is rasterised with its longer side over 2^L pixels (one per lattice
 #: spacing) and counted in boxes of BOX_MIN_PX … 2^L / 8 pixels (powers of two): from one site
-#: cell to an eighth of the body
+#: cell (half a cell on the finer lattice above D = 1.5) to an eighth of the body
 BOX_MIN_PX = 4
 SHORELINE_PIXELS = 1024
 BOX_RANGE_PX = (4, 128)
 DIMENSION_TOLERANCE = 0.05
 #: the band's half-width w is at most this share of the outline's inradius (the loop needs a wet core)
 MAX_BAND_SHARE = 0.6
+#: the share of the band's width inside the outline (the rest lies outside; 0.5 centres it): a band
+#: inside the outline dries arms and necks (measured: docs/water.md), so it lies wholly outside
+BAND_INSIDE = 0.0
+#: ``fit_shoreline`` prefers a shoreline whose water covers at least this share of the outline
+MIN_OUTLINE_COVER = 0.8
 #: a disc of this share of the inradius about the outline's pole is always water
 CORE_SHARE = 0.25
 #: σ, the field's amplitude, is this share of w: how far the loop leaks beyond the band
@@ -67,6 +72,7 @@ class Shoreline:
     sigma_m: float = 0.0         # σ, the field's amplitude
     realisation: int = 0         # which realisation of the field ``fit_shoreline`` kept (0: the first)
     roughness_m: float = 0.0     # the roughness asked for (before the band's clamp)
+    outline_cover: float = 1.0   # share of the outline's area under water (``fit_shoreline`` measures it)
 
     @property
     def area_m2(self) -> float:
@@ -181,9 +187,10 @@ def fractal_shoreline(outline, *, dimension: float, roughness_m: float, seed: in
 
         F(x, y) = b_w(s(x, y)) + σ · B_H(x, y),   b_w(s) = sign(s)·max(|s| − w, 0),
 
-    s the signed distance to the outline (negative inside), w = ``roughness_m`` (at most
-    0.6 of the outline's inradius) the half-width of a band in which F is the fBm field alone,
-    σ = w/2, and B_H a midpoint field (eq. (12)) with successive random additions, unit standard
+    s the signed distance to the outline (negative inside), w = ``roughness_m`` the half-width
+    of a band in which F is the fBm field alone, narrowed where the outline is narrow (at most 0.6
+    of the deepest interior point within w, so arms and necks keep a wet middle), σ = w/2 pointwise,
+    and B_H a midpoint field (eq. (12)) with successive random additions, unit standard
     deviation. Inside the band the loop is a critical contour loop of B_H: D = (3 − H)/2 for
     0 ≤ H ≤ 1 (Kondev & Henley 1995), and for H < 0, as B_H tends to white noise, the hull of
     critical percolation, D → 7/4 (Sapoval, Rosso & Gouyet 1985); beyond the band the ramp holds
@@ -205,7 +212,7 @@ def fractal_shoreline(outline, *, dimension: float, roughness_m: float, seed: in
     pole, inradius = _pole(shape_outline)
     half_width = min(float(roughness_m), MAX_BAND_SHARE * inradius)
     sigma = BAND_SIGMA_SHARE * half_width
-    margin = half_width + 3.0 * sigma + 1e-9
+    margin = 2.0 * half_width + 3.0 * sigma + 1e-9         # the band lies outside, 2w wide
     side = float(max(outline.max(axis=0) - outline.min(axis=0))) + 2 * margin
     # the field resolves ``detail_m``: the shoreline's detail is what the lattice sees
     levels = int(min(MAX_LEVELS, max(MIN_LEVELS, math.ceil(math.log2(side / detail_m)))))
@@ -213,7 +220,16 @@ def fractal_shoreline(outline, *, dimension: float, roughness_m: float, seed: in
     pixels = 1 << levels
     box_px = (BOX_MIN_PX, max(2 * BOX_MIN_PX, pixels // 8))
     inside, distance = polygon_inside_and_distance((n, n), spacing, [tuple(p) for p in outline - [x0, y0]])
-    ramp = band_profile(np.where(inside, -distance, distance), half_width)
+    # the band narrows where the outline does: w(x) = min(w, 0.6 · the deepest interior point
+    # within the band's reach of x), so it stays in proportion to an arm or a neck
+    local = _local_depth(np.where(inside, distance, 0.0), 2.0 * half_width + 3.0 * sigma, spacing)
+    local *= MAX_BAND_SHARE
+    np.minimum(local, half_width, out=local)
+    # the band lies outside the outline, s in [0, 2w(x)]: at the critical level half of a band is
+    # dry, so a band about the outline would eat into it; outside, the outline is the water's least
+    ramp = band_profile(np.where(inside, -distance, distance) - (1.0 - BAND_INSIDE) * local, local)
+    local *= BAND_SIGMA_SHARE                 # σ(x) = w(x)/2: inside the band only F's sign matters
+    sigma_field = local
     del inside, distance
     xs = x0 + (np.arange(n) + 0.5) * spacing
     ys = y0 + n * spacing - (np.arange(n) + 0.5) * spacing           # row 0 north
@@ -232,7 +248,8 @@ def fractal_shoreline(outline, *, dimension: float, roughness_m: float, seed: in
     def attempt(hurst: float):
         b = midpoint_fbm(levels, hurst=hurst, seed=seed, stream=stream, form=form, additions=True)
         b -= b.mean()
-        b *= sigma / (b.std() or 1.0)
+        b *= 1.0 / (b.std() or 1.0)
+        b *= sigma_field
         b += ramp
         np.minimum(b, core, out=b)
         np.maximum(b, -edge, out=b)
@@ -303,18 +320,57 @@ def fit_shoreline(outline, *, dimension: float, roughness_m: float | None, seed:
         steps = [(f, 0) for f in ROUGHNESS_STEPS] + [(ROUGHNESS_STEPS[-1], k) for k in range(1, REALISATIONS)]
     else:
         base, steps = float(roughness_m), [(1.0, 0)]
-    best = None
+    import shapely
+
+    cap = MAX_BAND_SHARE * _pole(shapely.Polygon(outline))[1]
+    best, tried = None, set()
     for factor, realisation in steps:
+        band = min(base * factor, cap)
+        if (round(band, 9), realisation) in tried:          # the cap already stopped the widening
+            realisation = max(k for _, k in tried) + 1
+            if realisation >= REALISATIONS:
+                continue
+        tried.add((round(band, 9), realisation))
         shore = fractal_shoreline(outline, dimension=dimension, roughness_m=base * factor,
                                   seed=seed if realisation == 0 else derive_seed(seed, realisation), stream=stream,
                                   site_size_m=site_size_m, detail_m=shoreline_detail(dimension, cell_size_m),
                                   edge_margin_m=edge_margin_m, form=form, tolerance=tolerance)
         shore.realisation = realisation
-        if best is None or abs(shore.dimension - dimension) < abs(best.dimension - dimension):
+        shore.outline_cover = outline_cover(shore.polygon, outline)
+        if best is None or _closer(shore, best, dimension):
             best = shore
-        if abs(shore.dimension - dimension) <= tolerance or shore.dimension > dimension:
+        if shore.outline_cover >= MIN_OUTLINE_COVER and (abs(shore.dimension - dimension) <= tolerance
+                                                         or shore.dimension > dimension):
             break
     return best
+
+
+def _closer(a: Shoreline, b: Shoreline, dimension: float) -> bool:
+    """Whether shoreline ``a`` is a better answer than ``b``: one that keeps MIN_OUTLINE_COVER of the
+    outline beats one that does not, then the nearer dimension wins."""
+    a_ok, b_ok = a.outline_cover >= MIN_OUTLINE_COVER, b.outline_cover >= MIN_OUTLINE_COVER
+    if a_ok != b_ok:
+        return a_ok
+    return abs(a.dimension - dimension) < abs(b.dimension - dimension)
+
+
+def _local_depth(depth: np.ndarray, radius_m: float, spacing: float) -> np.ndarray:
+    """The largest of ``depth`` in a square window of half-side ``radius_m`` about each point
+    (scipy's separable maximum filter): how deep the outline is near there."""
+    from scipy.ndimage import maximum_filter
+
+    size = 2 * int(math.ceil(radius_m / spacing)) + 1
+    return maximum_filter(depth, size=size, mode="constant", cval=0.0)
+
+
+def outline_cover(ring: np.ndarray, outline: np.ndarray) -> float:
+    """The share of the outline's area that the shoreline's water covers."""
+    import shapely
+
+    o = shapely.Polygon(outline)
+    if not o.is_valid:
+        o = shapely.make_valid(o)
+    return float(shapely.Polygon(ring).intersection(o).area / max(o.area, 1e-12))
 
 
 def _pole(polygon) -> tuple[np.ndarray, float]:

@@ -17,7 +17,7 @@ from fractscape.kernels.diamond_square import midpoint_fbm
 from fractscape.kernels.ripple import ripple_frame
 from fractscape.lsystem import PLANAR, LSystem, interpret_many
 from fractscape.pipeline import Context
-from fractscape.shoreline import fractal_shoreline, shoreline_detail, shoreline_dimension
+from fractscape.shoreline import fit_shoreline, fractal_shoreline, outline_cover, shoreline_detail, shoreline_dimension
 from fractscape.stages.water import WaterStage, carve, shore_ring
 from tests.conftest import generate_once, gltf_validator
 
@@ -42,19 +42,37 @@ def test_shorelines_meet_their_target_dimension_and_are_simple(target, seed):
     assert_simple_and_on_site(s)
 
 
-def test_the_papers_1_7_is_reached_on_average_and_each_field_comes_close():
-    """1.7 is the critical-percolation end of the construction (7/4 asymptotically): with a band half
-    the outline's equivalent radius on an eighth of a cell, fields scatter by about ±0.03 about 1.68;
-    the stage keeps trying realisations until one is within ±0.05."""
-    radius = math.sqrt(shapely.Polygon(OUTLINE).area / math.pi)
-    runs = [fractal_shoreline(OUTLINE, dimension=1.7, roughness_m=0.5 * radius, seed=seed, stream=0,
-                              site_size_m=(40, 30), detail_m=shoreline_detail(1.7, 0.5), edge_margin_m=0.75)
-            for seed in (1, 2, 3, 4)]
-    assert all(s.dimension > 1.6 and s.r2 > 0.99 for s in runs)
-    assert abs(np.mean([s.dimension for s in runs]) - 1.7) <= 0.05
-    assert sum(abs(s.dimension - 1.7) <= 0.05 for s in runs) >= 3
+def test_the_papers_1_7_is_reached_for_every_seed_by_the_stages_policy():
+    """1.7 is the critical-percolation end of the construction (7/4 asymptotically; fields scatter by
+    about ±0.03 about 1.67): ``fit_shoreline`` widens the band and tries realisations until one is
+    within ±0.05, on a lattice of an eighth of a cell."""
+    runs = [fit_shoreline(OUTLINE, dimension=1.7, roughness_m=None, seed=seed, stream=0, site_size_m=(40, 30),
+                          cell_size_m=0.5, edge_margin_m=0.75) for seed in (1, 2, 3, 4)]
+    assert all(abs(s.dimension - 1.7) <= 0.05 and s.r2 > 0.99 for s in runs)
+    assert all(s.pixels >= 512 for s in runs)
     for s in runs:
         assert_simple_and_on_site(s)
+
+
+@pytest.mark.parametrize("target", [1.3, 1.7])
+def test_concave_and_necked_outlines_keep_every_part_under_water(target):
+    """The band lies outside the outline and narrows with it, so a U's arms and a dumbbell's far
+    disc stay water (a band about the outline left whole arms dry)."""
+    u = np.array([[5, 5], [35, 5], [35, 25], [29, 25], [29, 10], [11, 10], [11, 25], [5, 25]], dtype=float)
+    t = np.linspace(0, 2 * np.pi, 24, endpoint=False)
+    dumbbell = shapely.unary_union([shapely.Polygon(np.stack([12 + 6 * np.cos(t), 15 + 6 * np.sin(t)], 1)),
+                                    shapely.Polygon(np.stack([44 + 6 * np.cos(t), 15 + 6 * np.sin(t)], 1)),
+                                    shapely.box(17, 14, 39, 16)])
+    cases = ((u, (40, 30), [shapely.box(5, 10, 11, 25), shapely.box(29, 10, 35, 25)]),          # the arms
+             (np.asarray(dumbbell.exterior.coords)[:-1], (56, 30), [shapely.Point(12, 15).buffer(6),
+                                                                    shapely.Point(44, 15).buffer(6)]))
+    for outline, site, parts in cases:
+        s = fit_shoreline(outline, dimension=target, roughness_m=None, seed=2, stream=0, site_size_m=site,
+                          cell_size_m=0.5, edge_margin_m=0.75)
+        assert abs(s.dimension - target) <= 0.05
+        assert s.outline_cover > 0.8 and shapely.LinearRing(s.polygon).is_simple
+        water = shapely.Polygon(s.polygon)
+        assert all(water.intersection(part).area > 0.6 * part.area for part in parts)
 
 
 def assert_simple_and_on_site(s):
@@ -62,8 +80,10 @@ def assert_simple_and_on_site(s):
     assert ring.is_valid and shapely.LinearRing(s.polygon).is_simple
     lo, hi = s.polygon.min(axis=0), s.polygon.max(axis=0)
     assert lo.min() >= 0.75 - 1e-9 and hi[0] <= 40 - 0.75 + 1e-9 and hi[1] <= 30 - 0.75 + 1e-9
-    # the shoreline wanders within the band (w = roughness, clamped) plus the field's reach beyond it
-    assert ring.hausdorff_distance(shapely.Polygon(OUTLINE)) < s.half_width_m + 4 * s.sigma_m
+    # the shoreline wanders within the band outside the outline (2w) plus the field's reach beyond
+    # it, and the water keeps most of the outline
+    assert ring.hausdorff_distance(shapely.Polygon(OUTLINE)) < 2 * s.half_width_m + 4 * s.sigma_m
+    assert outline_cover(s.polygon, OUTLINE) > 0.8
 
 
 def test_shoreline_dimension_rises_as_the_field_roughens_towards_white_noise():

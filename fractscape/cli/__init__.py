@@ -78,6 +78,8 @@ def entry() -> None:
     for stream in (sys.stdout, sys.stderr):
         try:
             stream.flush()
+        except BrokenPipeError:
+            pass                        # the reader left (`| head`): not an error of ours
         except (OSError, ValueError):
-            pass
+            code = code or 120          # what CPython's own exit returns when the final flush fails
     os._exit(code)

@@ -449,8 +449,9 @@ class WaterBodyConfig:
     name: str = option("str", "Name in the report and the glb; null: water_1, water_2 …", default=None,
                        nullable=True)
     outline: tuple = option(
-        "points", "Rough outline [x, y] in site metres; the natural shoreline wanders around it. "
-        "Null: place a basin of area_m2 at the lowest ground.", default=None, nullable=True, unit="m",
+        "points", "Rough outline [x, y] in site metres: the water covers it, and the natural shoreline "
+        "wanders up to about 2 × roughness_m outside it (with the default roughness the water comes out "
+        "1.3–2.7 × the outline's area: draw it smaller). Null: place a basin of area_m2 at the lowest ground.", default=None, nullable=True, unit="m",
         max_items=5_000)
     area_m2: float = option(
         "float", "Automatic placement: a basin of about this area at the lowest ground of the site "
@@ -461,10 +462,10 @@ class WaterBodyConfig:
         default=1.3, minimum=1.1, maximum=1.7, recommended=(1.2, 1.7),
         source="paper II.D: 1.5–1.7 (Project C: 1.5 → 1.7); real shorelines measure about 1.2–1.3")
     roughness_m: float = option(
-        "float", "How far the shoreline may wander from the outline: the half-width of the band about "
-        "it in which the shoreline is a contour of the fBm field alone (at most 0.6 of the outline's "
-        "inradius). Null: 20 % of the outline's equivalent radius, widened to 32 % and 50 % if the "
-        "target is not met.", default=None, nullable=True,
+        "float", "How far the shoreline may wander from the outline: w, the band outside it (2w wide) "
+        "in which the shoreline is a contour of the fBm field alone, narrowed where the outline is "
+        "narrow. Null: 20 % of the outline's equivalent radius, widened to 32 % and 50 % if the target "
+        "is not met.", default=None, nullable=True,
         unit="m", exclusive_minimum=0.0, maximum=1000.0)
     level_m: float = option(
         "float", "Water level. Null: the median ground height on the shoreline minus the middle of bank_m.",

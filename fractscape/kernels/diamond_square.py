@@ -4,7 +4,8 @@ The lattice is a grid of coarse squares of edge λ (the layer's wavelength)
 covering the site, each refined L times until the lattice spacing λ/2^L is at
 most the cell size; so the lattice has (K·2^L + 1) points per side, the 2^n + 1
 of the classic method when K = 1. Every random offset is keyed by the lattice
-point's own (row, col) (``_rng.uniform_offset``), so the order in which points are
+point's own (row, col) (``_rng.uniform_offset``; the successive random additions of
+``midpoint_fbm`` key theirs by (row + level·2²¹, col)), so the order in which points are
 visited, the thread count and the tile cannot change the result.
 """
 

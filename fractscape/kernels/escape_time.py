@@ -267,8 +267,8 @@ def escape_time(shape: tuple[int, int], *, centre: tuple[float, float], width: f
     if not (width > 0 and math.isfinite(width)):
         raise ValueError(f"width must be a positive finite number, got {width!r}")
     radius = float(bailout_radius) if smooth else 2.0
-    if radius < 2.0:
-        raise ValueError(f"bailout_radius must be ≥ 2, got {bailout_radius!r}")
+    if not (2.0 <= radius and math.isfinite(radius * radius)):
+        raise ValueError(f"bailout_radius must be ≥ 2 and its square finite, got {bailout_radius!r}")
     row0, col0, rows, cols = resolve_tile(shape, tile)
     if row_order == "interleaved":
         order = interleaved_row_order(rows)

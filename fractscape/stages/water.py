@@ -140,7 +140,8 @@ class WaterStage:
         from ..kernels.diamond_square import midpoint_fbm
         from ..kernels.noise import fractal_noise
         from ..kernels.slope import slope_deg
-        from ..shoreline import DEFAULT_ROUGHNESS_SHARE, DIMENSION_TOLERANCE, basin_outline, fit_shoreline
+        from ..shoreline import (DEFAULT_ROUGHNESS_SHARE, DIMENSION_TOLERANCE, MIN_OUTLINE_COVER, basin_outline,
+                                 fit_shoreline)
 
         config = ctx.config.water
         grid = ctx.grid
@@ -163,10 +164,17 @@ class WaterStage:
                 avoid = mask_all if layout is None else mask_all | layout.no_water
                 outline = basin_outline(height, cell, body.area_m2, margin_m=3.0 * rough, avoid=avoid)
             try:
-                shore = fit_shoreline(outline, dimension=body.dimension, roughness_m=body.roughness_m,
-                                      seed=derive_seed(ctx.config.seed, 0x3A7E, index), stream=index,
-                                      site_size_m=(grid.width_m, grid.depth_m), cell_size_m=cell,
-                                      edge_margin_m=1.5 * cell, form=config.midpoint)
+                fit = functools.partial(fit_shoreline, dimension=body.dimension, roughness_m=body.roughness_m,
+                                        seed=derive_seed(ctx.config.seed, 0x3A7E, index), stream=index,
+                                        site_size_m=(grid.width_m, grid.depth_m), cell_size_m=cell,
+                                        edge_margin_m=1.5 * cell, form=config.midpoint)
+                shore = fit(outline)
+                if body.outline is None and shore.area_m2 > 0:
+                    # a basin's water lies over its outline and the band beyond: shrink the outline
+                    # about its centre so the water comes out at about area_m2
+                    centre = outline.mean(axis=0)
+                    outline = centre + (outline - centre) * math.sqrt(body.area_m2 / shore.area_m2)
+                    shore = fit(outline)
                 water = cells_inside(shore.polygon, grid)
                 if (water & mask_all).any():
                     raise ValueError("its shoreline overlaps an earlier water body's; move it or merge the two")
@@ -185,11 +193,17 @@ class WaterStage:
                 ctx.warnings.append(
                     f"water body {name!r}: the level {level:.2f} m lies far from the ground: banks were built or cut "
                     f"by up to {moved:.1f} m and the water is up to {depth.max():.1f} m deep; check level_m")
+            if shore.outline_cover < MIN_OUTLINE_COVER:
+                ctx.warnings.append(
+                    f"water body {name!r}: the shoreline's water covers only {100 * shore.outline_cover:.0f} % of "
+                    "the outline (a narrow neck fell dry); widen the neck or give roughness_m")
             if abs(shore.dimension - body.dimension) > DIMENSION_TOLERANCE:
                 ctx.warnings.append(
                     f"water body {name!r}: shoreline dimension {shore.dimension:.3f} misses the target "
-                    f"{body.dimension:g} by more than ±{DIMENSION_TOLERANCE:g} (docs/water.md: about 1.68 is the most "
-                    "a shoreline reaches on this lattice; a larger roughness_m widens the band it may fill)")
+                    f"{body.dimension:g} by more than ±{DIMENSION_TOLERANCE:g} (docs/water.md: "
+                    + ("about 1.68 is the most a shoreline reaches on this lattice; a larger roughness_m widens "
+                       "the band it may fill)" if shore.dimension < body.dimension else
+                       "the outline is too small or too close to the site's edge for so smooth a shoreline)"))
             bank = height[ring] - level
             ok = (bank >= body.bank_m[0] - 1e-9) & (bank <= body.bank_m[1] + 1e-9)
             a = body.amplitude_m if body.amplitude_m is not None else float(np.mean(RIPPLE_RANGES[body.kind]["amplitude_m"]))
@@ -214,6 +228,7 @@ class WaterStage:
                               "met": bool(abs(shore.dimension - body.dimension) <= DIMENSION_TOLERANCE),
                               "tolerance": DIMENSION_TOLERANCE, "field_hurst": shore.hurst,
                               "iterations": shore.iterations, "realisation": shore.realisation,
+                              "outline_cover": shore.outline_cover,
                               "band_half_width_m": shore.half_width_m, "field_sigma_m": shore.sigma_m, "box_px": list(shore.box_px),
                               "box_m": [shore.box_px[0] * shore.pixel_m, shore.box_px[1] * shore.pixel_m],
                               "image_px": shore.pixels, "vertices": int(len(shore.polygon)),
