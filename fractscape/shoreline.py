@@ -4,10 +4,11 @@ Displacing an outline's vertices by midpoint displacement cannot reach D ≥ 1.5
 curve crossing itself; a construction that is simple by design is a level set. The shoreline is
 the outermost loop about the outline of
 
-    F(x, y) = b_w(s(x, y)) + σ · B_H(x, y),      b_w(s) = sign(s) · max(|s| − w, 0),
+    F(x, y) = b(s(x, y) − w) + σ · B_H(x, y),      b(t) = sign(t) · max(|t| − w, 0),
 
 s the signed distance to the outline (negative inside), B_H a midpoint field (eq. (12)) with
-successive random additions. Within the band |s| < w the loop is a critical contour loop of B_H,
+successive random additions, w narrowed where the outline is narrow. Within the band 0 < s < 2w
+outside the outline the loop is a critical contour loop of B_H,
 whose dimension is (3 − H)/2 for 0 ≤ H ≤ 1 (Kondev & Henley 1995) and, as B_H tends to white
 noise for H < 0, the percolation hull's 7/4 (Sapoval, Rosso & Gouyet 1985); the ramp beyond
 holds it near the outline. Without the band (the plain s + σB_H) the ramp picks the loop's side
@@ -172,8 +173,8 @@ def shoreline_detail(dimension: float, cell_size_m: float) -> float:
 
 
 def band_profile(signed: np.ndarray, half_width_m: float) -> np.ndarray:
-    """b_w(s) = sign(s)·max(|s| − w, 0): zero within ``half_width_m`` of the outline, the signed
-    distance's slope of 1 beyond it (the critical band of the shoreline field)."""
+    """b(t) = sign(t)·max(|t| − w, 0): zero within ``half_width_m`` (a number or a grid) of t = 0, a
+    slope of 1 beyond it (the critical band of the shoreline field, t = s − w)."""
     return np.sign(signed) * np.maximum(np.abs(signed) - half_width_m, 0.0)
 
 
@@ -185,16 +186,17 @@ def fractal_shoreline(outline, *, dimension: float, roughness_m: float, seed: in
 
     The shoreline is the outermost loop around the outline of {F = 0},
 
-        F(x, y) = b_w(s(x, y)) + σ · B_H(x, y),   b_w(s) = sign(s)·max(|s| − w, 0),
+        F(x, y) = b(s(x, y) − w(x)) + σ(x) · B_H(x, y),   b(t) = sign(t)·max(|t| − w(x), 0),
 
-    s the signed distance to the outline (negative inside), w = ``roughness_m`` the half-width
-    of a band in which F is the fBm field alone, narrowed where the outline is narrow (at most 0.6
-    of the deepest interior point within w, so arms and necks keep a wet middle), σ = w/2 pointwise,
-    and B_H a midpoint field (eq. (12)) with successive random additions, unit standard
-    deviation. Inside the band the loop is a critical contour loop of B_H: D = (3 − H)/2 for
-    0 ≤ H ≤ 1 (Kondev & Henley 1995), and for H < 0, as B_H tends to white noise, the hull of
-    critical percolation, D → 7/4 (Sapoval, Rosso & Gouyet 1985); beyond the band the ramp holds
-    it within about w + 2σ of the outline. H is iterated (from H = 3 − 2D, secant steps inside a
+    s the signed distance to the outline (negative inside), w = ``roughness_m``: F is the fBm
+    field alone in the band 0 < s < 2w(x) outside the outline, w(x) narrowed where the outline is
+    narrow (at most 0.6 of the deepest interior point within the band's reach, so an arm or a neck
+    gets a band in proportion), σ(x) = w(x)/2, and B_H a midpoint field (eq. (12)) with successive
+    random additions, unit standard deviation. Inside the band the loop is a critical contour loop
+    of B_H: D = (3 − H)/2 for 0 ≤ H ≤ 1 (Kondev & Henley 1995), and for H < 0, as B_H tends to
+    white noise, the hull of critical percolation, D → 7/4 (Sapoval, Rosso & Gouyet 1985); inside
+    the outline and beyond the band the ramp holds it, so the water covers the outline and the
+    shoreline lies within about 2w + 2σ of it. H is iterated (from H = 3 − 2D, secant steps inside a
     bracket [−3, 0.98]) until the measured D (eq. (13), box counting on the vector shoreline drawn
     over 2^L pixels) is within ``tolerance``, or stops rising (docs/water.md).
 
