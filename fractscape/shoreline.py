@@ -35,11 +35,9 @@ BOX_MIN_PX = 4
 SHORELINE_PIXELS = 1024
 BOX_RANGE_PX = (4, 128)
 DIMENSION_TOLERANCE = 0.05
-#: the band's half-width w is at most this share of the outline's inradius (the loop needs a wet core)
+#: the band's half-width w is at most this share of the outline's inradius, and w(x) of the deepest
+#: interior point near x (arms and necks get a band in proportion)
 MAX_BAND_SHARE = 0.6
-#: the share of the band's width inside the outline (the rest lies outside; 0.5 centres it): a band
-#: inside the outline dries arms and necks (measured: docs/water.md), so it lies wholly outside
-BAND_INSIDE = 0.0
 #: ``fit_shoreline`` prefers a shoreline whose water covers at least this share of the outline
 MIN_OUTLINE_COVER = 0.8
 #: a disc of this share of the inradius about the outline's pole is always water
@@ -224,15 +222,15 @@ def fractal_shoreline(outline, *, dimension: float, roughness_m: float, seed: in
     inside, distance = polygon_inside_and_distance((n, n), spacing, [tuple(p) for p in outline - [x0, y0]])
     # the band narrows where the outline does: w(x) = min(w, 0.6 · the deepest interior point
     # within the band's reach of x), so it stays in proportion to an arm or a neck
-    local = _local_depth(np.where(inside, distance, 0.0), 2.0 * half_width + 3.0 * sigma, spacing)
-    local *= MAX_BAND_SHARE
-    np.minimum(local, half_width, out=local)
+    band = _local_depth(np.where(inside, distance, 0.0), 2.0 * half_width + 3.0 * sigma, spacing)
+    band *= MAX_BAND_SHARE
+    np.minimum(band, half_width, out=band)                # w(x)
     # the band lies outside the outline, s in [0, 2w(x)]: at the critical level half of a band is
-    # dry, so a band about the outline would eat into it; outside, the outline is the water's least
-    ramp = band_profile(np.where(inside, -distance, distance) - (1.0 - BAND_INSIDE) * local, local)
-    local *= BAND_SIGMA_SHARE                 # σ(x) = w(x)/2: inside the band only F's sign matters
-    sigma_field = local
+    # dry, so a band about the outline dried arms and necks (docs/water.md); outside, the outline
+    # is the water's least extent
+    ramp = band_profile(np.where(inside, -distance, distance) - band, band)
     del inside, distance
+    sigma_field = np.multiply(band, BAND_SIGMA_SHARE, out=band)    # σ(x) = w(x)/2, in w(x)'s memory
     xs = x0 + (np.arange(n) + 0.5) * spacing
     ys = y0 + n * spacing - (np.arange(n) + 0.5) * spacing           # row 0 north
     gx, gy = xs[None, :], ys[:, None]
@@ -316,23 +314,19 @@ def fit_shoreline(outline, *, dimension: float, roughness_m: float | None, seed:
     """
     from ._rng import derive_seed
 
+    import shapely
+
     outline = np.asarray(outline, dtype=np.float64)
     if roughness_m is None:
         base = DEFAULT_ROUGHNESS_SHARE * math.sqrt(abs(polygon_area(outline)) / math.pi)
-        steps = [(f, 0) for f in ROUGHNESS_STEPS] + [(ROUGHNESS_STEPS[-1], k) for k in range(1, REALISATIONS)]
+        # widths the inradius cap makes equal are tried once
+        cap = MAX_BAND_SHARE * _pole(shapely.Polygon(outline))[1]
+        widths = sorted({min(base * f, cap) for f in ROUGHNESS_STEPS})
+        steps = [(w / base, 0) for w in widths] + [(widths[-1] / base, k) for k in range(1, REALISATIONS)]
     else:
         base, steps = float(roughness_m), [(1.0, 0)]
-    import shapely
-
-    cap = MAX_BAND_SHARE * _pole(shapely.Polygon(outline))[1]
-    best, tried = None, set()
+    best = None
     for factor, realisation in steps:
-        band = min(base * factor, cap)
-        if (round(band, 9), realisation) in tried:          # the cap already stopped the widening
-            realisation = max(k for _, k in tried) + 1
-            if realisation >= REALISATIONS:
-                continue
-        tried.add((round(band, 9), realisation))
         shore = fractal_shoreline(outline, dimension=dimension, roughness_m=base * factor,
                                   seed=seed if realisation == 0 else derive_seed(seed, realisation), stream=stream,
                                   site_size_m=site_size_m, detail_m=shoreline_detail(dimension, cell_size_m),

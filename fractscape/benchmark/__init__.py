@@ -79,7 +79,7 @@ def vector_width() -> str:
     from ..kernels import escape_time as et
 
     fresh = numba.njit(et._escape_block_row.py_func)
-    buffers = [np.empty(et.BLOCK) for _ in range(5)]
+    buffers = [np.empty(et.BLOCK) for _ in range(4)]
     fresh(np.empty((1, et.BLOCK)), 0, 0, 0, 1, et.BLOCK, -0.75, 0.0, 3.0, 8, 4.0, False, *buffers)
     asm = "".join(fresh.inspect_asm().values())
     if re.search(r"%zmm", asm):

@@ -47,10 +47,9 @@ def in_cardioid_or_bulb(x, y):
     """
     xq = x - 0.25
     q = xq * xq + y * y
-    if q * (q + xq) <= 0.25 * y * y:
-        return True
     xb = x + 1.0
-    return xb * xb + y * y <= 0.0625
+    # both tests without a branch, so the block loop's setup vectorises
+    return (q * (q + xq) <= 0.25 * y * y) | (xb * xb + y * y <= 0.0625)
 
 
 @helper()
@@ -81,9 +80,9 @@ def escape_count(x, y, n_max, bailout_sq, smooth):
     return float(n_max)
 
 
-#: pixels iterated together (measured best of 16/24/32/64 with 8 or 16 steps between
-#: checks on this project's machine, docs/performance.md)
-BLOCK = 16
+#: pixels iterated together (16, 24, 32, 64 with 8 or 16 steps between checks measured by
+#: bench/block_size.py, docs/performance.md)
+BLOCK = 32
 #: when at most this many pixels of a block are still iterating, finish them one by one
 TAIL = 4.0
 #: iteration steps between two counts of the block's live pixels
@@ -92,7 +91,7 @@ STEPS = 8
 
 @helper()
 def _escape_block_row(out, r, row0, col0, rows_total, cols_total, centre_re, centre_im, width,
-                      n_max, bailout_sq, smooth, zr, zi, cx, count, inside):
+                      n_max, bailout_sq, smooth, zr, zi, cx, count):
     """One output row, BLOCK pixels at a time with a branch-free freeze-on-escape update.
 
     Every pixel of a block takes the same iteration steps. A step first tests z_n (eq. (4)),
@@ -100,7 +99,8 @@ def _escape_block_row(out, r, row0, col0, rows_total, cols_total, centre_re, cen
     an escaped point keeps its z_n, so it stays escaped and stops counting, and the squares of
     the test are the ones the step needs. The loop body has no branch and no state but z and the
     count, which lets LLVM vectorise it; the counts are exactly those of :func:`escape_count`
-    (tested). Points the cardioid/bulb shortcut decides are frozen at z = ∞ and flagged ``inside``.
+    (tested). Points the cardioid/bulb shortcut decides are frozen at z = ∞ (no other z is infinite:
+    the bailout's square is finite), which is how the output tells them apart.
     """
     cols = out.shape[1]
     _, y = pixel_to_complex(row0 + r, col0, rows_total, cols_total, centre_re, centre_im, width)
@@ -110,13 +110,9 @@ def _escape_block_row(out, r, row0, col0, rows_total, cols_total, centre_re, cen
         for k in range(BLOCK):      # branch-free, so it vectorises like the steps
             x, _ = pixel_to_complex(row0 + r, col0 + c0 + min(k, m - 1), rows_total, cols_total,
                                     centre_re, centre_im, width)
-            xq = x - 0.25
-            q = xq * xq + y * y
-            xb = x + 1.0
-            shortcut = (q * (q + xq) <= 0.25 * y * y) | (xb * xb + y * y <= 0.0625)   # in_cardioid_or_bulb
+            shortcut = in_cardioid_or_bulb(x, y)
             cx[k] = x
             count[k] = 0.0
-            inside[k] = 1.0 if shortcut else 0.0
             zr[k] = math.inf if shortcut else 0.0        # frozen: |z|² > bailout, never stepped
             zi[k] = 0.0
             left += 0.0 if shortcut else 1.0
@@ -140,6 +136,7 @@ def _escape_block_row(out, r, row0, col0, rows_total, cols_total, centre_re, cen
             for k in range(BLOCK):
                 left += 1.0 if zr[k] * zr[k] + zi[k] * zi[k] <= bailout_sq else 0.0
         if left > 0.0:
+            # a few slow pixels left: finish them one by one instead of dragging the block along
             for k in range(BLOCK):
                 a = zr[k]
                 b = zi[k]
@@ -158,7 +155,7 @@ def _escape_block_row(out, r, row0, col0, rows_total, cols_total, centre_re, cen
         if smooth:
             for k in range(m):
                 mag_sq = zr[k] * zr[k] + zi[k] * zi[k]
-                if inside[k] > 0.0 or mag_sq <= bailout_sq:
+                if zr[k] == math.inf or mag_sq <= bailout_sq:
                     out[r, c0 + k] = float(n_max)
                 else:
                     out[r, c0 + k] = min(max(count[k] + 1.0 - math.log2(0.5 * math.log2(mag_sq)), 0.0),
@@ -166,7 +163,7 @@ def _escape_block_row(out, r, row0, col0, rows_total, cols_total, centre_re, cen
         else:
             for k in range(m):
                 mag_sq = zr[k] * zr[k] + zi[k] * zi[k]
-                out[r, c0 + k] = float(n_max) if (inside[k] > 0.0) | (mag_sq <= bailout_sq) else count[k]
+                out[r, c0 + k] = float(n_max) if (zr[k] == math.inf) | (mag_sq <= bailout_sq) else count[k]
 
 
 ROWS_PER_TASK = 4   # scratch is allocated once per task: per-row allocation serialises threads
@@ -181,10 +178,9 @@ def _escape_time_kernel(out, row_order, row0, col0, rows_total, cols_total,
         zi = np.empty(BLOCK)
         cx = np.empty(BLOCK)
         count = np.empty(BLOCK)
-        inside = np.empty(BLOCK)
         for k in range(task * ROWS_PER_TASK, min(n, (task + 1) * ROWS_PER_TASK)):
             _escape_block_row(out, row_order[k], row0, col0, rows_total, cols_total, centre_re, centre_im,
-                              width, n_max, bailout_sq, smooth, zr, zi, cx, count, inside)
+                              width, n_max, bailout_sq, smooth, zr, zi, cx, count)
 
 
 @kernel(parallel=True)

@@ -39,10 +39,17 @@ _GRAD_Y = np.array([0.0, 0.0, 1.0, -1.0, _SQRT_HALF, -_SQRT_HALF, _SQRT_HALF, -_
 
 
 @helper()
-def _gradient_dot(h, dx, dy):
-    """Dot product of (dx, dy) with one of 8 unit gradients picked by hash ``h``."""
+def _gradient(h):
+    """One of the 8 unit gradients (gx, gy), picked by hash ``h``."""
     k = np.int64(h & np.uint64(7))
-    return _GRAD_X[k] * dx + _GRAD_Y[k] * dy
+    return _GRAD_X[k], _GRAD_Y[k]
+
+
+@helper()
+def _gradient_dot(h, dx, dy):
+    """Dot product of (dx, dy) with the gradient of hash ``h``."""
+    gx, gy = _gradient(h)
+    return gx * dx + gy * dy
 
 
 @helper()
@@ -75,9 +82,9 @@ def _perlin_keyed(x, y, key):
 def _column_coefficients(h_low, h_high, dy, v):
     """(A, B) of one lattice column at a row: the v-lerp of its two gradients' dot products,
     A·dx + B = g₀·(dx, dy) + v·(g₁·(dx, dy − 1) − g₀·(dx, dy)), as a linear function of dx."""
-    k0 = np.int64(h_low & np.uint64(7))
-    k1 = np.int64(h_high & np.uint64(7))
-    return _gradient_coefficients(_GRAD_X[k0], _GRAD_Y[k0], _GRAD_X[k1], _GRAD_Y[k1], dy, v)
+    g0x, g0y = _gradient(h_low)
+    g1x, g1y = _gradient(h_high)
+    return _gradient_coefficients(g0x, g0y, g1x, g1y, dy, v)
 
 
 @helper()
@@ -173,9 +180,7 @@ def fractal_value(x, y, octave_keys, lacunarity, gain, basis, fractal):
 def _hash_lattice_row(gx, gy, key, ix0, iy, count):
     """Gradients of lattice points (ix0 … ix0 + count − 1, iy) into gx, gy."""
     for j in range(count):
-        k = np.int64(hash_cell(key, ix0 + j, iy) & np.uint64(7))
-        gx[j] = _GRAD_X[k]
-        gy[j] = _GRAD_Y[k]
+        gx[j], gy[j] = _gradient(hash_cell(key, ix0 + j, iy))
 
 
 ROWS_PER_CHUNK = 32     # rows a thread takes at once: scratch and cached lattice rows live per chunk

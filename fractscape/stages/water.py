@@ -201,7 +201,7 @@ class WaterStage:
                 ctx.warnings.append(
                     f"water body {name!r}: shoreline dimension {shore.dimension:.3f} misses the target "
                     f"{body.dimension:g} by more than ±{DIMENSION_TOLERANCE:g} (docs/water.md: "
-                    + ("about 1.68 is the most a shoreline reaches on this lattice; a larger roughness_m widens "
+                    + ("about 1.7 is the most a shoreline reaches on this lattice; a larger roughness_m widens "
                        "the band it may fill)" if shore.dimension < body.dimension else
                        "the outline is too small or too close to the site's edge for so smooth a shoreline)"))
             bank = height[ring] - level
