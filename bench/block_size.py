@@ -12,9 +12,7 @@ are checked against the plain per-pixel loop.
 from __future__ import annotations
 
 import re
-import statistics
 import sys
-import time
 import types
 from pathlib import Path
 
@@ -24,6 +22,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 import fractscape.kernels.escape_time as escape_module  # noqa: E402
+from _timing import median_s  # noqa: E402
 from fractscape import _jit  # noqa: E402
 
 SHAPE = (1080, 1920)
@@ -48,16 +47,6 @@ def variant(block: int, steps: int):
     return module
 
 
-def median_s(fn, repeats: int = 5) -> float:
-    fn()
-    samples = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        samples.append(time.perf_counter() - t0)
-    return statistics.median(samples)
-
-
 def main(quick: bool = False) -> None:
     global SHAPE
     if quick:
@@ -77,7 +66,7 @@ def main(quick: bool = False) -> None:
             for name, w in WINDOWS.items():
                 run = lambda w=w: m.escape_time(SHAPE, n_max=300, smooth=False, **w)  # noqa: E731
                 equal &= bool(np.array_equal(run(), reference[name]))
-                times[name] = median_s(run)
+                times[name] = median_s(run, 5)
             print(f"| {block} | {steps} | {times['boundary'] * 1e3:.0f} | {scalar / times['boundary']:.2f}× "
                   f"| {times['default'] * 1e3:.1f} | {equal} |", flush=True)
 
