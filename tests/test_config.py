@@ -1,5 +1,7 @@
 """Project files: every problem gets one line naming file, line, key path and expectation."""
 
+from pathlib import Path
+
 import pytest
 
 from fractscape.config import load_project, parse_project
@@ -230,3 +232,24 @@ def test_the_starters_commented_site_plan_is_valid_when_uncommented():
     project = parse_project(text, "starter.yaml")
     assert [z.function for z in project.config.zones] == ["leisure", "ecological", "social"]
     assert project.config.entrances[0].point == (50.0, 0.0) and project.warnings == []
+
+
+@pytest.mark.parametrize("path", ["configs/community_a.yaml", "configs/community_c.yaml",
+                                  "fractscape/data/species.yaml", "fractscape/data/templates.yaml"])
+def test_libyaml_and_pure_python_parsers_give_the_same_document(path, monkeypatch):
+    from fractscape.config import yaml_loader
+
+    raw = (Path(__file__).resolve().parents[1] / path).read_bytes()
+    fast = yaml_loader.parse_document(raw, path)
+    monkeypatch.setattr(yaml_loader, "_FastLoader", None)
+    slow = yaml_loader.parse_document(raw, path)
+    assert fast.data == slow.data
+    assert fast.positions == slow.positions and fast.key_positions == slow.key_positions
+
+
+def test_a_document_libyaml_refuses_gets_the_pure_python_message(monkeypatch):
+    from fractscape.config import yaml_loader
+
+    fast = problems("site: {width_m: 10, depth_m: 10}\nterrain: [1, 2\n")
+    monkeypatch.setattr(yaml_loader, "_FastLoader", None)
+    assert fast == problems("site: {width_m: 10, depth_m: 10}\nterrain: [1, 2\n")

@@ -207,6 +207,11 @@ def startup(config, *, repeats: int = 3, progress=lambda line: None) -> dict:
         subprocess.run(args, check=True, capture_output=True, timeout=600)
         return time.perf_counter() - t0
 
+    import compileall
+
+    # an installed package has its bytecode (pip compiles it); a source checkout run with
+    # PYTHONDONTWRITEBYTECODE would compile every module in every process and measure that instead
+    compileall.compile_dir(str(Path(__file__).resolve().parents[1]), quiet=1)
     with tempfile.TemporaryDirectory(prefix="fractscape-bench-") as tmp:
         command = [sys.executable, "-m", "fractscape", "generate", str(config), "-o", str(Path(tmp) / "o"), "-q"]
         wall(command)                                         # warm the cache

@@ -100,12 +100,55 @@ class _Loader(yaml.SafeLoader):
         return super().compose_node(parent, index)
 
 
+# libyaml's parser, where PyYAML was built with it: it composes a project in a fraction of a
+# millisecond where the pure-Python composer takes 10–20 ms, which every run pays three times
+# (project, species library, templates). Documents it cannot take cleanly go through _Loader,
+# so every message a user sees comes from one parser.
+_FastLoader = getattr(yaml, "CSafeLoader", None)
+if _FastLoader is not None:
+    _FastLoader = type("_FastLoader", (_FastLoader,), {})
+
 # YAML 1.2 floats such as 1e3 or 2E-4 (no dot) are strings under PyYAML's 1.1 rules.
-_Loader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
-    list("-+0123456789"),
-)
+for _cls in filter(None, (_Loader, _FastLoader)):
+    _cls.add_implicit_resolver(
+        "tag:yaml.org,2002:float",
+        re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+        list("-+0123456789"),
+    )
+
+
+def _alias_count(root) -> int:
+    """References to a node already met, in a composed tree: the document's aliases."""
+    seen, count, todo = {id(root)}, 0, [root]
+    while todo:
+        node = todo.pop()
+        if not isinstance(node, (yaml.MappingNode, yaml.SequenceNode)):
+            continue
+        children = [n for pair in node.value for n in pair] if isinstance(node, yaml.MappingNode) else node.value
+        for child in children:
+            if id(child) in seen:
+                count += 1
+            else:
+                seen.add(id(child))
+                todo.append(child)
+    return count
+
+
+def _fast_root(text: str):
+    """(loader, root node) from libyaml, or None where it is missing or the document is not clean
+    (a syntax error, several documents, too many aliases): the pure-Python loader then reports it."""
+    if _FastLoader is None:
+        return None
+    loader = _FastLoader(text)
+    try:
+        root = loader.get_single_node()
+    except yaml.YAMLError:
+        loader.dispose()
+        return None
+    if root is not None and _alias_count(root) > MAX_ALIASES:
+        loader.dispose()
+        return None
+    return loader, root
 
 
 def _pos(node) -> tuple[int, int]:
@@ -206,9 +249,14 @@ def parse_document(raw: bytes | str, file: str = "<string>") -> Document:
         loader = _Loader(text)
     except yaml.reader.ReaderError as exc:
         raise ConfigError([_reader_problem(exc, text, file)]) from None
+    fast = _fast_root(text)
+    if fast is not None:
+        loader.dispose()
+        loader, root = fast
     try:
         try:
-            root = loader.get_single_node()
+            if fast is None:
+                root = loader.get_single_node()
         except yaml.composer.ComposerError as exc:
             if "expected a single document" in str(exc):
                 mark = exc.problem_mark
