@@ -10,8 +10,10 @@ a new entry of :data:`OUTPUTS`.
 
 from __future__ import annotations
 
+import gc
 import platform
 import time
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
@@ -450,6 +452,29 @@ def planned_outputs(config) -> list[Output]:
     return [o for o in OUTPUTS if o.enabled(config)] + ripple_outputs(config)
 
 
+@contextmanager
+def _step_garbage_freed():
+    """Yield ``free``, to call after each stage and writer: it frees what the step left in
+    reference cycles (trimesh's meshes and matplotlib's figures are full of them) before the next
+    step allocates, where CPython's collector would wait for thousands more allocations. It costs
+    only the objects made since the last call: survivors are moved out of the collector's sight
+    (gc.freeze) until the run ends, then handed back (gc.unfreeze). A caller that froze objects
+    itself keeps its state, and ``free`` does nothing."""
+    if gc.get_freeze_count() or not gc.isenabled():
+        yield lambda: None
+        return
+
+    def free() -> None:
+        gc.collect()
+        gc.freeze()
+
+    gc.freeze()
+    try:
+        yield free
+    finally:
+        gc.unfreeze()
+
+
 class Progress:
     """Receives stage events; the CLI shows them, the library prints nothing."""
 
@@ -488,11 +513,12 @@ def generate(project: LoadedProject, out_dir: str | Path, *, threads: int | None
     stages = [s for s in STAGES if s.enabled(config)]
     total = len(stages) + len(outputs) + 1
     step = 0
-    with staged:
+    with staged, _step_garbage_freed() as free_garbage:
         for stage in stages:
             progress.start(stage.name, step, total)
             t0 = time.perf_counter()
             stage.run(ctx)
+            free_garbage()
             ctx.units.update(stage.channels)
             ctx.timings_s[stage.name] = time.perf_counter() - t0
             progress.done(stage.name, ctx.timings_s[stage.name])
@@ -507,6 +533,7 @@ def generate(project: LoadedProject, out_dir: str | Path, *, threads: int | None
             except OSError as exc:      # a full disk, a quota, an I/O error: say which file
                 raise OutputError(f"cannot write {output.name}: {exc.strerror or exc} "
                                   "(no output was changed)") from None
+            free_garbage()
             size, sha = file_digest(path)
             record = {"path": output.name, "role": output.role, "description": output.description,
                       "bytes": size, "sha256": sha}

@@ -302,3 +302,31 @@ def test_a_sigterm_swallowed_by_a_finaliser_still_stops_the_run(tmp_path, write_
     result = generate(project, out, "-q", "--set", "terrain.n_max=90")
     assert result.exit_code == 143 and "terminated; no output was changed" in result.output
     assert {p.name: sha256(p) for p in out.iterdir()} == before
+
+
+def test_what_a_step_leaves_in_reference_cycles_is_freed_before_the_next_step():
+    import gc
+    import weakref
+
+    class Node:
+        pass
+
+    with pipeline._step_garbage_freed() as free:
+        cycle = Node()
+        cycle.self, cycle.grid = cycle, np.zeros(1000)
+        alive = weakref.ref(cycle)
+        kept = [Node() for _ in range(3)]
+        del cycle
+        free()
+        assert alive() is None                      # the cycle went with its step
+        assert gc.get_freeze_count() >= len(kept)   # survivors are set aside, not rescanned
+    assert gc.get_freeze_count() == 0               # and handed back when the run ends
+
+
+def test_a_run_leaves_the_collector_as_it_found_it(tmp_path):
+    import gc
+
+    from fractscape.config import parse_project
+
+    pipeline.generate(parse_project(MINIMAL), tmp_path / "o")
+    assert gc.get_freeze_count() == 0 and gc.isenabled()
