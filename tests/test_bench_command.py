@@ -69,3 +69,25 @@ def test_cold_start_and_peak_memory_are_measured_in_fresh_processes(write_projec
     assert memory["output_grid_bytes"] >= 8 * 1200 * 4            # height, slope, dimension, material at least
     assert memory["peak_bytes"] > 0 and memory["max_rss_bytes"] > memory["peak_bytes"]
     assert memory["ratio"] == memory["peak_bytes"] / memory["output_grid_bytes"]
+    written = memory["written_array_bytes"]
+    assert written["exr"] >= 4 * 1200 * 4 and written["png"] > 0           # float32 channels, images
+    assert memory["ratio_to_written_arrays"] == memory["peak_bytes"] / sum(written.values())
+
+
+def test_written_array_bytes_counts_each_format_at_its_stored_type(tmp_path):
+    import struct
+
+    import numpy as np
+    from PIL import Image
+
+    from fractscape.benchmark import written_array_bytes
+    from fractscape.io.exr import write_exr
+
+    write_exr(tmp_path / "a.exr", {"height": np.zeros((3, 5)), "slope": np.zeros((3, 5))}, attributes={})
+    Image.fromarray(np.zeros((4, 6, 3), np.uint8)).save(tmp_path / "b.png")
+    Image.fromarray(np.zeros((4, 6), np.uint16)).save(tmp_path / "c.png")
+    (tmp_path / "d.r16").write_bytes(bytes(10))
+    (tmp_path / "e.csv").write_text("x\n1\n")
+    chunks = struct.pack("<I4s", 4, b"JSON") + b"{}  " + struct.pack("<I4s", 12, b"BIN\0") + bytes(12)
+    (tmp_path / "f.glb").write_bytes(struct.pack("<4sII", b"glTF", 2, 12 + len(chunks)) + chunks)
+    assert written_array_bytes(tmp_path) == {"exr": 2 * 15 * 4, "png": 4 * 6 * 3 + 4 * 6 * 2, "r16": 10, "glb": 12}

@@ -256,11 +256,43 @@ def cold_start(config, *, progress=lambda line: None) -> dict:
     return out
 
 
+def written_array_bytes(out_dir) -> dict[str, int]:
+    """Bytes of the arrays a run wrote, uncompressed at their stored types, per file kind: EXR
+    channels (their pixel type), PNG rasters (mode's bytes per pixel), raw .r16 heightmaps and glTF
+    binary chunks (vertex, index and texture buffers; scene.glb repeats the other three's)."""
+    import struct
+    from pathlib import Path
+
+    import OpenEXR
+    from PIL import Image
+
+    bytes_per_pixel = {"1": 1, "L": 1, "P": 1, "LA": 2, "RGB": 3, "RGBA": 4, "I;16": 2, "I": 4, "F": 4}
+    out: dict[str, int] = {}
+    for path in sorted(Path(out_dir).iterdir()):
+        kind = path.suffix.lstrip(".")
+        if kind == "exr":
+            size = sum(ch.pixels.nbytes for ch in OpenEXR.File(str(path)).channels().values())
+        elif kind == "png":
+            with Image.open(path) as image:
+                size = image.size[0] * image.size[1] * bytes_per_pixel[image.mode]
+        elif kind == "r16":
+            size = path.stat().st_size
+        elif kind == "glb":
+            data = path.read_bytes()
+            json_length = struct.unpack_from("<I", data, 12)[0]
+            bin_at = 20 + json_length
+            size = struct.unpack_from("<I", data, bin_at)[0] if bin_at + 8 <= len(data) else 0
+        else:
+            continue
+        out[kind] = out.get(kind, 0) + size
+    return out
+
+
 def peak_memory(config, *, progress=lambda line: None) -> dict:
     """Peak memory of a whole `generate` of ``config`` above the interpreter's, in a separate process:
     tracemalloc's peak (it sees NumPy's and Numba's allocations) and the process's maximum RSS, beside
-    the size of its output grids (every terrain.exr channel as float64, the ripple field and the
-    vegetation cover raster)."""
+    two sizes of what it outputs: its grids (every terrain.exr channel as the float64 array the
+    stages hold) and every array it wrote (:func:`written_array_bytes`)."""
     import json
     import subprocess
     import sys
@@ -268,6 +300,7 @@ def peak_memory(config, *, progress=lambda line: None) -> dict:
     script = f"""
 import json, resource, tempfile, tracemalloc
 from pathlib import Path
+from fractscape.benchmark import written_array_bytes
 from fractscape.config import load_project
 from fractscape.pipeline import generate
 project = load_project({str(config)!r})
@@ -278,18 +311,24 @@ with tempfile.TemporaryDirectory() as tmp:
     result = generate(project, Path(tmp) / "o")
     peak = tracemalloc.get_traced_memory()[1] - base
     tracemalloc.stop()
+    written = written_array_bytes(Path(tmp) / "o")
 grid = result.report["grid"]
 cells = grid["rows"] * grid["columns"]
 arrays = 8 * cells * len(result.report["channels"])
-print(json.dumps({{"peak_bytes": peak, "output_grid_bytes": arrays, "cells": cells,
+print(json.dumps({{"peak_bytes": peak, "output_grid_bytes": arrays, "cells": cells, "written_array_bytes": written,
                    "max_rss_bytes": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024}}))
 """
     done = subprocess.run([sys.executable, "-c", script], check=True, capture_output=True, text=True, timeout=1200)
     out = json.loads(done.stdout.strip().splitlines()[-1])
+    written = sum(out["written_array_bytes"].values())
     out["ratio"] = out["peak_bytes"] / out["output_grid_bytes"]
+    out["ratio_to_written_arrays"] = out["peak_bytes"] / written
     out["target_ratio"] = 4.0
-    progress(f"  peak memory of generate {config}: {out['peak_bytes'] / 2**20:.1f} MiB above the interpreter "
-             f"(tracemalloc) = {out['ratio']:.1f}× its {out['output_grid_bytes'] / 2**20:.1f} MiB of output grids "
+    mib = lambda n: f"{n / 2**20:.1f} MiB"   # noqa: E731
+    progress(f"  peak memory of generate {config}: {mib(out['peak_bytes'])} above the interpreter (tracemalloc) "
+             f"= {out['ratio']:.1f}× its {mib(out['output_grid_bytes'])} of output grids, "
+             f"{out['ratio_to_written_arrays']:.1f}× the {mib(written)} of arrays it wrote "
+             f"({', '.join(f'{k} {mib(v)}' for k, v in out['written_array_bytes'].items())}) "
              f"(target ≤ 4×); max RSS {out['max_rss_bytes'] / 2**20:.0f} MiB")
     return out
 
