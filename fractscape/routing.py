@@ -19,6 +19,7 @@ not modelled: an edge's grade is its running slope only.
 
 from __future__ import annotations
 
+import contextlib
 import math
 from dataclasses import dataclass
 
@@ -239,17 +240,17 @@ def route_network(height, cell_size_m, sources, targets, *, blocked=None,
     if pref.shape != height.shape:
         raise ValueError(f"preferred has shape {pref.shape}, the grid {height.shape}")
 
-    u, v, indptr, base, grade = _walk_edges(height, cell, blocked, _OFFSETS_16, ramp_grade, walk_grade)
+    graph = _walk_graph(height, cell, blocked, _OFFSETS_16, ramp_grade, walk_grade)
 
     flat_h = height.ravel()
     routes, unreachable = [], []
     centreline = np.zeros(height.shape, bool)
     for name, target in masks.items():
-        f = np.where(pref.ravel(), float(preferred_factor), 1.0)
-        graph = csr_matrix((base * (0.5 * (f[u] + f[v])), v, indptr),
-                           shape=(rows * cols, rows * cols))
-        dist, pred, src = dijkstra(graph, indices=nodes, return_predecessors=True,
-                                   min_only=True)
+        with _preferring(graph, pref.ravel(), preferred_factor):
+            csgraph = csr_matrix((graph.weight, graph.indices, graph.indptr),
+                                 shape=(rows * cols, rows * cols))
+            dist, pred, src = dijkstra(csgraph, indices=nodes, return_predecessors=True,
+                                       min_only=True)
         cand = np.where(target, dist, np.inf)
         end = int(np.argmin(cand))
         if not np.isfinite(cand[end]):
@@ -326,9 +327,9 @@ def reach_distance(height, cell_size_m, from_mask, *, blocked=None, max_grade=RA
     start = np.flatnonzero(from_mask)
     if start.size == 0:
         return np.full(height.shape, np.inf)
-    u, v, indptr, length, _ = _walk_edges(height, cell, blocked, _OFFSETS_8, max_grade)
-    graph = csr_matrix((length, v, indptr), shape=(rows * cols, rows * cols))
-    dist = dijkstra(graph, indices=start, min_only=True, limit=float(limit_m))
+    graph = _walk_graph(height, cell, blocked, _OFFSETS_8, max_grade)
+    csgraph = csr_matrix((graph.weight, graph.indices, graph.indptr), shape=(rows * cols, rows * cols))
+    dist = dijkstra(csgraph, indices=start, min_only=True, limit=float(limit_m))
     return dist.reshape(height.shape)
 
 
@@ -431,85 +432,141 @@ def _beside(dr, dc):
     return ()
 
 
-_EDGE_CACHE: dict = {}
-_EDGE_CACHE_SIZE = 4
+@dataclass(frozen=True)
+class _Graph:
+    """A grid graph in CSR form, the arrays ``scipy.sparse.csgraph`` reads without copying.
+
+    ``indptr`` (n + 1,) int32 and ``indices`` (E,) int32: the edges out of node ``u`` end at
+    ``indices[indptr[u]:indptr[u + 1]]``, in increasing order; ``weight`` (E,) float64, one per
+    edge. 12 bytes an edge: on 0.5 m cells a 16-connected cell has up to 16 edges.
+    """
+
+    indptr: np.ndarray
+    indices: np.ndarray
+    weight: np.ndarray
 
 
-def _walk_edges(height, cell, blocked, offsets, max_grade, walk_grade=None):
-    """The edges no steeper than ``max_grade`` as (u, v, CSR row pointer, weight, grade): weight is
-    the plan length times :func:`grade_cost` (``walk_grade`` given) or the plan length alone.
+_GRAPH_CACHE: dict = {}
+_GRAPH_CACHE_SIZE = 4
+_BLOCK_CELLS = 1 << 15          # cells a pass of _grid_graph takes at once (its temporaries: ~2 MB)
 
-    The result is kept for the last few grids (keyed by a digest of the heights and the blocked
+
+def _walk_graph(height, cell, blocked, offsets, max_grade, walk_grade=None) -> _Graph:
+    """The graph of the moves no steeper than ``max_grade``, weighted by the plan length times
+    :func:`grade_cost` (``walk_grade`` given) or by the plan length alone.
+
+    The graph is kept for the last few grids (keyed by a digest of the heights and the blocked
     cells): a network is routed target by target and spur by spur over the same terrain, and
-    building the edges is most of a small route's cost."""
+    building the graph (50–70 ms on 90,000 cells) is most of a small route's cost. A kept graph of
+    ``E`` edges holds 12 E bytes: 11–15 MB 16-connected, 7–8 MB 8-connected on community C's
+    280 × 320 cells."""
     import hashlib
 
     key = (hashlib.blake2b(np.ascontiguousarray(height).tobytes(), digest_size=16).digest(),
            hashlib.blake2b(np.packbits(blocked).tobytes(), digest_size=16).digest(), height.shape,
            float(cell), tuple(offsets), float(max_grade), None if walk_grade is None else float(walk_grade))
-    hit = _EDGE_CACHE.get(key)
+    hit = _GRAPH_CACHE.get(key)
     if hit is not None:
         return hit
-    rows, cols = height.shape
-    u, v, length, grade = _edges(height, cell, blocked, offsets)
-    keep = grade <= max_grade
-    u, v, length, grade = u[keep], v[keep], length[keep], grade[keep]
-    weight = length if walk_grade is None else length * grade_cost(grade, walk_grade, max_grade)
-    result = (u, v, _indptr(u, rows * cols), weight, grade)
-    if len(_EDGE_CACHE) >= _EDGE_CACHE_SIZE:
-        _EDGE_CACHE.pop(next(iter(_EDGE_CACHE)))
-    _EDGE_CACHE[key] = result
-    return result
+    graph = _grid_graph(height, cell, blocked, offsets, max_grade, walk_grade)
+    if len(_GRAPH_CACHE) >= _GRAPH_CACHE_SIZE:
+        _GRAPH_CACHE.pop(next(iter(_GRAPH_CACHE)))
+    _GRAPH_CACHE[key] = graph
+    return graph
 
 
 def clear_cache() -> None:
-    """Forget the kept edges (a network is built; their memory is better given back)."""
-    _EDGE_CACHE.clear()
+    """Forget the kept graphs (a network is built; their memory is better given back)."""
+    _GRAPH_CACHE.clear()
 
 
-def _edges(height, cell, blocked, offsets):
-    """Every open edge of the grid graph, vectorised over cells.
+def _grid_graph(height, cell, blocked, offsets, max_grade, walk_grade=None) -> _Graph:
+    """Every open move of no more than ``max_grade`` as a CSR graph.
 
-    Returns ``(u, v, length_m, grade)``: int32 node arrays and float64 plan lengths and
-    grades, sorted by ``u`` and within one ``u`` by ``v`` (CSR order; :func:`_indptr`
-    gives the row pointer). An edge exists where both ends are open, the move stays on the grid,
-    and no cell it crosses is blocked.
+    A move from a cell exists where both ends are open, it stays on the grid, no cell it crosses
+    is blocked and its grade :math:`|h_v - h_u| / L` is at most ``max_grade``. The moves of a cell
+    are listed in the order of their node step ``d_row × cols + d_col``, so each CSR row has
+    increasing columns (the order ``dijkstra`` meets ties in). Two passes: the first marks the
+    moves offset by offset (a (K, rows, cols) bool array) and counts them per cell; the second
+    writes the moves of a block of cells, offset by offset, into their rows' next free slots.
+    Besides the graph's own arrays (12 bytes an edge) the temporaries are the marks (K bytes a
+    cell), one grid of grades and a few arrays of a block's length (``_BLOCK_CELLS``), never one
+    value per edge; the weights are the products of the same float64 operations as on the
+    whole grid at once.
     """
     rows, cols = height.shape
     n = rows * cols
-    # order offsets by node step, so that each row of the CSR has increasing columns
+    if n * len(offsets) >= 2 ** 31:         # dijkstra takes int32 indices
+        raise ValueError(f"a {rows} × {cols} grid has too many edges for int32 graph indices")
     offsets = sorted(offsets, key=lambda o: o[0] * cols + o[1])
+    length = [math.hypot(dr, dc) * cell for dr, dc in offsets]
     p = _PAD
     hp = np.pad(height, p)
     bp = np.pad(blocked, p, constant_values=True)       # off the grid = blocked
-    node = np.arange(n, dtype=np.int32).reshape(rows, cols)
 
     def shifted(a, dr, dc):
         return a[p + dr:p + dr + rows, p + dc:p + dc + cols]
 
-    valid = np.empty((rows, cols, len(offsets)), bool)
-    grade = np.empty((rows, cols, len(offsets)))
-    length = np.empty(len(offsets))
-    vstep = np.empty(len(offsets), dtype=np.int32)
+    move = np.empty((len(offsets), rows, cols), bool)
+    rise = np.empty((rows, cols))
     for k, (dr, dc) in enumerate(offsets):               # 8 or 16 offsets, not cells
-        length[k] = math.hypot(dr, dc) * cell
-        vstep[k] = dr * cols + dc
-        ok = ~blocked & ~shifted(bp, dr, dc)
+        ok = move[k]
+        np.logical_or(blocked, shifted(bp, dr, dc), out=ok)
         for br, bc in _beside(dr, dc):
-            ok &= ~shifted(bp, br, bc)
-        valid[:, :, k] = ok
-        grade[:, :, k] = np.abs(shifted(hp, dr, dc) - height) / length[k]
-    u = np.broadcast_to(node[:, :, None], valid.shape)[valid]
-    k = np.broadcast_to(np.arange(len(offsets))[None, None, :], valid.shape)[valid]
-    v = (u + vstep[k]).astype(np.int32)
-    return u, v, length[k], grade[valid]
+            ok |= shifted(bp, br, bc)
+        np.subtract(shifted(hp, dr, dc), height, out=rise)
+        np.abs(rise, out=rise)
+        rise /= length[k]                                # the grade
+        ok |= rise > max_grade
+        np.logical_not(ok, out=ok)
+    del hp, bp, rise
+    indptr = np.zeros(n + 1, dtype=np.int32)
+    np.cumsum(move.sum(axis=0, dtype=np.int32).ravel(), out=indptr[1:])
+    indices = np.empty(indptr[-1], dtype=np.int32)
+    weight = np.empty(indptr[-1], dtype=np.float64)
+    free = indptr[:-1].copy()                            # each row's next free slot
+    flat_h = height.ravel()
+    for start in range(0, n, _BLOCK_CELLS):              # blocks of cells bound the temporaries
+        for k, (dr, dc) in enumerate(offsets):           # within a cell, the moves in offset order
+            u = np.flatnonzero(move[k].ravel()[start:start + _BLOCK_CELLS])
+            u += start
+            v = u + (dr * cols + dc)
+            at = free[u]
+            free[u] = at + 1
+            indices[at] = v
+            if walk_grade is None:
+                weight[at] = length[k]
+            else:
+                grade = np.abs(flat_h[v] - flat_h[u]) / length[k]
+                weight[at] = length[k] * grade_cost(grade, walk_grade, max_grade)
+    return _Graph(indptr=indptr, indices=indices, weight=weight)
 
 
-def _indptr(u, n):
-    """CSR row pointer of edges sorted by their start node ``u``."""
-    indptr = np.zeros(n + 1, dtype=np.int64)
-    np.cumsum(np.bincount(u, minlength=n), out=indptr[1:])
-    return indptr
+@contextlib.contextmanager
+def _preferring(graph: _Graph, preferred, factor: float):
+    """The graph with each edge's weight times :math:`\\tfrac12(f_u + f_v)`, :math:`f` = ``factor``
+    on ``preferred`` nodes (flat bool) and 1 elsewhere, for the duration of the ``with`` block.
+
+    The weights are changed in place, on the edges touching a preferred node only (on the others
+    the factor is exactly 1), and put back on leaving the block: a kept graph stays as it was
+    built, and a route needs no second array of weights (8 bytes an edge)."""
+    weight = graph.weight
+    if not preferred.any():
+        yield graph
+        return
+    touched = np.repeat(preferred, np.diff(graph.indptr))    # edges out of a preferred node
+    touched |= preferred[graph.indices]                      # and into one
+    e = np.flatnonzero(touched)
+    del touched
+    u = np.searchsorted(graph.indptr, e, side="right") - 1
+    f = np.where(preferred, float(factor), 1.0)
+    base = weight[e]
+    weight[e] = base * (0.5 * (f[u] + f[graph.indices[e]]))
+    del u, f
+    try:
+        yield graph
+    finally:
+        weight[e] = base
 
 
 def _crossed_cells(rc, shape):

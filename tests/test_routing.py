@@ -330,6 +330,81 @@ def test_reach_distance_agrees_with_naive_dijkstra():
         assert d[end] == pytest.approx(want, rel=1e-12) or (np.isinf(want) and np.isinf(d[end]))
 
 
+# --- the grid graph ----------------------------------------------------------------------------
+
+def _naive_graph(height, cell, blocked, offsets, max_grade, walk_grade):
+    """Edges (u, v, weight) cell by cell, each cell's moves in the order of their node step."""
+    rows, cols = height.shape
+
+    def open_(r, c):
+        return 0 <= r < rows and 0 <= c < cols and not blocked[r, c]
+
+    edges = []
+    for r in range(rows):
+        for c in range(cols):
+            for dr, dc in sorted(offsets, key=lambda o: o[0] * cols + o[1]):
+                if not (open_(r, c) and open_(r + dr, c + dc)):
+                    continue
+                if abs(dr) == 1 and abs(dc) == 1:
+                    beside = [(r + dr, c), (r, c + dc)]
+                elif abs(dr) == 2:
+                    beside = [(r + dr // 2, c), (r + dr // 2, c + dc)]
+                elif abs(dc) == 2:
+                    beside = [(r, c + dc // 2), (r + dr, c + dc // 2)]
+                else:
+                    beside = []
+                if not all(open_(*b) for b in beside):
+                    continue
+                length = math.hypot(dr, dc) * cell
+                grade = abs(float(height[r + dr, c + dc]) - float(height[r, c])) / length
+                if grade > max_grade:
+                    continue
+                w = length if walk_grade is None else length * float(grade_cost(grade, walk_grade, max_grade))
+                edges.append((r * cols + c, (r + dr) * cols + c + dc, w))
+    return edges
+
+
+@pytest.mark.parametrize("block_cells", [7, 1 << 15])
+@pytest.mark.parametrize("offsets, max_grade, walk_grade", [
+    (KING, 0.1, None), (KING + KNIGHT, RAMP_GRADE, WALK_GRADE)])
+def test_grid_graph_lists_every_open_move_in_csr_order(monkeypatch, block_cells, offsets,
+                                                       max_grade, walk_grade):
+    from fractscape import routing
+
+    monkeypatch.setattr(routing, "_BLOCK_CELLS", block_cells)   # blocks that split rows, or none
+    rng = np.random.default_rng(5)
+    shape, cell = (9, 11), 0.5
+    h = rng.normal(0, 0.03, shape)
+    blocked = rng.random(shape) < 0.15
+    height, _, blocked = routing._check_grid(h, cell, blocked)
+    graph = routing._grid_graph(height, cell, blocked, offsets, max_grade, walk_grade)
+    want = _naive_graph(height, cell, blocked, offsets, max_grade, walk_grade)
+    assert graph.indptr.dtype == graph.indices.dtype == np.int32 and graph.weight.dtype == np.float64
+    assert len(graph.indptr) == height.size + 1 and graph.indptr[-1] == len(want) > 0
+    u = np.repeat(np.arange(height.size), np.diff(graph.indptr))
+    assert list(zip(u.tolist(), graph.indices.tolist(), graph.weight.tolist())) == want
+
+
+def test_preferred_routing_leaves_the_kept_graph_as_built():
+    from fractscape import routing
+
+    routing.clear_cache()
+    h = _hill(peak_m=2.0)
+    path = np.zeros(h.shape, bool)
+    path[5, 5:50] = True
+    targets = {"a": _mask(h.shape, (35, 50)), "b": _mask(h.shape, (38, 8))}
+    first = route_network(h, 1.0, [(2, 2)], targets, preferred=path)
+    (graph,) = routing._GRAPH_CACHE.values()
+    fresh = routing._grid_graph(*routing._check_grid(h, 1.0, None), routing._OFFSETS_16,
+                                RAMP_GRADE, WALK_GRADE)
+    assert graph.weight.tobytes() == fresh.weight.tobytes()
+    again = route_network(h, 1.0, [(2, 2)], targets, preferred=path)   # over the kept graph
+    routing.clear_cache()
+    assert [(r.cells.tobytes(), r.cost) for r in first.routes] == \
+        [(r.cells.tobytes(), r.cost) for r in again.routes]
+    assert not routing._GRAPH_CACHE
+
+
 # --- rasterise_paths -------------------------------------------------------------------------
 
 def test_rasterise_paths_width():
