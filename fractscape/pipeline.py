@@ -268,28 +268,32 @@ def _glb_extras(ctx: Context) -> dict:
 
 
 def _write_vegetation_glb(ctx: Context, path: Path) -> dict:
-    from .io.vegetation_gltf import plant_mesh, write_vegetation_glb
+    from .io.vegetation_gltf import plant_buffers, write_vegetation_glb
     from .io.png import srgb_hex_to_linear
     from .stages.vegetation import variant_name
 
     plants = ctx.objects["plants"]
-    variants = []
-    for v in plants.variants:
-        s = plants.species_info[v.params.species]
-        mesh = plant_mesh(v.seg_start, v.seg_end, v.radius, v.end_radius, v.leaf_pos, v.leaf_dir, v.leaf_up,
-                          leaf_size_m=v.params.leaf_size_m, bark_rgb_linear=srgb_hex_to_linear(s.bark_colour),
-                          leaf_rgb_linear=srgb_hex_to_linear(s.leaf_colour))
-        variants.append({"name": variant_name(v.params), "mesh": mesh,
-                         "material": {"name": v.params.species, "roughness": 0.9, "double_sided": True},
-                         "extras": {"species": v.params.species, "seed": str(v.params.seed),
-                                    "parameters": {k: val for k, val in asdict(v.params).items() if k != "seed"},
-                                    "height_m": v.height_m, "canopy_area_m2": v.canopy_area_m2,
-                                    "silhouette_dimension": v.silhouette["dimension"]}})
+
+    def variants():
+        # one at a time, as the writer asks: it keeps only the distinct buffers it stores
+        for v in plants.variants:
+            s = plants.species_info[v.params.species]
+            mesh = plant_buffers(v.seg_start, v.seg_end, v.radius, v.end_radius, v.leaf_pos, v.leaf_dir, v.leaf_up,
+                                 leaf_size_m=v.params.leaf_size_m, bark_rgb_linear=srgb_hex_to_linear(s.bark_colour),
+                                 leaf_rgb_linear=srgb_hex_to_linear(s.leaf_colour))
+            yield {"name": variant_name(v.params), "mesh": mesh,
+                   "material": {"name": v.params.species, "roughness": 0.9, "double_sided": True},
+                   "extras": {"species": v.params.species, "seed": str(v.params.seed),
+                              "parameters": {k: val for k, val in asdict(v.params).items() if k != "seed"},
+                              "height_m": v.height_m, "canopy_area_m2": v.canopy_area_m2,
+                              "silhouette_dimension": v.silhouette["dimension"]}}
+
     table = {
         "variant": plants.variant, "position_m": np.stack([plants.x, plants.y, plants.z], axis=-1),
         "yaw_rad": plants.yaw_rad, "name": [f"plant_{i + 1:05d}" for i in range(len(plants))],
         "extras": [{"id": i + 1, "species": n} for i, n in enumerate(plants.species)]}
-    info = write_vegetation_glb(path, variants, table, extras=_glb_extras(ctx), generator=f"fractscape {__version__}")
+    info = write_vegetation_glb(path, variants(), table, extras=_glb_extras(ctx),
+                                generator=f"fractscape {__version__}")
     return {**info, "instancing": "plants are nodes sharing one mesh per variant (no EXT_mesh_gpu_instancing)"}
 
 

@@ -3,6 +3,7 @@
 import json
 import struct
 import subprocess
+import tracemalloc
 
 import numpy as np
 import pytest
@@ -312,6 +313,34 @@ def test_a_single_part_without_any_buffer(tmp_path):
     header, binary = read_glb_chunks((tmp_path / "scene.glb").read_bytes())
     assert binary is None and "buffers" not in header and "meshes" not in header
     assert info["meshes"] == info["triangles"] == 0 and info["nodes"] == 2
+
+
+def test_bin_chunks_are_copied_in_pieces(tmp_path):
+    binary = np.arange(4 << 20, dtype=np.uint32).tobytes()                       # 16 MiB
+    tree = {"asset": {"version": "2.0"}, "scenes": [{"nodes": []}], "buffers": [{"byteLength": len(binary) - 3}]}
+    (tmp_path / "big.glb").write_bytes(raw_glb(tree, binary))
+    write_viewpoint(tmp_path / "eye.glb")
+    tracemalloc.start()
+    try:
+        merge_glb([("viewpoint", tmp_path / "eye.glb"), ("big", tmp_path / "big.glb")], tmp_path / "scene.glb",
+                  extras={}, generator="g", buildings=[SHED])
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 4 << 20                                   # a 1 MiB copy buffer, not the chunk
+    header, merged = read_glb_chunks((tmp_path / "scene.glb").read_bytes())
+    assert merged[:len(binary) - 3] == binary[:-3] and merged[len(binary) - 3:len(binary)] == b"\0\0\0"
+    assert header["bufferViews"][0]["byteOffset"] == len(binary)              # the shed's, on 4 bytes
+    length = header["buffers"][0]["byteLength"]
+    assert len(merged) == length + (-length % 4)
+
+
+def test_the_output_cannot_be_a_part(tmp_path):
+    write_viewpoint(tmp_path / "eye.glb")
+    before = (tmp_path / "eye.glb").read_bytes()
+    with pytest.raises(ValueError, match="is also the output"):
+        merge_glb([("viewpoint", tmp_path / "eye.glb")], tmp_path / "eye.glb", extras={}, generator="g")
+    assert (tmp_path / "eye.glb").read_bytes() == before
 
 
 # --- buildings --------------------------------------------------------------------------------

@@ -1,5 +1,6 @@
 """Vegetation .glb: plant meshes (tubes and leaf cards) in glTF's frame, instanced by scene nodes."""
 
+import gc
 import json
 import math
 import struct
@@ -9,7 +10,7 @@ import numpy as np
 import pytest
 
 from fractscape.io.gltf import read_glb
-from fractscape.io.vegetation_gltf import plant_mesh, write_vegetation_glb
+from fractscape.io.vegetation_gltf import MeshBuffers, plant_buffers, plant_mesh, write_vegetation_glb
 from tests.conftest import gltf_validator
 
 BARK = (0.2, 0.1, 0.05)          # linear; an sRGB encoding would store (124, 89, 63)
@@ -29,9 +30,9 @@ def leaves(pos, direction, up, size=0.2):
                       np.asarray(up, float), leaf_size_m=size, bark_rgb_linear=BARK, leaf_rgb_linear=LEAF)
 
 
-def shrub():
-    """A trunk, a slanted branch and two leaves."""
-    return plant_mesh(np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 1.0]]), np.array([[0.0, 0.0, 1.0], [0.3, 0.2, 1.8]]),
+def shrub(make=plant_mesh):
+    """A trunk, a slanted branch and two leaves (``make``: plant_mesh or plant_buffers)."""
+    return make(np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 1.0]]), np.array([[0.0, 0.0, 1.0], [0.3, 0.2, 1.8]]),
                       np.array([0.1, 0.05]), np.array([0.05, 0.02]),
                       np.array([[0.3, 0.2, 1.8], [0.0, 0.0, 1.0]]), np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]),
                       np.array([[0.0, 0.0, 1.0], [0.0, 0.0, 1.0]]), leaf_size_m=0.2,
@@ -303,3 +304,52 @@ def test_stored_normals_are_unit_and_colours_linear(forest):
     leaf = [round(255 * c) for c in LEAF] + [255]
     assert bark == [51, 26, 13, 255]
     assert colours[:n_tube].tolist() == [bark] * n_tube and colours[n_tube:].tolist() == [leaf] * 8
+
+
+# --- stored buffers -------------------------------------------------------------------------------
+
+def test_plant_buffers_are_the_mesh_in_its_stored_types():
+    mesh, stored = shrub(), shrub(plant_buffers)
+    assert [a.dtype for a in stored] == [np.float32, np.float32, np.uint8, np.uint32]
+    assert np.array_equal(stored.positions, np.asarray(mesh.vertices, dtype=np.float32))
+    np.testing.assert_allclose(stored.normals, mesh.vertex_normals, atol=1e-7)        # float32 rounding only
+    assert np.array_equal(stored.colours, mesh.visual.vertex_colors)
+    assert np.array_equal(stored.indices, mesh.faces)
+    assert all(np.array_equal(a, b) for a, b in zip(stored, MeshBuffers.from_trimesh(mesh)))
+
+
+def test_variants_may_be_made_one_at_a_time(forest, tmp_path):
+    path, variants, plants, info, scene, header = forest
+
+    def made():                      # a generator: the writer reads each variant once, in order
+        for v in variants:
+            yield {**v, "mesh": MeshBuffers.from_trimesh(v["mesh"])}
+
+    again = write_vegetation_glb(tmp_path / "v.glb", made(), plants, extras={"seed": "5", "config_sha256": "ab" * 32})
+    assert again == info and (tmp_path / "v.glb").read_bytes() == path.read_bytes()
+
+
+def test_identical_buffers_are_stored_once(forest):
+    header = forest[5]
+    oak_1, fern_0 = (header["meshes"][i]["primitives"][0] for i in (1, 2))
+    # one leaf card each, in the same leaf colour: the same bytes of indices and colours, kept once
+    # (their normals are up in both, but one has a −0.0 where the other has 0.0: stored twice)
+    assert oak_1["indices"] == fern_0["indices"] and oak_1["attributes"]["COLOR_0"] == fern_0["attributes"]["COLOR_0"]
+    assert oak_1["attributes"]["POSITION"] != fern_0["attributes"]["POSITION"]
+    views = sorted((v["byteOffset"], v["byteLength"]) for v in header["bufferViews"])
+    assert len(views) == len({a["bufferView"] for a in header["accessors"]}) == 3 * 4 - 2
+    assert all(offset == end for (offset, _), end in zip(views[1:], np.cumsum([n for _, n in views])))
+    assert sum(n for _, n in views) == header["buffers"][0]["byteLength"]
+
+
+def test_writing_leaves_no_reference_cycles(tmp_path):
+    variants = [variant("oak_0", shrub(plant_buffers)), variant("oak_1", shrub(plant_buffers))]
+    plants = plants_of([0, 1, 1], [[0, 0, 0], [3, 1, 0.2], [5, 2, 0.1]], [0.0, 1.0, 2.0])
+    write_vegetation_glb(tmp_path / "warm.glb", variants, plants, extras={"seed": "1"})
+    gc.collect()
+    gc.disable()
+    try:
+        write_vegetation_glb(tmp_path / "v.glb", iter(variants), plants, extras={"seed": "1"})
+        assert gc.collect() == 0          # everything it made was freed by reference counting
+    finally:
+        gc.enable()

@@ -14,17 +14,23 @@ Buildings are prisms over their footprints, flat-shaded (each wall and cap has v
 own with its outward normal), under a node ``buildings`` with one grey material.
 
 The GLB is parsed and written with ``struct`` and ``json`` alone; the output is a function of the
-inputs only (byte-identical for the same parts, arguments and buildings).
+inputs only (byte-identical for the same parts, arguments and buildings). Only the parts' headers
+and JSON chunks are read into memory: their BIN chunks are copied into the output in pieces of
+1 MiB, so merging costs the JSON and not the binary.
 """
 
 from __future__ import annotations
 
 import base64
 import copy
+import io
 import json
 import math
+import os
 import struct
+from contextlib import ExitStack
 from pathlib import Path
+from typing import BinaryIO, Iterable, NamedTuple
 
 import numpy as np
 
@@ -71,6 +77,58 @@ def _extension_known(name: str) -> bool:
 
 # --- reading ----------------------------------------------------------------------------------
 
+class _FileRange(NamedTuple):
+    """``length`` bytes of an open file from ``offset`` on."""
+
+    stream: BinaryIO
+    offset: int
+    length: int
+
+
+def _read_glb(stream: BinaryIO, size: int, name: str) -> tuple[dict, _FileRange | None]:
+    """(JSON chunk parsed, where the first BIN chunk lies or None) of a GLB of ``size`` bytes open
+    for reading; only the header, the chunk headers and the JSON chunk are read.
+
+    Raises
+    ------
+    ValueError
+        Where the bytes are not a glTF 2.0 binary: wrong magic, version or lengths, or a first
+        chunk that is not JSON.
+    """
+    if size < 20:
+        raise ValueError(f"{name}: {size} bytes is too short for a GLB")
+    stream.seek(0)
+    header = stream.read(12)
+    magic, version, length = struct.unpack("<III", header)
+    if magic != _MAGIC:
+        raise ValueError(f"{name}: not a GLB (magic {header[:4]!r}, expected b'glTF')")
+    if version != 2:
+        raise ValueError(f"{name}: GLB container version {version}, expected 2")
+    if length != size:
+        raise ValueError(f"{name}: the header says {length} bytes, the file has {size}")
+    tree, binary, offset, first = None, None, 12, True
+    while offset < length:
+        if offset + 8 > length:
+            raise ValueError(f"{name}: truncated chunk header at byte {offset}")
+        stream.seek(offset)
+        chunk_length, chunk_type = struct.unpack("<II", stream.read(8))
+        start, end = offset + 8, offset + 8 + chunk_length
+        if end > length:
+            raise ValueError(f"{name}: chunk at byte {offset} runs past the end of the file")
+        if first:
+            if chunk_type != _JSON:
+                raise ValueError(f"{name}: the first chunk is not JSON")
+            tree = json.loads(stream.read(chunk_length).decode("utf-8"))
+            first = False
+        elif chunk_type == _BIN and binary is None:
+            binary = _FileRange(stream, start, chunk_length)
+        # any other chunk type is to be ignored (glTF 2.0, 4.4.3.3)
+        offset = end + (-chunk_length % 4)
+    if tree is None:
+        raise ValueError(f"{name}: no JSON chunk")
+    return tree, binary
+
+
 def read_glb_chunks(data: bytes, *, name: str = "glb") -> tuple[dict, bytes | None]:
     """(JSON chunk parsed, BIN chunk or None) of a GLB's bytes.
 
@@ -80,39 +138,13 @@ def read_glb_chunks(data: bytes, *, name: str = "glb") -> tuple[dict, bytes | No
         Where the bytes are not a glTF 2.0 binary: wrong magic, version or lengths, or a first
         chunk that is not JSON.
     """
-    if len(data) < 20:
-        raise ValueError(f"{name}: {len(data)} bytes is too short for a GLB")
-    magic, version, length = struct.unpack_from("<III", data, 0)
-    if magic != _MAGIC:
-        raise ValueError(f"{name}: not a GLB (magic {data[:4]!r}, expected b'glTF')")
-    if version != 2:
-        raise ValueError(f"{name}: GLB container version {version}, expected 2")
-    if length != len(data):
-        raise ValueError(f"{name}: the header says {length} bytes, the file has {len(data)}")
-    tree, binary, offset, first = None, None, 12, True
-    while offset < length:
-        if offset + 8 > length:
-            raise ValueError(f"{name}: truncated chunk header at byte {offset}")
-        chunk_length, chunk_type = struct.unpack_from("<II", data, offset)
-        start, end = offset + 8, offset + 8 + chunk_length
-        if end > length:
-            raise ValueError(f"{name}: chunk at byte {offset} runs past the end of the file")
-        if first:
-            if chunk_type != _JSON:
-                raise ValueError(f"{name}: the first chunk is not JSON")
-            tree = json.loads(data[start:end].decode("utf-8"))
-            first = False
-        elif chunk_type == _BIN and binary is None:
-            binary = data[start:end]
-        # any other chunk type is to be ignored (glTF 2.0, 4.4.3.3)
-        offset = end + (-chunk_length % 4)
-    if tree is None:
-        raise ValueError(f"{name}: no JSON chunk")
-    return tree, binary
+    tree, binary = _read_glb(io.BytesIO(data), len(data), name)
+    return tree, None if binary is None else data[binary.offset:binary.offset + binary.length]
 
 
-def _buffers_of(part: str, tree: dict, binary: bytes | None) -> list[bytes]:
-    """The bytes of each buffer of a part: the BIN chunk for a GLB buffer, decoded ``data:`` URIs."""
+def _buffers_of(part: str, tree: dict, binary: _FileRange | None) -> list[_FileRange | bytes]:
+    """Where the bytes of each buffer of a part are: in the BIN chunk for a GLB buffer, or the
+    decoded ``data:`` URI."""
     out = []
     for i, buffer in enumerate(tree.get("buffers", [])):
         length = int(buffer["byteLength"])
@@ -122,16 +154,35 @@ def _buffers_of(part: str, tree: dict, binary: bytes | None) -> list[bytes]:
                 raise ValueError(f"part {part!r}: buffers[{i}] has no uri (only buffers[0] may be the BIN chunk)")
             if binary is None and length > 0:
                 raise ValueError(f"part {part!r}: buffers[0] has {length} bytes but the GLB has no BIN chunk")
-            data = (binary or b"")[:length]
+            held = binary.length if binary else 0
+            data = binary._replace(length=min(length, held)) if binary else b""
         elif uri.startswith("data:"):
             data = base64.b64decode(uri.split(",", 1)[1])[:length]
+            held = len(data)
         else:
             raise ValueError(f"part {part!r}: buffers[{i}] refers to an external file {uri!r}; "
                              "merge_glb merges self-contained GLBs only")
-        if len(data) < length:
-            raise ValueError(f"part {part!r}: buffers[{i}] holds {len(data)} bytes, byteLength says {length}")
+        if held < length:
+            raise ValueError(f"part {part!r}: buffers[{i}] holds {held} bytes, byteLength says {length}")
         out.append(data)
     return out
+
+
+def _copy_of(source: _FileRange | bytes, piece: int = 1 << 20):
+    """The bytes of ``source`` in pieces of at most ``piece`` bytes (one buffer, reused: each
+    piece is to be written before the next is asked for)."""
+    if not isinstance(source, _FileRange):
+        yield source
+        return
+    stream, left = source.stream, source.length
+    buffer = memoryview(bytearray(min(piece, left)))
+    stream.seek(source.offset)
+    while left:
+        n = stream.readinto(buffer[:min(left, len(buffer))])
+        if not n:
+            raise OSError(f"{getattr(stream, 'name', 'a part')} ended {left} bytes early while it was copied")
+        yield buffer[:n]
+        left -= n
 
 
 # --- index arithmetic -------------------------------------------------------------------------
@@ -378,21 +429,44 @@ def _instanced_triangles(tree: dict, roots: list[int], per_mesh: list[int]) -> i
 
 # --- writing ----------------------------------------------------------------------------------
 
-def _write_glb(path: Path, tree: dict, binary: bytearray) -> int:
-    """Write the GLB (header, JSON chunk, BIN chunk where there are bytes) in pieces; its size."""
+def _write_glb(path: Path, tree: dict, binary: Iterable, binary_length: int) -> int:
+    """Write the GLB (header, JSON chunk, BIN chunk where ``binary_length`` > 0) in pieces; its size.
+
+    ``binary`` yields the BIN chunk's ``binary_length`` bytes as bytes-like pieces, each written
+    before the next is asked for; the chunk is padded with zeros to 4 bytes.
+    """
     text = json.dumps(tree, separators=(",", ":"), ensure_ascii=False, allow_nan=False).encode("utf-8")
     text += b" " * (-len(text) % 4)
-    pad = b"\0" * (-len(binary) % 4)
-    size = 12 + 8 + len(text) + (8 + len(binary) + len(pad) if binary else 0)
+    pad = b"\0" * (-binary_length % 4)
+    size = 12 + 8 + len(text) + (8 + binary_length + len(pad) if binary_length else 0)
     with open(path, "wb") as stream:
         stream.write(struct.pack("<III", _MAGIC, 2, size))
         stream.write(struct.pack("<II", len(text), _JSON))
         stream.write(text)
-        if binary:
-            stream.write(struct.pack("<II", len(binary) + len(pad), _BIN))
-            stream.write(binary)
+        if binary_length:
+            stream.write(struct.pack("<II", binary_length + len(pad), _BIN))
+            written = 0
+            for piece in binary:
+                stream.write(piece)
+                written += memoryview(piece).nbytes
+            if written != binary_length:
+                raise RuntimeError(f"{path}: {written} bytes of binary written, {binary_length} announced")
             stream.write(pad)
     return size
+
+
+def _length_of(data: _FileRange | bytes) -> int:
+    return data.length if isinstance(data, _FileRange) else len(data)
+
+
+def _merged_binary(pieces: list[tuple[int, _FileRange | bytes]]):
+    """The merged buffer's bytes in pieces: each part's data at its offset, zeros between."""
+    position = 0
+    for offset, data in pieces:
+        if offset > position:
+            yield bytes(offset - position)
+        yield from _copy_of(data)
+        position = offset + _length_of(data)
 
 
 def merge_glb(parts: list[tuple[str, str | Path]], path, *, extras: dict, generator: str,
@@ -429,8 +503,8 @@ def merge_glb(parts: list[tuple[str, str | Path]], path, *, extras: dict, genera
     ValueError
         For repeated or reserved part names, a file that is not a GLB, a part that refers to
         external files or uses an extension whose indices cannot be offset (KHR_materials_variants,
-        EXT_meshopt_compression, unknown ones), a malformed building, or extras that are not
-        JSON-serialisable. Nothing is written then.
+        EXT_meshopt_compression, unknown ones), a part that is the output file itself, a
+        malformed building, or extras that are not JSON-serialisable. Nothing is written then.
     """
     _check_json("extras", extras)
     names = [str(name) for name, _ in parts]
@@ -440,24 +514,55 @@ def merge_glb(parts: list[tuple[str, str | Path]], path, *, extras: dict, genera
         raise ValueError(f"part name {BUILDINGS_NODE!r} is reserved for the buildings")
     prisms = _check_buildings(buildings or [])
 
+    with ExitStack() as files:
+        opened = []
+        for name, file in parts:
+            stream = files.enter_context(open(file, "rb"))
+            if Path(path).exists() and os.path.samestat(os.fstat(stream.fileno()), os.stat(path)):
+                raise ValueError(f"part {name!r}: {Path(file).name} is also the output (its bytes are copied "
+                                 "while the output is written)")
+            opened.append((str(name), f"part {name!r} ({Path(file).name})", stream))
+        out, scene_nodes, pieces, length = _merge_trees(opened, prisms, extras=extras, generator=generator)
+        size = _write_glb(Path(path), out, _merged_binary(pieces), length)
+    per_mesh = _mesh_triangles(out)
+    return {
+        "parts": names,
+        "nodes": len(out.get("nodes", [])),
+        "meshes": len(out.get("meshes", [])),
+        "triangles": int(sum(per_mesh)),
+        "instanced_triangles": _instanced_triangles(out, scene_nodes, per_mesh),
+        "bytes": size,
+        "frame": FRAME,
+    }
+
+
+def _merge_trees(parts: list[tuple[str, str, BinaryIO]], prisms: list[tuple[str, tuple]], *, extras: dict,
+                 generator: str) -> tuple[dict, list[int], list[tuple[int, _FileRange | bytes]], int]:
+    """(merged JSON, scene root nodes, merged buffer as (offset, bytes there), its length) of the
+    parts, each (name, label for messages, GLB open for reading), and the buildings' prisms."""
     merged = {key: [] for key in _ARRAYS}
     lights: list = []
     used: set[str] = set()
     required: set[str] = set()
-    binary = bytearray()
+    pieces: list[tuple[int, _FileRange | bytes]] = []     # the merged buffer: (byte offset, bytes there)
+    length = 0
     scene_nodes: list[int] = []
     part_nodes: list[dict] = []
 
-    for name, file in parts:
-        tree, chunk = read_glb_chunks(Path(file).read_bytes(), name=f"part {name!r} ({Path(file).name})")
+    def place(data: _FileRange | bytes) -> int:
+        """Append ``data`` to the merged buffer on a 4-byte boundary; its offset."""
+        nonlocal length
+        length += -length % 4
+        pieces.append((length, data))
+        length += _length_of(data)
+        return pieces[-1][0]
+
+    for name, label, stream in parts:
+        tree, chunk = _read_glb(stream, os.fstat(stream.fileno()).st_size, label)
         version = str(tree.get("asset", {}).get("version", ""))
         if not version.startswith("2."):
             raise ValueError(f"part {name!r}: glTF version {version!r}, expected 2.x")
-        offsets = []
-        for data in _buffers_of(name, tree, chunk):
-            binary.extend(b"\0" * (-len(binary) % 4))
-            offsets.append(len(binary))
-            binary.extend(data)
+        offsets = [place(data) for data in _buffers_of(name, tree, chunk)]
         base = {key: len(merged[key]) for key in _ARRAYS}
         base["lights"] = len(lights)
         part = _remap(name, tree, base, offsets)
@@ -482,11 +587,10 @@ def merge_glb(parts: list[tuple[str, str | Path]], path, *, extras: dict, genera
             views = []
             for array, target in ((faces, _ELEMENT_ARRAY_BUFFER), (positions, _ARRAY_BUFFER),
                                   (normals, _ARRAY_BUFFER)):
-                binary.extend(b"\0" * (-len(binary) % 4))
+                data = np.ascontiguousarray(array).astype(array.dtype.newbyteorder("<")).tobytes()
                 views.append(len(merged["bufferViews"]))
-                merged["bufferViews"].append({"buffer": 0, "byteOffset": len(binary),
+                merged["bufferViews"].append({"buffer": 0, "byteOffset": place(data),
                                               "byteLength": array.nbytes, "target": target})
-                binary.extend(np.ascontiguousarray(array).astype(array.dtype.newbyteorder("<")).tobytes())
             first = len(merged["accessors"])
             merged["accessors"].extend([
                 {"bufferView": views[0], "componentType": _UNSIGNED_INT, "count": int(faces.size),
@@ -522,17 +626,7 @@ def merge_glb(parts: list[tuple[str, str | Path]], path, *, extras: dict, genera
     for key in _ARRAYS:
         if merged[key]:
             out[key] = merged[key]
-    if binary:
-        out["buffers"] = [{"byteLength": len(binary)}]
+    if length:
+        out["buffers"] = [{"byteLength": length}]
 
-    size = _write_glb(Path(path), out, binary)
-    per_mesh = _mesh_triangles(out)
-    return {
-        "parts": names,
-        "nodes": len(merged["nodes"]),
-        "meshes": len(merged["meshes"]),
-        "triangles": int(sum(per_mesh)),
-        "instanced_triangles": _instanced_triangles(out, scene_nodes, per_mesh),
-        "bytes": size,
-        "frame": FRAME,
-    }
+    return out, scene_nodes, pieces, length

@@ -5,19 +5,24 @@ glTF mesh; every plant is a node under a parent node ``vegetation`` that referen
 variant's mesh with a translation and a yaw (plain scene-graph instancing, no
 EXT_mesh_gpu_instancing, so every glTF viewer shows it). Vertices and node transforms are in
 glTF's frame (X, Y, Z) = (east, up, south), metres (docs/site-frame.md).
+
+The GLB is written here, not through a trimesh.Scene: each variant's buffers are made in their
+stored types (:class:`MeshBuffers`) and only the distinct ones are kept, then streamed into the
+file, so the writer holds about the BIN chunk's size and leaves no reference cycles behind.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
 from ..frame import SiteGrid
-from .gltf import _finish_tree
 
-__all__ = ["plant_mesh", "write_vegetation_glb"]
+__all__ = ["MeshBuffers", "plant_buffers", "plant_mesh", "write_vegetation_glb"]
 
 FRAME = "X east, Y up, Z south (glTF); metres"
 PARENT_NODE = "vegetation"
@@ -95,6 +100,41 @@ def _leaves(pos, direction, up, size_m):
     return vertices, normals, faces
 
 
+def _plant_geometry(seg_start, seg_end, radius_start, radius_end, leaf_pos, leaf_dir, leaf_up, *,
+                    leaf_size_m: float, bark_rgb_linear, leaf_rgb_linear, sides: int):
+    """plant_mesh's arrays, checked: vertices and normals (v, 3) float64 in glTF's frame, faces
+    (f, 3) int64, colours (v, 4) uint8."""
+    seg_start, seg_end = _rows("seg_start", seg_start, 3), _rows("seg_end", seg_end, 3)
+    r0, r1 = _rows("radius_start", radius_start, None), _rows("radius_end", radius_end, None)
+    leaf_pos, leaf_dir, leaf_up = (_rows(n, a, 3) for n, a in
+                                   (("leaf_pos", leaf_pos), ("leaf_dir", leaf_dir), ("leaf_up", leaf_up)))
+    if not len(seg_start) == len(seg_end) == len(r0) == len(r1):
+        raise ValueError("seg_start, seg_end, radius_start and radius_end must have the same length")
+    if not len(leaf_pos) == len(leaf_dir) == len(leaf_up):
+        raise ValueError("leaf_pos, leaf_dir and leaf_up must have the same length")
+    if len(seg_start) == 0 and len(leaf_pos) == 0:
+        raise ValueError("a plant needs at least one segment or one leaf")
+    if np.any(r0 < 0) or np.any(r1 < 0):
+        raise ValueError("radius_start and radius_end must be ≥ 0")
+    if int(sides) != sides or sides < 3:
+        raise ValueError(f"sides: expected an int ≥ 3, got {sides!r}")
+    if len(leaf_pos) and not (np.isfinite(leaf_size_m) and leaf_size_m > 0):
+        raise ValueError(f"leaf_size_m: expected > 0, got {leaf_size_m!r}")
+    bark, leaf = _rgba_u8("bark_rgb_linear", bark_rgb_linear), _rgba_u8("leaf_rgb_linear", leaf_rgb_linear)
+
+    tube_v, tube_n, tube_f = _tubes(seg_start, seg_end, r0, r1, int(sides))
+    leaf_v, leaf_n, leaf_f = _leaves(leaf_pos, leaf_dir, leaf_up, float(leaf_size_m))
+    if len(tube_f) == 0 and len(leaf_f) == 0:
+        raise ValueError("every segment has zero length and there are no leaves")
+    vertices = np.concatenate([tube_v, leaf_v])
+    normals = np.concatenate([tube_n, leaf_n])
+    faces = np.concatenate([tube_f, leaf_f + len(tube_v)]).astype(np.int64)
+    colours = np.concatenate([np.tile(bark, (len(tube_v), 1)), np.tile(leaf, (len(leaf_v), 1))])
+    # ENU → glTF is a proper rotation, so it keeps the winding and applies to normals as is
+    to_gltf = lambda p: SiteGrid.to_gltf(p[:, 0], p[:, 1], p[:, 2])   # noqa: E731
+    return to_gltf(vertices), to_gltf(normals), faces, colours
+
+
 def plant_mesh(seg_start, seg_end, radius_start, radius_end, leaf_pos, leaf_dir, leaf_up, *,
                leaf_size_m: float, bark_rgb_linear, leaf_rgb_linear, sides: int = 6) -> "trimesh.Trimesh":
     """One plant's mesh: a tapered tube per branch segment and a square card per leaf.
@@ -131,36 +171,63 @@ def plant_mesh(seg_start, seg_end, radius_start, radius_end, leaf_pos, leaf_dir,
     """
     import trimesh
 
-    seg_start, seg_end = _rows("seg_start", seg_start, 3), _rows("seg_end", seg_end, 3)
-    r0, r1 = _rows("radius_start", radius_start, None), _rows("radius_end", radius_end, None)
-    leaf_pos, leaf_dir, leaf_up = (_rows(n, a, 3) for n, a in
-                                   (("leaf_pos", leaf_pos), ("leaf_dir", leaf_dir), ("leaf_up", leaf_up)))
-    if not len(seg_start) == len(seg_end) == len(r0) == len(r1):
-        raise ValueError("seg_start, seg_end, radius_start and radius_end must have the same length")
-    if not len(leaf_pos) == len(leaf_dir) == len(leaf_up):
-        raise ValueError("leaf_pos, leaf_dir and leaf_up must have the same length")
-    if len(seg_start) == 0 and len(leaf_pos) == 0:
-        raise ValueError("a plant needs at least one segment or one leaf")
-    if np.any(r0 < 0) or np.any(r1 < 0):
-        raise ValueError("radius_start and radius_end must be ≥ 0")
-    if int(sides) != sides or sides < 3:
-        raise ValueError(f"sides: expected an int ≥ 3, got {sides!r}")
-    if len(leaf_pos) and not (np.isfinite(leaf_size_m) and leaf_size_m > 0):
-        raise ValueError(f"leaf_size_m: expected > 0, got {leaf_size_m!r}")
-    bark, leaf = _rgba_u8("bark_rgb_linear", bark_rgb_linear), _rgba_u8("leaf_rgb_linear", leaf_rgb_linear)
-
-    tube_v, tube_n, tube_f = _tubes(seg_start, seg_end, r0, r1, int(sides))
-    leaf_v, leaf_n, leaf_f = _leaves(leaf_pos, leaf_dir, leaf_up, float(leaf_size_m))
-    if len(tube_f) == 0 and len(leaf_f) == 0:
-        raise ValueError("every segment has zero length and there are no leaves")
-    vertices = np.concatenate([tube_v, leaf_v])
-    normals = np.concatenate([tube_n, leaf_n])
-    faces = np.concatenate([tube_f, leaf_f + len(tube_v)]).astype(np.int64)
-    colours = np.concatenate([np.tile(bark, (len(tube_v), 1)), np.tile(leaf, (len(leaf_v), 1))])
-    # ENU → glTF is a proper rotation, so it keeps the winding and applies to normals as is
-    to_gltf = lambda p: SiteGrid.to_gltf(p[:, 0], p[:, 1], p[:, 2])   # noqa: E731
-    return trimesh.Trimesh(vertices=to_gltf(vertices), faces=faces, vertex_normals=to_gltf(normals),
+    vertices, normals, faces, colours = _plant_geometry(
+        seg_start, seg_end, radius_start, radius_end, leaf_pos, leaf_dir, leaf_up, leaf_size_m=leaf_size_m,
+        bark_rgb_linear=bark_rgb_linear, leaf_rgb_linear=leaf_rgb_linear, sides=sides)
+    return trimesh.Trimesh(vertices=vertices, faces=faces, vertex_normals=normals,
                            visual=trimesh.visual.ColorVisuals(vertex_colors=colours), process=False)
+
+
+class MeshBuffers(NamedTuple):
+    """A triangle mesh as the .glb stores it (one primitive), each array in its glTF type.
+
+    Attributes
+    ----------
+    positions : (v, 3) float32
+        POSITION, glTF's frame, metres.
+    normals : (v, 3) float32
+        NORMAL, unit.
+    colours : (v, 4) uint8
+        COLOR_0, linear RGBA (a normalized accessor).
+    indices : (f, 3) uint32
+        Triangles, counter-clockwise seen from the front.
+    """
+
+    positions: np.ndarray
+    normals: np.ndarray
+    colours: np.ndarray
+    indices: np.ndarray
+
+    @classmethod
+    def from_arrays(cls, vertices, normals, faces, colours) -> "MeshBuffers":
+        """Cast float64 vertices and normals, integer faces and uint8 colours to the stored types.
+
+        The normals are made unit by trimesh.util.unitize before they are rounded, as trimesh's
+        glTF exporter (``unitize_normals=True``) did, so the stored bytes are those it wrote.
+        """
+        from trimesh.util import unitize
+
+        return cls(np.ascontiguousarray(vertices, dtype="<f4"), np.ascontiguousarray(unitize(normals), dtype="<f4"),
+                   np.ascontiguousarray(colours, dtype=np.uint8), np.ascontiguousarray(faces, dtype="<u4"))
+
+    @classmethod
+    def from_trimesh(cls, mesh) -> "MeshBuffers":
+        """The buffers of a trimesh.Trimesh with vertex colours (as :func:`plant_mesh` makes)."""
+        return cls.from_arrays(mesh.vertices, mesh.vertex_normals, mesh.faces, mesh.visual.vertex_colors)
+
+
+def plant_buffers(seg_start, seg_end, radius_start, radius_end, leaf_pos, leaf_dir, leaf_up, *,
+                  leaf_size_m: float, bark_rgb_linear, leaf_rgb_linear, sides: int = 6) -> MeshBuffers:
+    """:func:`plant_mesh`'s geometry as the .glb stores it, without a trimesh.Trimesh.
+
+    Same parameters, checks and geometry as :func:`plant_mesh`; the float64 arrays are cast to
+    :class:`MeshBuffers` (float32 positions and normals, uint8 colours, uint32 indices) and
+    dropped, so a variant costs its stored bytes (28 per vertex, 12 per triangle) and leaves no
+    reference cycles.
+    """
+    return MeshBuffers.from_arrays(*_plant_geometry(
+        seg_start, seg_end, radius_start, radius_end, leaf_pos, leaf_dir, leaf_up, leaf_size_m=leaf_size_m,
+        bark_rgb_linear=bark_rgb_linear, leaf_rgb_linear=leaf_rgb_linear, sides=sides))
 
 
 def _plant_matrices(position_m: np.ndarray, yaw_rad: np.ndarray) -> np.ndarray:
@@ -200,76 +267,98 @@ def _material(variant: dict) -> dict:
     }
 
 
-def _finish_vegetation(generator: str, variants: list[dict]):
-    """Post-process trimesh's glTF JSON: _finish_tree's generator and targets, then one material
-    per distinct material name on the variants' primitives, and the variants' extras on their meshes."""
-    finish_tree = _finish_tree(generator)
-
-    def finish(tree: dict) -> None:
-        finish_tree(tree)
-        materials, material_index = [], {}
-        by_name = {variant["name"]: variant for variant in variants}
-        for mesh in tree.get("meshes", []):
-            variant = by_name[mesh["name"]]
-            material = _material(variant)
-            if material["name"] not in material_index:
-                material_index[material["name"]] = len(materials)
-                materials.append(material)
-            for primitive in mesh["primitives"]:
-                primitive["material"] = material_index[material["name"]]
-            mesh.pop("extras", None)
-            if variant.get("extras"):
-                mesh["extras"] = variant["extras"]
-        if materials:
-            tree["materials"] = materials
-    return finish
+_FLOAT, _UNSIGNED_BYTE, _UNSIGNED_INT = 5126, 5121, 5125
+_ARRAY_BUFFER, _ELEMENT_ARRAY_BUFFER = 34962, 34963
 
 
-def write_vegetation_glb(path, variants, plants, *, extras: dict, generator: str = "fractscape") -> dict:
-    """Write plants as instances of variant meshes to a .glb.
+def _accessor(attribute: str, view: int, array: np.ndarray) -> dict:
+    """The accessor of one stored array, with its min and max (required for POSITION, kept for all).
 
-    Parameters
-    ----------
-    path : str or Path
-    variants : list of dict
-        ``{"name": str, "mesh": trimesh.Trimesh (glTF frame, from plant_mesh), "material":
-        {"name": str, "roughness": float, "double_sided": bool}, "extras": dict}``. Names are
-        unique; variants whose material names agree share one glTF material (and must agree on it).
-    plants : dict of arrays
-        ``"variant"`` (k,) int index into ``variants``; ``"position_m"`` (k, 3) float, site
-        metres (x east, y north, z up = terrain height at the base); ``"yaw_rad"`` (k,) float,
-        counter-clockwise seen from above; ``"name"`` k unique str; optional ``"extras"`` k dicts.
-    extras : dict
-        JSON-serialisable; stored on the glTF scene.
-
-    Returns
-    -------
-    dict
-        ``meshes``, ``nodes`` (plants), ``vertices`` and ``triangles`` stored,
-        ``instanced_triangles`` (counting every plant) and ``frame``.
+    Keys are in the order trimesh's exporter wrote them, so the JSON text (and scene.glb, which
+    copies it) did not change when this writer stopped going through trimesh.
     """
-    import trimesh
+    if attribute == "indices":
+        flat = array.reshape(-1)
+        return {"componentType": _UNSIGNED_INT, "type": "SCALAR", "bufferView": view, "count": int(flat.size),
+                "max": [int(flat.max())], "min": [int(flat.min())]}
+    hi, lo = array.max(axis=0).tolist(), array.min(axis=0).tolist()
+    if attribute == "POSITION":
+        return {"componentType": _FLOAT, "type": "VEC3", "byteOffset": 0, "bufferView": view, "count": len(array),
+                "max": hi, "min": lo}
+    if attribute == "COLOR_0":
+        return {"componentType": _UNSIGNED_BYTE, "normalized": True, "type": "VEC4", "byteOffset": 0,
+                "bufferView": view, "count": len(array), "max": hi, "min": lo}
+    return {"componentType": _FLOAT, "count": len(array), "type": "VEC3", "byteOffset": 0, "bufferView": view,
+            "max": hi, "min": lo}
 
-    _check_json("extras", extras)
-    names = [str(variant["name"]) for variant in variants]
-    if len(set(names)) != len(names):
-        raise ValueError(f"variant names must be unique, got {names}")
-    materials = {}
-    for variant in variants:
-        if len(variant["mesh"].faces) == 0:
-            # trimesh would silently drop the mesh and leave its plants' nodes empty
-            raise ValueError(f"variant {variant['name']!r}: the mesh has no faces")
-        _check_json(f"variant {variant['name']!r} extras", variant.get("extras", {}))
-        material = _material(variant)
-        if materials.setdefault(material["name"], material) != material:
-            raise ValueError(f"material {material['name']!r} is defined differently by two variants")
 
+class _Buffers:
+    """The distinct arrays of a GLB's one buffer, in order, with their accessors.
+
+    Arrays with the same bytes and target share one bufferView, and the same attribute over the
+    same view shares one accessor: variants of a species share their indices and colours (C's 151
+    meshes store 5 index arrays and 17 colour arrays). Bytes are told apart by BLAKE2b digests.
+    """
+
+    def __init__(self) -> None:
+        self.arrays: list[np.ndarray] = []
+        self.views: list[dict] = []
+        self.accessors: list[dict] = []
+        self.length = 0
+        self._view_of: dict[tuple[int, bytes], int] = {}
+        self._accessor_of: dict[tuple[str, int], int] = {}
+
+    def add(self, attribute: str, array: np.ndarray) -> int:
+        """The accessor of ``array`` (C-contiguous, little-endian), stored where its bytes are new."""
+        target = _ELEMENT_ARRAY_BUFFER if attribute == "indices" else _ARRAY_BUFFER
+        key = (target, hashlib.blake2b(memoryview(array).cast("B")).digest())
+        view = self._view_of.get(key)
+        if view is None:
+            self.length += -self.length % 4
+            view = self._view_of[key] = len(self.views)
+            self.views.append({"buffer": 0, "byteOffset": self.length, "byteLength": array.nbytes, "target": target})
+            self.arrays.append(array)
+            self.length += array.nbytes
+        accessor = self._accessor_of.get((attribute, view))
+        if accessor is None:
+            accessor = self._accessor_of[(attribute, view)] = len(self.accessors)
+            self.accessors.append(_accessor(attribute, view, array))
+        return accessor
+
+    def pieces(self):
+        """The buffer's bytes in pieces (each array, zeros where the next starts on 4 bytes)."""
+        position = 0
+        for array, view in zip(self.arrays, self.views):
+            if view["byteOffset"] > position:
+                yield bytes(view["byteOffset"] - position)
+            yield memoryview(array).cast("B")
+            position = view["byteOffset"] + array.nbytes
+
+
+def _stored(name: str, mesh) -> MeshBuffers:
+    """A variant's mesh as MeshBuffers in the stored types (C order, little-endian), checked."""
+    if not isinstance(mesh, MeshBuffers):
+        mesh = MeshBuffers.from_trimesh(mesh)
+    mesh = MeshBuffers(*(np.ascontiguousarray(array, dtype=dtype) for array, dtype in
+                         zip(mesh, ("<f4", "<f4", np.uint8, "<u4"))))
+    v = len(mesh.positions)
+    if (mesh.positions.shape, mesh.normals.shape, mesh.colours.shape) != ((v, 3), (v, 3), (v, 4)) \
+            or mesh.indices.ndim != 2 or mesh.indices.shape[1] != 3:
+        raise ValueError(f"variant {name!r}: expected positions and normals (v, 3), colours (v, 4) and "
+                         "indices (f, 3)")
+    if len(mesh.indices) == 0:
+        raise ValueError(f"variant {name!r}: the mesh has no faces")
+    if mesh.indices.max() >= v:
+        raise ValueError(f"variant {name!r}: indices must lie in [0, {v})")
+    return mesh
+
+
+def _check_plants(plants: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str], list[dict]]:
+    """(variant index, position_m, yaw_rad, node names, node extras) of the plant table, checked."""
     index = np.asarray(plants["variant"])
     k = len(index)
     if index.shape != (k,) or (k and not np.issubdtype(index.dtype, np.integer)):
         raise ValueError(f"plants['variant']: expected (k,) int, got {index.dtype} {index.shape}")
-    if k and (index.min() < 0 or index.max() >= len(variants)):
-        raise ValueError(f"plants['variant']: indices must lie in [0, {len(variants)})")
     position = np.asarray(plants["position_m"], dtype=np.float64)
     if k == 0:
         position = position.reshape(0, 3)
@@ -285,33 +374,110 @@ def write_vegetation_glb(path, variants, plants, *, extras: dict, generator: str
         raise ValueError(f"plants: expected {k} names and extras")
     if len(set(node_names)) != k:
         raise ValueError("plants['name']: node names must be unique")
-
-    scene = trimesh.Scene()
-    reserved = {PARENT_NODE, scene.graph.base_frame}
-    if reserved & set(node_names):
-        raise ValueError(f"plants['name']: {sorted(reserved)} are reserved node names")
-    scene.metadata.update(extras)
-    for name, variant in zip(names, variants):
-        # stored once; every plant node below references it by name (Scene.add_geometry
-        # would also add a node of its own)
-        scene.geometry[name] = variant["mesh"]
-    scene.graph.update(frame_to=PARENT_NODE, frame_from=scene.graph.base_frame, matrix=np.eye(4))
-    for name, i, matrix, node_extras in zip(node_names, index, _plant_matrices(position, yaw), plant_extras):
+    if PARENT_NODE in node_names:
+        raise ValueError(f"plants['name']: {PARENT_NODE!r} is a reserved node name")
+    for name, node_extras in zip(node_names, plant_extras):
         _check_json(f"plant {name!r} extras", node_extras)
-        scene.graph.update(frame_to=name, frame_from=PARENT_NODE, matrix=matrix, geometry=names[i],
-                           metadata=dict(node_extras) or None)
+    return index, position, yaw, node_names, plant_extras
 
-    data = trimesh.exchange.gltf.export_glb(
-        scene, include_normals=True,
-        tree_postprocessor=_finish_vegetation(f"{generator} (via trimesh)", variants))
-    Path(path).write_bytes(data)
 
-    faces = np.array([len(variant["mesh"].faces) for variant in variants], dtype=np.int64)
+def write_vegetation_glb(path, variants, plants, *, extras: dict, generator: str = "fractscape") -> dict:
+    """Write plants as instances of variant meshes to a .glb.
+
+    Parameters
+    ----------
+    path : str or Path
+    variants : iterable of dict
+        ``{"name": str, "mesh": MeshBuffers (from plant_buffers) or trimesh.Trimesh (glTF frame,
+        from plant_mesh), "material": {"name": str, "roughness": float, "double_sided": bool},
+        "extras": dict}``. Names are unique; variants whose material names agree share one glTF
+        material (and must agree on it). Read once, in order: a generator that makes each
+        variant's mesh when asked keeps only the buffers stored (distinct ones) alive.
+    plants : dict of arrays
+        ``"variant"`` (k,) int index into ``variants``; ``"position_m"`` (k, 3) float, site
+        metres (x east, y north, z up = terrain height at the base); ``"yaw_rad"`` (k,) float,
+        counter-clockwise seen from above; ``"name"`` k unique str; optional ``"extras"`` k dicts.
+    extras : dict
+        JSON-serialisable; stored on the glTF scene.
+    generator : str
+        ``asset.generator``.
+
+    Returns
+    -------
+    dict
+        ``meshes``, ``nodes`` (plants), ``vertices`` and ``triangles`` stored (counting every
+        variant, shared buffers included), ``instanced_triangles`` (counting every plant) and
+        ``frame``.
+
+    Notes
+    -----
+    Each variant is one mesh of one primitive (POSITION, COLOR_0, NORMAL, indices; trimesh
+    reads it back as one geometry); each plant is a node with the yaw-and-translation matrix
+    (left out where it is the identity, glTF's default). Nothing is written where a check fails.
+    """
+    from .scene_gltf import _write_glb     # scene_gltf imports this module, so not at the top
+
+    _check_json("extras", extras)
+    index, position, yaw, node_names, plant_extras = _check_plants(plants)
+    buffers = _Buffers()
+    meshes, triangles, vertices = [], [], 0
+    names: set[str] = set()
+    materials: dict[str, dict] = {}                     # by name, in order of first use
+    for variant in variants:
+        name = str(variant["name"])
+        if name in names:
+            raise ValueError(f"variant names must be unique, {name!r} repeats")
+        names.add(name)
+        mesh = _stored(name, variant["mesh"])
+        variant_extras = _check_json(f"variant {name!r} extras", variant.get("extras") or {})
+        material = _material(variant)
+        if materials.setdefault(material["name"], material) != material:
+            raise ValueError(f"material {material['name']!r} is defined differently by two variants")
+        # stored in trimesh's order (indices, positions, colours, normals), as are the views
+        indices = buffers.add("indices", mesh.indices)
+        attributes = {"POSITION": buffers.add("POSITION", mesh.positions),
+                      "COLOR_0": buffers.add("COLOR_0", mesh.colours),
+                      "NORMAL": buffers.add("NORMAL", mesh.normals)}
+        meshes.append({"name": name, "primitives": [{"attributes": attributes, "indices": indices, "mode": 4,
+                                                     "material": list(materials).index(material["name"])}]})
+        if variant_extras:
+            meshes[-1]["extras"] = variant_extras
+        triangles.append(len(mesh.indices))
+        vertices += len(mesh.positions)
+    if len(index) and (index.min() < 0 or index.max() >= len(meshes)):
+        raise ValueError(f"plants['variant']: indices must lie in [0, {len(meshes)})")
+
+    nodes = [{"name": PARENT_NODE, **({"children": list(range(1, len(index) + 1))} if len(index) else {})}]
+    identity = np.eye(4)
+    for name, i, matrix, node_extras in zip(node_names, index, _plant_matrices(position, yaw), plant_extras):
+        node = {"name": name, "mesh": int(i)}
+        if not np.array_equal(matrix, identity):
+            node["matrix"] = matrix.T.reshape(-1).tolist()          # glTF matrices are column-major
+        if node_extras:
+            node["extras"] = node_extras
+        nodes.append(node)
+
+    scene = {"extras": extras} if extras else {}
+    scene["nodes"] = [0]
+    # top-level keys in trimesh's order (see _accessor)
+    tree: dict = {"scene": 0, "scenes": [scene], "asset": {"version": "2.0", "generator": str(generator)}}
+    if meshes:
+        tree["accessors"] = buffers.accessors
+        tree["meshes"] = meshes
+    tree["nodes"] = nodes
+    if buffers.length:
+        tree["buffers"] = [{"byteLength": buffers.length}]
+        tree["bufferViews"] = buffers.views
+    if materials:
+        tree["materials"] = list(materials.values())
+    _write_glb(Path(path), tree, buffers.pieces(), buffers.length)
+
+    triangles = np.array(triangles, dtype=np.int64)
     return {
-        "meshes": len(variants),
-        "nodes": k,
-        "vertices": int(sum(len(variant["mesh"].vertices) for variant in variants)),
-        "triangles": int(faces.sum()),
-        "instanced_triangles": int(faces[index].sum()) if k else 0,
+        "meshes": len(meshes),
+        "nodes": len(index),
+        "vertices": int(vertices),
+        "triangles": int(triangles.sum()),
+        "instanced_triangles": int(triangles[index].sum()) if len(index) else 0,
         "frame": FRAME,
     }
