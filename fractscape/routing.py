@@ -320,6 +320,8 @@ def reach_distance(height, cell_size_m, from_mask, *, blocked=None, max_grade=RA
     from scipy.sparse.csgraph import dijkstra
 
     height, cell, blocked = _check_grid(height, cell_size_m, blocked)
+    if not max_grade > 0:          # NaN too: it would keep every edge
+        raise ValueError(f"max_grade must be > 0, got {max_grade!r}")
     rows, cols = height.shape
     from_mask = np.asarray(from_mask, dtype=bool)
     if from_mask.shape != height.shape:
@@ -432,7 +434,7 @@ def _beside(dr, dc):
     return ()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)     # arrays: no field-wise == or hash
 class _Graph:
     """A grid graph in CSR form, the arrays ``scipy.sparse.csgraph`` reads without copying.
 
@@ -549,7 +551,8 @@ def _preferring(graph: _Graph, preferred, factor: float):
 
     The weights are changed in place, on the edges touching a preferred node only (on the others
     the factor is exactly 1), and put back on leaving the block: a kept graph stays as it was
-    built, and a route needs no second array of weights (8 bytes an edge)."""
+    built, and a route needs no second array of weights (8 bytes an edge). Not for two threads
+    routing on one kept graph at once (nothing in fractscape does)."""
     weight = graph.weight
     if not preferred.any():
         yield graph
@@ -561,9 +564,9 @@ def _preferring(graph: _Graph, preferred, factor: float):
     u = np.searchsorted(graph.indptr, e, side="right") - 1
     f = np.where(preferred, float(factor), 1.0)
     base = weight[e]
-    weight[e] = base * (0.5 * (f[u] + f[graph.indices[e]]))
-    del u, f
     try:
+        weight[e] = base * (0.5 * (f[u] + f[graph.indices[e]]))
+        del u, f
         yield graph
     finally:
         weight[e] = base

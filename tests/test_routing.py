@@ -431,3 +431,11 @@ def test_rasterised_network_is_connected():
     assert (steps == 3).any()                        # some knight's moves were taken
     _, n = ndimage.label(net.centreline, structure=np.ones((3, 3)))
     assert n == 1
+
+
+def test_a_grade_limit_that_is_not_a_positive_number_is_refused():
+    start = np.zeros((4, 4), bool)
+    start[0, 0] = True
+    for bad in (float("nan"), 0.0, -0.1):
+        with pytest.raises(ValueError, match="max_grade"):
+            reach_distance(np.zeros((4, 4)), 1.0, start, max_grade=bad)

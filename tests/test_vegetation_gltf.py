@@ -353,3 +353,30 @@ def test_writing_leaves_no_reference_cycles(tmp_path):
         assert gc.collect() == 0          # everything it made was freed by reference counting
     finally:
         gc.enable()
+
+
+def test_two_attributes_with_equal_bytes_keep_their_own_views(tmp_path):
+    p = np.eye(3, dtype=np.float32)                          # positions equal to normals (a unit sphere's)
+    mesh = MeshBuffers(p, p.copy(), np.full((3, 4), 255, np.uint8), np.array([[0, 1, 2]], np.uint32))
+    write_vegetation_glb(tmp_path / "v.glb", [variant("dot", mesh)], plants_of([0], [[0, 0, 0]], [0.0]),
+                         extras={})
+    header = read_glb(tmp_path / "v.glb")[1]
+    attributes = header["meshes"][0]["primitives"][0]["attributes"]
+    views = [header["accessors"][attributes[a]]["bufferView"] for a in ("POSITION", "NORMAL")]
+    assert views[0] != views[1]
+
+
+@pytest.mark.parametrize("indices, message", [([[0, 1, 2 + 2**32]], "indices must be integers in"),
+                                               ([[0, 1, -1]], "indices must be integers in")])
+def test_indices_outside_the_vertices_are_refused_before_they_are_narrowed(tmp_path, indices, message):
+    p = np.eye(3, dtype=np.float32)
+    mesh = MeshBuffers(p, p.copy(), np.full((3, 4), 255, np.uint8), np.array(indices, np.int64))
+    with pytest.raises(ValueError, match=message):
+        write_vegetation_glb(tmp_path / "v.glb", [variant("dot", mesh)], plants_of([0], [[0, 0, 0]], [0.0]),
+                             extras={})
+
+
+def test_extras_that_are_not_json_are_refused_by_name(tmp_path):
+    with pytest.raises(ValueError, match="extras: not JSON-serialisable"):
+        write_vegetation_glb(tmp_path / "v.glb", [variant("oak", shrub(plant_buffers))],
+                             plants_of([0], [[0, 0, 0]], [0.0]), extras={"x": float("nan")})

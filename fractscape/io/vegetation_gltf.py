@@ -250,7 +250,7 @@ def _check_json(what: str, value) -> dict:
     if not isinstance(value, dict):
         raise ValueError(f"{what}: expected a dict, got {type(value).__name__}")
     try:
-        json.dumps(value)
+        json.dumps(value, allow_nan=False)     # as the file is written: NaN is not JSON
     except (TypeError, ValueError) as error:
         raise ValueError(f"{what}: not JSON-serialisable ({error})") from None
     return value
@@ -305,13 +305,15 @@ class _Buffers:
         self.views: list[dict] = []
         self.accessors: list[dict] = []
         self.length = 0
-        self._view_of: dict[tuple[int, bytes], int] = {}
+        self._view_of: dict[tuple[str, bytes], int] = {}
         self._accessor_of: dict[tuple[str, int], int] = {}
 
     def add(self, attribute: str, array: np.ndarray) -> int:
         """The accessor of ``array`` (C-contiguous, little-endian), stored where its bytes are new."""
         target = _ELEMENT_ARRAY_BUFFER if attribute == "indices" else _ARRAY_BUFFER
-        key = (target, hashlib.blake2b(memoryview(array).cast("B")).digest())
+        # one view per attribute: two attributes of a primitive may not share a view without a
+        # byteStride (the validator's MESH_PRIMITIVE_ACCESSOR_WITHOUT_BYTESTRIDE), even with equal bytes
+        key = (attribute, hashlib.blake2b(memoryview(array).cast("B")).digest())
         view = self._view_of.get(key)
         if view is None:
             self.length += -self.length % 4
@@ -339,6 +341,10 @@ def _stored(name: str, mesh) -> MeshBuffers:
     """A variant's mesh as MeshBuffers in the stored types (C order, little-endian), checked."""
     if not isinstance(mesh, MeshBuffers):
         mesh = MeshBuffers.from_trimesh(mesh)
+    indices = np.asarray(mesh.indices)
+    if indices.size and (not np.issubdtype(indices.dtype, np.integer) or indices.min() < 0
+                         or indices.max() >= len(mesh.positions)):
+        raise ValueError(f"variant {name!r}: indices must be integers in [0, {len(mesh.positions)})")
     mesh = MeshBuffers(*(np.ascontiguousarray(array, dtype=dtype) for array, dtype in
                          zip(mesh, ("<f4", "<f4", np.uint8, "<u4"))))
     v = len(mesh.positions)
@@ -348,8 +354,8 @@ def _stored(name: str, mesh) -> MeshBuffers:
                          "indices (f, 3)")
     if len(mesh.indices) == 0:
         raise ValueError(f"variant {name!r}: the mesh has no faces")
-    if mesh.indices.max() >= v:
-        raise ValueError(f"variant {name!r}: indices must lie in [0, {v})")
+    if not (np.all(np.isfinite(mesh.positions)) and np.all(np.isfinite(mesh.normals))):
+        raise ValueError(f"variant {name!r}: positions and normals must be finite")
     return mesh
 
 
