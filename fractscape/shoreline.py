@@ -54,6 +54,9 @@ REALISATIONS = 3
 FINE_DETAIL_ABOVE = 1.5
 #: H is searched in this bracket: below 0 the field is no longer fBm and tends to white noise
 HURST_BRACKET = (-3.0, 0.98)
+#: the shoreline field is composed in blocks of rows of about this many lattice points, so its
+#: temporaries stay a few hundred KiB on any lattice
+FIELD_BLOCK_POINTS = 1 << 15
 
 
 @dataclass
@@ -126,12 +129,14 @@ def _square_frame(outline: np.ndarray, margin_m: float, levels: int):
 
 
 def _outer_contour(xs, ys, field_values, inside_point) -> np.ndarray | None:
-    """The zero contour of ``field_values`` that encloses ``inside_point`` with the largest area."""
+    """The zero contour of ``field_values`` that encloses ``inside_point`` with the largest area
+    (a new array, so the contour's other lines are freed)."""
     import contourpy
     from matplotlib.path import Path
 
     gen = contourpy.contour_generator(xs, ys, field_values, line_type="ChunkCombinedOffset", chunk_size=0)
     chunk_points, chunk_offsets = gen.lines(0.0)
+    del gen                         # and with it the 2-D x and y lattices contourpy made of xs and ys
     points, offsets = chunk_points[0], chunk_offsets[0]
     if points is None or len(offsets) < 2:
         return None
@@ -140,14 +145,33 @@ def _outer_contour(xs, ys, field_values, inside_point) -> np.ndarray | None:
     # shoelace areas of every line at once: Σ x_i·y_{i+1} − x_{i+1}·y_i within each line
     cross = points[:-1, 0] * points[1:, 1] - points[1:, 0] * points[:-1, 1]
     cum = np.concatenate([[0.0], np.cumsum(cross)])
+    del cross
     area = 0.5 * (cum[ends] - cum[starts])
     for k in np.argsort(-np.abs(area)):
         if not closed[k]:
             continue
         ring = points[starts[k]:ends[k]]
         if Path(ring).contains_point(inside_point):
-            return ring if area[k] > 0 else ring[::-1]
+            return ring.copy() if area[k] > 0 else ring[::-1].copy()
     return None
+
+
+def _wet_window(field_values: np.ndarray) -> tuple[slice, slice] | None:
+    """(rows, cols): the smallest window of the lattice holding every point with F ≤ 0 and one
+    point more on each side, or None if there is none.
+
+    Outside it F > 0, so no quad there has a contour; contourpy visits quads row by row and traces
+    each line from its first quad, so contouring the window gives the same lines, point for point
+    and in the same order, as contouring the lattice (tested), on a smaller lattice.
+    """
+    wet = field_values <= 0.0
+    rows = np.flatnonzero(wet.any(axis=1))
+    cols = np.flatnonzero(wet.any(axis=0))
+    if rows.size == 0:
+        return None
+    n_rows, n_cols = field_values.shape
+    return (slice(max(int(rows[0]) - 1, 0), min(int(rows[-1]) + 2, n_rows)),
+            slice(max(int(cols[0]) - 1, 0), min(int(cols[-1]) + 2, n_cols)))
 
 
 def simple_part(ring: np.ndarray) -> np.ndarray | None:
@@ -170,10 +194,101 @@ def shoreline_detail(dimension: float, cell_size_m: float) -> float:
     return cell_size_m / (8.0 if dimension > FINE_DETAIL_ABOVE else 4.0)
 
 
-def band_profile(signed: np.ndarray, half_width_m: float) -> np.ndarray:
+def band_profile(signed: np.ndarray, half_width_m: float | np.ndarray, *,
+                 out: np.ndarray | None = None) -> np.ndarray:
     """b(t) = sign(t)·max(|t| − w, 0): zero within ``half_width_m`` (a number or a grid) of t = 0, a
-    slope of 1 beyond it (the critical band of the shoreline field, t = s − w)."""
-    return np.sign(signed) * np.maximum(np.abs(signed) - half_width_m, 0.0)
+    slope of 1 beyond it (the critical band of the shoreline field, t = s − w). Written to ``out``
+    if given (``signed`` itself may be)."""
+    magnitude = np.abs(signed)
+    magnitude -= half_width_m
+    np.maximum(magnitude, 0.0, out=magnitude)
+    return np.multiply(np.sign(signed, out=out), magnitude, out=out)
+
+
+@dataclass(frozen=True)
+class _FieldFrame:
+    """What the shoreline field F needs besides B_H: the lattice (point (i, j) at x = xs[j],
+    y = ys[i], row 0 north), the outline in lattice metres (origin at the lattice's south-west
+    corner), the band, the wet core and the edges."""
+    origin: tuple                    # (x0, y0), the lattice's south-west corner, site metres
+    outline_local: list              # [(x, y)] metres from (x0, y0)
+    spacing: float
+    xs: np.ndarray                   # (n,) site metres
+    ys: np.ndarray                   # (n,) site metres, falling
+    half_width_m: float              # w before it narrows
+    reach_m: float                   # how far from x the deepest interior point is looked for
+    pole: np.ndarray                 # (2,) the wet core's centre
+    core_radius_m: float
+    site_size_m: tuple
+    edge_margin_m: float
+
+
+def _signed_distance(frame: _FieldFrame) -> np.ndarray:
+    """s on the lattice, float64: the distance to the outline, negative inside."""
+    from .kernels.polygon import polygon_inside_and_distance
+
+    n = frame.xs.size
+    inside, distance = polygon_inside_and_distance((n, n), frame.spacing, frame.outline_local)
+    return np.negative(distance, out=distance, where=inside)
+
+
+def _band_half_width(signed: np.ndarray, frame: _FieldFrame) -> np.ndarray:
+    """w(x) on the lattice, float64: the band narrows where the outline does, w(x) = min(w, 0.6 ·
+    the deepest interior point within ``reach_m`` of x), so it stays in proportion to an arm or a
+    neck."""
+    band = np.zeros_like(signed)
+    np.negative(signed, out=band, where=signed < 0.0)      # the depth inside the outline, 0 outside
+    _local_depth(band, frame.reach_m, frame.spacing)
+    band *= MAX_BAND_SHARE
+    np.minimum(band, frame.half_width_m, out=band)
+    return band
+
+
+def _compose_field(field_values: np.ndarray, signed: np.ndarray, frame: _FieldFrame) -> None:
+    """F = b(s − w(x)) + σ(x)·B_H over ``field_values`` (B_H of unit deviation, in place; s is
+    ``signed``), then F ≤ |x − pole| − the core's radius (a wet core, so some loop always encloses
+    the pole) and F ≥ −(the distance to the site's edge less ``edge_margin_m``, or to the lattice's
+    border less one spacing): dry there, so the shoreline stays on the site and is always a closed
+    loop. Composed a block of rows at a time, so its temporaries stay small.
+
+    The band lies outside the outline, s in [0, 2w(x)]: at the critical level half of a band is
+    dry, so a band about the outline dried arms and necks (docs/water.md); outside, the outline is
+    the water's least extent.
+
+    Every point gets the bits the formula has on the whole lattice at once (tested): the edges'
+    distance is min(a column's term, a row's term), each rounded as in the whole, since rounding is
+    monotone; and hypot, the costliest step, is taken only on rows where some F exceeds
+    max(|Δx|, |Δy|) − the core's radius − one spacing, below which the core cannot bind.
+    """
+    band = _band_half_width(signed, frame)
+    (x0, y0), spacing, pole = frame.origin, frame.spacing, frame.pole
+    n = frame.xs.size
+    side_m = n * spacing
+    width, depth = frame.site_size_m
+    gx, gy = frame.xs[None, :], frame.ys[:, None]
+    core_x, core_y = gx - pole[0], gy - pole[1]
+    core_floor_x, core_floor_y = np.abs(core_x), np.abs(core_y)
+    core_reach = frame.core_radius_m + spacing
+    dry_x = -np.minimum(np.minimum(gx, width - gx) - frame.edge_margin_m,
+                        np.minimum(gx - x0, x0 + side_m - gx) - spacing)
+    dry_y = -np.minimum(np.minimum(gy, depth - gy) - frame.edge_margin_m,
+                        np.minimum(gy - y0, y0 + side_m - gy) - spacing)
+    rows = max(1, FIELD_BLOCK_POINTS // n)
+    t = np.empty((rows, n))
+    for r0 in range(0, n, rows):
+        block = slice(r0, r0 + rows)
+        f, s, w = field_values[block], signed[block], band[block]
+        t_ = t[:f.shape[0]]
+        f *= np.multiply(w, BAND_SIGMA_SHARE, out=t_)                 # σ(x) = w(x)/2
+        f += band_profile(np.subtract(s, w, out=t_), w, out=t_)       # the ramp b(s − w)
+        np.maximum(core_floor_x, core_floor_y[block], out=t_)
+        t_ -= core_reach
+        near = np.flatnonzero((f > t_).any(axis=1))
+        if near.size:
+            core = np.hypot(core_x, core_y[block][near]) - frame.core_radius_m
+            f[near] = np.minimum(f[near], core)
+        np.maximum(f, dry_x, out=f)
+        np.maximum(f, dry_y[block], out=f)
 
 
 def fractal_shoreline(outline, *, dimension: float, roughness_m: float, seed: int, stream: int,
@@ -205,7 +320,6 @@ def fractal_shoreline(outline, *, dimension: float, roughness_m: float, seed: in
     import shapely
 
     from .kernels.diamond_square import midpoint_fbm
-    from .kernels.polygon import polygon_inside_and_distance
 
     outline = np.asarray(outline, dtype=np.float64)
     shape_outline = shapely.Polygon(outline)
@@ -219,41 +333,32 @@ def fractal_shoreline(outline, *, dimension: float, roughness_m: float, seed: in
     (x0, y0), spacing, n = _square_frame(outline, margin, levels)
     pixels = 1 << levels
     box_px = (BOX_MIN_PX, max(2 * BOX_MIN_PX, pixels // 8))
-    inside, distance = polygon_inside_and_distance((n, n), spacing, [tuple(p) for p in outline - [x0, y0]])
-    # the band narrows where the outline does: w(x) = min(w, 0.6 · the deepest interior point
-    # within the band's reach of x), so it stays in proportion to an arm or a neck
-    band = _local_depth(np.where(inside, distance, 0.0), 2.0 * half_width + 3.0 * sigma, spacing)
-    band *= MAX_BAND_SHARE
-    np.minimum(band, half_width, out=band)                # w(x)
-    # the band lies outside the outline, s in [0, 2w(x)]: at the critical level half of a band is
-    # dry, so a band about the outline dried arms and necks (docs/water.md); outside, the outline
-    # is the water's least extent
-    ramp = band_profile(np.where(inside, -distance, distance) - band, band)
-    del inside, distance
-    sigma_field = np.multiply(band, BAND_SIGMA_SHARE, out=band)    # σ(x) = w(x)/2, in w(x)'s memory
     xs = x0 + (np.arange(n) + 0.5) * spacing
     ys = y0 + n * spacing - (np.arange(n) + 0.5) * spacing           # row 0 north
-    gx, gy = xs[None, :], ys[:, None]
-    # a wet core: F < 0 on a disc about the pole, so some loop always encloses it
-    core = np.hypot(gx - pole[0], gy - pole[1]) - CORE_SHARE * inradius
-    width, depth = site_size_m
-    # positive (dry) within one spacing of the site's edge and of the lattice's border, so the
-    # shoreline stays on the site and is always a closed loop
-    side_m = n * spacing
-    to_site_edge = np.minimum(np.minimum(gx, width - gx), np.minimum(gy, depth - gy)) - edge_margin_m
-    to_lattice_edge = np.minimum(np.minimum(gx - x0, x0 + side_m - gx), np.minimum(gy - y0, y0 + side_m - gy)) - spacing
-    edge = np.minimum(to_site_edge, to_lattice_edge)
-    del to_site_edge, to_lattice_edge
+    frame = _FieldFrame(origin=(x0, y0), outline_local=[tuple(p) for p in outline - [x0, y0]], spacing=spacing,
+                        xs=xs, ys=ys, half_width_m=half_width, reach_m=2.0 * half_width + 3.0 * sigma, pole=pole,
+                        core_radius_m=CORE_SHARE * inradius, site_size_m=site_size_m, edge_margin_m=edge_margin_m)
+
+    # s is made once and kept for every H (the polygon kernel again would cost a sixth of each
+    # attempt); w(x) is cheap and made anew with each field, so s is the one lattice held beside
+    # the contour
+    signed = _signed_distance(frame)
 
     def attempt(hurst: float):
         b = midpoint_fbm(levels, hurst=hurst, seed=seed, stream=stream, form=form, additions=True)
         b -= b.mean()
         b *= 1.0 / (b.std() or 1.0)
-        b *= sigma_field
-        b += ramp
-        np.minimum(b, core, out=b)
-        np.maximum(b, -edge, out=b)
-        ring = _outer_contour(xs, ys, b, pole)
+        _compose_field(b, signed, frame)
+        window = _wet_window(b)
+        if window is None:
+            return None, float("nan"), float("nan")
+        rows, cols = window
+        f = b[rows, cols]
+        if f.shape != b.shape:
+            f = f.copy()                    # only the window lives on through the contour
+        del b
+        ring = _outer_contour(xs[cols], ys[rows], f, pole)
+        del f
         if ring is None:
             return None, float("nan"), float("nan")
         if not shapely.Polygon(ring).is_valid:
@@ -278,6 +383,7 @@ def fractal_shoreline(outline, *, dimension: float, roughness_m: float, seed: in
         history.append((h, d))
         if best is None or abs(d - dimension) < abs(best[2] - dimension):
             best = (ring, h, d, r2)
+        del ring                              # not held through the next attempt unless it is the best
         if abs(d - dimension) <= 0.4 * tolerance:
             break
         if len(history) >= 3 and max(x[1] for x in history[-3:]) - min(x[1] for x in history[-3:]) < 0.01:
@@ -351,12 +457,25 @@ def _closer(a: Shoreline, b: Shoreline, dimension: float) -> bool:
 
 
 def _local_depth(depth: np.ndarray, radius_m: float, spacing: float) -> np.ndarray:
-    """The largest of ``depth`` in a square window of half-side ``radius_m`` about each point
-    (scipy's separable maximum filter): how deep the outline is near there."""
-    from scipy.ndimage import maximum_filter
+    """The largest of ``depth`` (≥ 0) in a square window of half-side ``radius_m`` about each
+    point, in place, zero beyond the lattice: how deep the outline is near there.
+
+    scipy's maximum filter, one axis at a time as its separable ``maximum_filter`` runs it (which
+    would copy an array filtered onto itself; each 1-D pass reads a line before writing it), and
+    only on the lines that hold a nonzero value: elsewhere the largest is 0.
+    """
+    from scipy.ndimage import maximum_filter1d
 
     size = 2 * int(math.ceil(radius_m / spacing)) + 1
-    return maximum_filter(depth, size=size, mode="constant", cval=0.0)
+    cols = np.flatnonzero(depth.any(axis=0))
+    if cols.size == 0:
+        return depth
+    columns = depth[:, cols[0]:cols[-1] + 1]
+    maximum_filter1d(columns, size, axis=0, output=columns, mode="constant", cval=0.0)
+    rows = np.flatnonzero(columns.any(axis=1))
+    lines = depth[rows[0]:rows[-1] + 1]
+    maximum_filter1d(lines, size, axis=1, output=lines, mode="constant", cval=0.0)
+    return depth
 
 
 def outline_cover(ring: np.ndarray, outline: np.ndarray) -> float:

@@ -86,6 +86,69 @@ def assert_simple_and_on_site(s):
     assert outline_cover(s.polygon, OUTLINE) > 0.8
 
 
+def test_the_field_composed_by_blocks_of_rows_is_the_formula_on_the_whole_lattice(monkeypatch):
+    """F = b(s − w(x)) + σ(x)·B_H, at most the wet core's |x − pole| − radius and at least minus the
+    distance to the edges, is composed a few rows at a time (its temporaries stay small): every
+    point gets the bits of the formula evaluated on the whole lattice at once."""
+    from scipy.ndimage import maximum_filter
+
+    from fractscape import shoreline
+    from fractscape.kernels.polygon import polygon_inside_and_distance
+
+    n, spacing, (x0, y0) = 129, 0.25, (4.0, 0.5)
+    xs, ys = x0 + (np.arange(n) + 0.5) * spacing, y0 + n * spacing - (np.arange(n) + 0.5) * spacing
+    pole, w, core_radius, margin = np.array([12.5, 10.5]), 1.5, 3.0, 0.75     # a core near the outline
+    frame = shoreline._FieldFrame(origin=(x0, y0), outline_local=[tuple(p) for p in OUTLINE - [x0, y0]],
+                                  spacing=spacing, xs=xs, ys=ys, half_width_m=w, reach_m=3.5 * w, pole=pole,
+                                  core_radius_m=core_radius, site_size_m=(40, 30), edge_margin_m=margin)
+    b = midpoint_fbm(7, hurst=-1.0, seed=3, additions=True)
+    b = (b - b.mean()) / b.std()
+    monkeypatch.setattr(shoreline, "FIELD_BLOCK_POINTS", 7 * n)     # 19 blocks, the last of 3 rows
+    composed = b.copy()
+    shoreline._compose_field(composed, shoreline._signed_distance(frame), frame)
+
+    inside, distance = polygon_inside_and_distance((n, n), spacing, frame.outline_local)
+    deepest = maximum_filter(np.where(inside, distance, 0.0), size=2 * math.ceil(3.5 * w / spacing) + 1,
+                             mode="constant")
+    band = np.minimum(0.6 * deepest, w)
+    t = np.where(inside, -distance, distance) - band
+    gx, gy = xs[None, :], ys[:, None]
+    field = b * (0.5 * band) + np.sign(t) * np.maximum(np.abs(t) - band, 0.0)
+    core = np.hypot(gx - pole[0], gy - pole[1]) - core_radius
+    to_site = np.minimum(np.minimum(gx, 40 - gx), np.minimum(gy, 30 - gy)) - margin
+    to_lattice = np.minimum(np.minimum(gx - x0, x0 + n * spacing - gx),
+                            np.minimum(gy - y0, y0 + n * spacing - gy)) - spacing
+    expected = np.maximum(np.minimum(field, core), -np.minimum(to_site, to_lattice))
+    # every part acts somewhere: w(x) narrows away from the outline, the core and both edges bind
+    assert band.max() == w and ((band > 0) & (band < w)).any() and (core < field).any()
+    assert (-to_site > field).any() and (-to_lattice > field).any()
+    assert np.array_equal(composed.view(np.int64), expected.view(np.int64))
+
+
+def test_contouring_the_wet_window_gives_the_lattices_lines_point_for_point():
+    """Beyond the smallest window that holds every point with F ≤ 0 (and one more on each side)
+    F > 0 and no line passes; contourpy traces the window's lines from the same quads in the same
+    order, so the shoreline comes out the same bits from a smaller lattice."""
+    import contourpy
+
+    from fractscape.shoreline import _wet_window
+
+    n = 257
+    b = midpoint_fbm(8, hurst=-1.0, seed=5, additions=True)
+    r = np.hypot(*np.meshgrid(np.linspace(-1, 1, n), np.linspace(-1, 1, n)))
+    f = b / b.std() + 12.0 * (r - 0.5)          # a wet disc with islands, pools beyond, dry at the border
+    xs, ys = 3.0 + 0.1 * np.arange(n), 40.0 - 0.1 * np.arange(n)
+    rows, cols = _wet_window(f)
+    assert f[rows, cols].size < 0.6 * f.size
+    (full, full_offsets), (window, window_offsets) = (
+        (p[0], o[0]) for p, o in (contourpy.contour_generator(x, y, z, line_type="ChunkCombinedOffset",
+                                                               chunk_size=0).lines(0.0)
+                                  for x, y, z in ((xs, ys, f), (xs[cols], ys[rows], f[rows, cols]))))
+    assert len(full_offsets) > 10
+    assert np.array_equal(full, window) and np.array_equal(full_offsets, window_offsets)
+    assert _wet_window(np.ones((5, 5))) is None
+
+
 def test_shoreline_dimension_rises_as_the_field_roughens_towards_white_noise():
     """D(H) falls as H rises: (3 − H)/2 for a critical loop of fBm, towards the percolation hull's
     7/4 below H = 0; the iteration relies on it."""
