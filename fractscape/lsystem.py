@@ -28,6 +28,7 @@ from __future__ import annotations
 import ast
 import math
 import re
+from array import array
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -324,37 +325,89 @@ class LSystem:
 
 # --- packing and running --------------------------------------------------------------------
 
+def _offsets(counts) -> np.ndarray:
+    """CSR offsets (n + 1,) int64 of consecutive blocks of ``counts`` entries."""
+    out = np.zeros(len(counts) + 1, np.int64)
+    np.cumsum(counts, out=out[1:])
+    return out
+
+
 @dataclass
 class Strings:
-    """Derived strings of many plants, end to end (plant p: ``offsets[p]:offsets[p+1]``)."""
+    """Derived strings of many plants, end to end.
+
+    Plant p's modules are ``offsets[p]:offsets[p+1]`` and their parameters, module after module
+    (``npar`` of each), ``par[par_offsets[p]:par_offsets[p+1]]``: a module costs two bytes and
+    eight per parameter (a plant's string is mostly brackets and one-parameter turns).
+    """
 
     offsets: np.ndarray      # int64 (plants + 1,)
-    sym: np.ndarray          # int32
-    par: np.ndarray          # float64 (n, MAX_PARAMS)
-    npar: np.ndarray         # int8
+    sym: np.ndarray          # uint8 (n,) symbol codes (ASCII)
+    npar: np.ndarray         # int8 (n,) parameters per module, at most MAX_PARAMS
+    par_offsets: np.ndarray  # int64 (plants + 1,)
+    par: np.ndarray          # float64 (sum of npar,)
     grammar: np.ndarray      # int64 (plants,) index into the systems
     action: np.ndarray       # int8 (systems, N_SYMBOLS)
 
     def lengths(self) -> np.ndarray:
         return np.diff(self.offsets)
 
+    def plants(self, start: int, stop: int) -> "Strings":
+        """Plants ``start … stop − 1`` alone (views of these arrays, offsets from 0)."""
+        a, b = int(self.offsets[start]), int(self.offsets[stop])
+        c, d = int(self.par_offsets[start]), int(self.par_offsets[stop])
+        return Strings(self.offsets[start:stop + 1] - a, self.sym[a:b], self.npar[a:b],
+                       self.par_offsets[start:stop + 1] - c, self.par[c:d], self.grammar[start:stop], self.action)
+
     def text(self, plant: int = 0, *, digits: int = 6) -> str:
         """The string of one plant in ABOP notation (parameters rounded to ``digits``)."""
         a, b = self.offsets[plant], self.offsets[plant + 1]
+        q = int(self.par_offsets[plant])
         parts = []
-        for s, n, row in zip(self.sym[a:b], self.npar[a:b], self.par[a:b]):
+        for s, n in zip(self.sym[a:b].tolist(), self.npar[a:b].tolist()):
             ch = chr(s)
             if n:
-                ch += "(" + ",".join(f"{round(float(v), digits):g}" for v in row[:n]) + ")"
+                ch += "(" + ",".join(f"{round(float(v), digits):g}" for v in self.par[q:q + n]) + ")"
+                q += n
             parts.append(ch)
         return "".join(parts)
 
 
-def _pack(systems: list[LSystem]):
-    first = np.zeros((len(systems), N_SYMBOLS), np.int64)
-    count = np.zeros((len(systems), N_SYMBOLS), np.int64)
-    prods, ops, args = [], [], []
-    succ_sym, succ_npar, succ_expr = [], [], []
+@dataclass
+class Grammars:
+    """The productions of many L-systems as :mod:`fractscape.kernels.lsystem`'s grammar arrays,
+    with each system's axiom, turtle table (``action``) and name."""
+
+    first: np.ndarray        # int32 (systems, N_SYMBOLS)
+    count: np.ndarray        # int32 (systems, N_SYMBOLS)
+    pred_npar: np.ndarray    # int8 (productions,)
+    weight: np.ndarray       # float64 (productions,)
+    cond: np.ndarray         # int64 (productions, 2)
+    succ: np.ndarray         # int64 (productions, 2)
+    succ_sym: np.ndarray     # uint8 (successor modules,)
+    succ_npar: np.ndarray    # int8 (successor modules,)
+    succ_expr: np.ndarray    # int32 (successor modules, MAX_PARAMS, 2)
+    op: np.ndarray           # int8 (code,)
+    arg: np.ndarray          # float64 (code,)
+    action: np.ndarray       # int8 (systems, N_SYMBOLS)
+    axioms: list             # per system: [(symbol, [parameter values])]
+    names: list              # per system
+
+    def __len__(self) -> int:
+        return len(self.names)
+
+
+def pack(systems) -> Grammars:
+    """The kernels' arrays of ``systems`` (any iterable of :class:`LSystem`).
+
+    Systems are read one at a time and only their arrays are kept, so a generator of systems
+    (``pack(v.lsystem() for v in variants)``) never holds their parsed productions all at once.
+    """
+    first, count, action = array("i"), array("i"), array("b")
+    pred_npar, weight, cond, succ = array("b"), array("d"), array("q"), array("q")
+    succ_sym, succ_npar, succ_expr = array("B"), array("b"), array("i")     # "i": code positions < 2³¹
+    ops, args = array("b"), array("d")
+    axioms, names = [], []
 
     def emit(code):
         start = len(ops)
@@ -363,67 +416,75 @@ def _pack(systems: list[LSystem]):
             args.append(arg)
         return start, len(ops)
 
-    for g, system in enumerate(systems):
+    for system in systems:
+        first_g, count_g = [0] * N_SYMBOLS, [0] * N_SYMBOLS
         order = sorted(range(len(system.compiled)), key=lambda i: (ord(system.compiled[i].predecessor), i))
         for i in order:
             p = system.compiled[i]
             s = ord(p.predecessor)
-            if count[g, s] == 0:
-                first[g, s] = len(prods)
-            count[g, s] += 1
-            cond = emit(p.condition)
+            if count_g[s] == 0:
+                first_g[s] = len(pred_npar)
+            count_g[s] += 1
+            cond.extend(emit(p.condition))
             s0 = len(succ_sym)
             for symbol, codes in p.successor:
                 succ_sym.append(ord(symbol))
                 succ_npar.append(len(codes))
-                succ_expr.append([emit(c) for c in codes] + [(0, 0)] * (MAX_PARAMS - len(codes)))
-            prods.append((len(p.formals), p.weight, cond, (s0, len(succ_sym))))
-    n = len(prods)
-    return dict(
-        first=first, count=count,
-        pred_npar=np.array([p[0] for p in prods], np.int64).reshape(n),
-        weight=np.array([p[1] for p in prods], np.float64).reshape(n),
-        cond=np.array([p[2] for p in prods], np.int64).reshape(n, 2),
-        succ=np.array([p[3] for p in prods], np.int64).reshape(n, 2),
-        succ_sym=np.array(succ_sym, np.int32), succ_npar=np.array(succ_npar, np.int64),
-        succ_expr=np.array(succ_expr, np.int64).reshape(len(succ_sym), MAX_PARAMS, 2),
-        op=np.array(ops, np.int64), arg=np.array(args, np.float64))
+                for c in codes:
+                    succ_expr.extend(emit(c))
+                succ_expr.extend((0, 0) * (MAX_PARAMS - len(codes)))
+            pred_npar.append(len(p.formals))
+            weight.append(p.weight)
+            succ.extend((s0, len(succ_sym)))
+        first.extend(first_g)
+        count.extend(count_g)
+        action.extend(system.action_table.tolist())
+        axioms.append(system.axiom_modules)
+        names.append(system.name)
+
+    def arr(values, dtype, *shape):
+        return np.array(values, dtype).reshape(-1, *shape)
+
+    return Grammars(first=arr(first, np.int32, N_SYMBOLS), count=arr(count, np.int32, N_SYMBOLS),
+                    pred_npar=arr(pred_npar, np.int8), weight=arr(weight, np.float64), cond=arr(cond, np.int64, 2),
+                    succ=arr(succ, np.int64, 2), succ_sym=arr(succ_sym, np.uint8), succ_npar=arr(succ_npar, np.int8),
+                    succ_expr=arr(succ_expr, np.int32, MAX_PARAMS, 2), op=arr(ops, np.int8),
+                    arg=arr(args, np.float64), action=arr(action, np.int8, N_SYMBOLS), axioms=axioms, names=names)
 
 
-def derive_many(systems: list[LSystem], grammar, iterations, seeds, *, max_symbols: int = DEFAULT_MAX_SYMBOLS,
+def derive_many(systems, grammar, iterations, seeds, *, max_symbols: int = DEFAULT_MAX_SYMBOLS,
                 labels: list[str] | None = None, check_stop=None) -> Strings:
     """Derive many plants at once: plant p uses ``systems[grammar[p]]`` for ``iterations[p]`` steps.
 
-    Raises :class:`LSystemError` naming the plant's system (or ``labels[p]``) and the
-    iteration as soon as the plants together would exceed ``max_symbols`` modules.
-    ``check_stop`` (optional) is called between iterations (a cancelled run stops there).
+    ``systems`` is a list of :class:`LSystem` or their :func:`pack`. Raises :class:`LSystemError`
+    naming the plant's system (or ``labels[p]``) and the iteration as soon as the plants together
+    would exceed ``max_symbols`` modules. ``check_stop`` (optional) is called between iterations
+    (a cancelled run stops there).
     """
     from .kernels import lsystem as k
 
+    g = systems if isinstance(systems, Grammars) else pack(systems)
     grammar = np.ascontiguousarray(grammar, np.int64)
     iterations = np.asarray(iterations, np.int64)
     seeds = np.ascontiguousarray(seeds, np.int64)
-    g = _pack(systems)
-    heads = []
-    for p in range(grammar.size):
-        heads.extend(systems[grammar[p]].axiom_modules)
-    lengths = [len(systems[i].axiom_modules) for i in grammar]
-    offsets = np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64)
-    sym = np.array([ord(s) for s, _ in heads], np.int32)
-    npar = np.array([len(v) for _, v in heads], np.int8)
-    par = np.zeros((len(heads), MAX_PARAMS))
-    for i, (_, values) in enumerate(heads):
-        par[i, :len(values)] = values
+    heads = [g.axioms[i] for i in grammar.tolist()]
+    offsets = _offsets([len(h) for h in heads])
+    par_offsets = _offsets([sum(len(v) for _, v in h) for h in heads])
+    sym = np.array([ord(s) for h in heads for s, _ in h], np.uint8)
+    npar = np.array([len(v) for h in heads for _, v in h], np.int8)
+    par = np.array([x for h in heads for _, v in h for x in v], np.float64)
+    del heads
     counts = np.empty(grammar.size, np.int64)
+    par_counts = np.empty(grammar.size, np.int64)
     for it in range(int(iterations.max(initial=0))):
         if check_stop is not None:
             check_stop()
         active = iterations > it
-        k.count_step(sym, par, npar, offsets, grammar, seeds, active, it, g["first"], g["count"], g["pred_npar"],
-                     g["weight"], g["cond"], g["succ"], g["op"], g["arg"], counts)
+        k.count_step(sym, par, npar, offsets, par_offsets, grammar, seeds, active, it, g.first, g.count,
+                     g.pred_npar, g.weight, g.cond, g.succ, g.succ_npar, g.op, g.arg, counts, par_counts)
         total = int(counts.sum())
         if total > max_symbols:
-            names = labels if labels else [systems[i].name for i in grammar]
+            names = labels if labels else [g.names[i] for i in grammar]
             share: dict[str, int] = {}
             for name, n in zip(names, counts.tolist()):
                 share[name] = share.get(name, 0) + n
@@ -431,16 +492,15 @@ def derive_many(systems: list[LSystem], grammar, iterations, seeds, *, max_symbo
             raise LSystemError(
                 f"{worst}: the L-systems grow to {total:,} symbols at iteration {it + 1} ({share[worst]:,} of "
                 f"them from {worst}), more than max_symbols = {max_symbols:,}; use fewer iterations or raise the cap")
-        new_offsets = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
-        new_sym = np.empty(total, np.int32)
-        new_par = np.empty((total, MAX_PARAMS))
+        new_offsets, new_par_offsets = _offsets(counts), _offsets(par_counts)
+        new_sym = np.empty(total, np.uint8)
         new_npar = np.empty(total, np.int8)
-        k.write_step(sym, par, npar, offsets, grammar, seeds, active, it, g["first"], g["count"], g["pred_npar"],
-                     g["weight"], g["cond"], g["succ"], g["succ_sym"], g["succ_npar"], g["succ_expr"], g["op"],
-                     g["arg"], new_offsets, new_sym, new_par, new_npar)
-        offsets, sym, par, npar = new_offsets, new_sym, new_par, new_npar
-    action = np.stack([s.action_table for s in systems]) if systems else np.zeros((0, N_SYMBOLS), np.int8)
-    return Strings(offsets, sym, par, npar, grammar, action)
+        new_par = np.empty(int(new_par_offsets[-1]))
+        k.write_step(sym, par, npar, offsets, par_offsets, grammar, seeds, active, it, g.first, g.count,
+                     g.pred_npar, g.weight, g.cond, g.succ, g.succ_sym, g.succ_npar, g.succ_expr, g.op, g.arg,
+                     new_offsets, new_par_offsets, new_sym, new_par, new_npar)
+        offsets, par_offsets, sym, par, npar = new_offsets, new_par_offsets, new_sym, new_par, new_npar
+    return Strings(offsets, sym, npar, par_offsets, par, grammar, g.action)
 
 
 @dataclass
@@ -448,7 +508,8 @@ class Geometry:
     """Turtle output of many plants; per-plant slices by ``seg_offsets`` and ``leaf_offsets``.
 
     Positions are in each plant's own frame (its base at the origin); ``seg_parent`` and
-    ``leaf_parent`` are indices within the plant (−1: none).
+    ``leaf_parent`` are indices within the plant (−1: none). Orders, depths and parents count
+    within one plant, so they are int32 (int64 only for a plant of 2³¹ modules or more).
     """
 
     seg_offsets: np.ndarray
@@ -492,14 +553,15 @@ def interpret_many(strings: Strings, *, step, angle_deg, width=0.0, width_factor
     n_leaf = np.empty(plants, np.int64)
     deepest = np.empty(plants, np.int64)
     t.count_geometry(strings.sym, strings.offsets, strings.grammar, strings.action, n_seg, n_leaf, deepest)
-    seg_offsets = np.concatenate([[0], np.cumsum(n_seg)]).astype(np.int64)
-    leaf_offsets = np.concatenate([[0], np.cumsum(n_leaf)]).astype(np.int64)
+    seg_offsets, leaf_offsets = _offsets(n_seg), _offsets(n_leaf)
     S, L = int(seg_offsets[-1]), int(leaf_offsets[-1])
-    out = Geometry(seg_offsets, np.empty((S, 3)), np.empty((S, 3)), np.empty(S), np.empty(S, np.int64),
-                   np.empty(S, np.int64), np.empty(S, np.int64), leaf_offsets, np.empty((L, 3)), np.empty((L, 3)),
-                   np.empty((L, 3)), np.empty(L), np.empty(L, np.int64))
+    index = np.int32 if strings.lengths().max(initial=0) < 2 ** 31 else np.int64
+    out = Geometry(seg_offsets, np.empty((S, 3)), np.empty((S, 3)), np.empty(S), np.empty(S, index),
+                   np.empty(S, index), np.empty(S, index), leaf_offsets, np.empty((L, 3)), np.empty((L, 3)),
+                   np.empty((L, 3)), np.empty(L), np.empty(L, index))
     h, lv, u = (np.asarray(v, np.float64) for v in frame)
-    t.interpret(strings.sym, strings.par, strings.npar, strings.offsets, strings.grammar, strings.action,
+    t.interpret(strings.sym, strings.par, strings.npar, strings.offsets, strings.par_offsets, strings.grammar,
+                strings.action,
                 per_plant[0], per_plant[1], per_plant[2], float(width_factor), h, lv, u, seg_offsets,
                 leaf_offsets, deepest, out.seg_start, out.seg_end, out.seg_width, out.seg_order, out.seg_depth,
                 out.seg_parent, out.leaf_pos, out.leaf_dir, out.leaf_up, out.leaf_size, out.leaf_parent)

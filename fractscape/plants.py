@@ -223,32 +223,122 @@ class GrownVariant:
         return np.bincount(self.depth - 1, minlength=self.params.levels + 1).tolist()
 
 
+#: derived modules the turtle reads at a time: a batch's geometry is measured or copied into its
+#: variants' own arrays and then dropped
+TURTLE_BATCH_MODULES = 1 << 16
+
+
 def grow_variants(variants: list[VariantParams], *, max_symbols: int, check_stop=None) -> list[GrownVariant]:
     """Derive, interpret and measure every variant at once (Numba, ``prange`` over plants)."""
-    from .kernels.turtle import pipe_radii
-    from .lsystem import UPRIGHT, derive_many, interpret_many
-
     if not variants:
         return []
-    systems = [v.lsystem() for v in variants]
-    strings = derive_many(systems, np.arange(len(variants)), [v.levels + 1 for v in variants],
+    return derive_variants(variants, max_symbols=max_symbols, check_stop=check_stop).grow()
+
+
+def derive_variants(variants: list[VariantParams], *, max_symbols: int, check_stop=None) -> "DerivedVariants":
+    """The derived strings of every variant (:func:`fractscape.lsystem.derive_many`, all at once).
+
+    Each variant's L-system is parsed and packed in turn (:func:`fractscape.lsystem.pack`), so only
+    the packed arrays of all are held. ``max_symbols`` caps the modules of all variants together.
+    """
+    from .lsystem import derive_many, pack
+
+    grammars = pack(v.lsystem() for v in variants)
+    strings = derive_many(grammars, np.arange(len(variants)), [v.levels + 1 for v in variants],
                           [v.seed for v in variants], max_symbols=max_symbols, check_stop=check_stop,
                           labels=[f"vegetation species {v.species!r}" for v in variants])
+    return DerivedVariants(list(variants), strings)
+
+
+@dataclass(frozen=True)
+class VariantMeasures:
+    """A grown variant's measures (:func:`_measure`), without its geometry."""
+
+    height_m: float
+    canopy_area_m2: float
+    canopy_radius_m: float
+    silhouette: dict
+
+
+@dataclass
+class DerivedVariants:
+    """Variants with their derived strings (plant p of ``strings`` is ``variants[p]``).
+
+    The strings are small beside the geometry the turtle makes of them (two bytes a module and
+    eight a parameter, against 48 bytes a segment and 72 a leaf), so a caller can measure every
+    variant first and grow the geometry of only those it keeps; the turtle gives the same
+    geometry each time.
+    """
+
+    variants: list
+    strings: object              # lsystem.Strings
+
+    def measure(self) -> list[VariantMeasures]:
+        """Every variant's measures; no geometry is kept."""
+        out = []
+        for start, stop in _batches(self.strings.lengths(), TURTLE_BATCH_MODULES):
+            for v in _interpret(self.variants[start:stop], self.strings.plants(start, stop), copy=False):
+                _measure(v)
+                out.append(VariantMeasures(v.height_m, v.canopy_area_m2, v.canopy_radius_m, v.silhouette))
+        return out
+
+    def grow(self, which=None, *, measures: list[VariantMeasures] | None = None) -> list[GrownVariant]:
+        """The variants ``which`` (indices; default all, in order) with geometry of their own; their
+        measures taken from ``measures`` (one per variant, from :meth:`measure`) or made."""
+        which = range(len(self.variants)) if which is None else which
+        wanted = sorted(set(int(i) for i in which))
+        got = {}
+        for start, stop in _batches(self.strings.lengths(), TURTLE_BATCH_MODULES):
+            keep = [i for i in wanted[np.searchsorted(wanted, start):] if i < stop]
+            if not keep:
+                continue
+            batch = _interpret(self.variants[start:stop], self.strings.plants(start, stop), copy=True,
+                               only=[i - start for i in keep])
+            for i, v in zip(keep, batch):
+                if measures is None:
+                    _measure(v)
+                else:
+                    m = measures[i]
+                    v.height_m, v.canopy_area_m2, v.canopy_radius_m, v.silhouette = (
+                        m.height_m, m.canopy_area_m2, m.canopy_radius_m, m.silhouette)
+                got[i] = v
+        return [got[int(i)] for i in which]
+
+
+def _batches(lengths: np.ndarray, size: int) -> list[tuple[int, int]]:
+    """(start, stop) of consecutive plants holding about ``size`` modules together (one plant at least)."""
+    ends = np.cumsum(lengths)
+    out, start = [], 0
+    while start < len(lengths):
+        before = int(ends[start - 1]) if start else 0
+        stop = max(start + 1, int(np.searchsorted(ends, before + size, side="right")))
+        out.append((start, stop))
+        start = stop
+    return out
+
+
+def _interpret(variants: list[VariantParams], strings, *, copy: bool, only=None) -> list[GrownVariant]:
+    """The variants of ``strings`` (plant p is ``variants[p]``; ``only`` those of these indices):
+    turtle, pipe-model radii, unmeasured. With ``copy`` each has arrays of its own, else views."""
+    from .kernels.turtle import pipe_radii
+    from .lsystem import UPRIGHT, interpret_many
+
     geometry = interpret_many(strings, step=1.0, angle_deg=0.0, frame=UPRIGHT)
     radius = np.empty(geometry.seg_start.shape[0])
     pipe_radii(geometry.seg_offsets, geometry.seg_parent, np.array([v.tip_radius_m for v in variants]), radius)
+    own = np.copy if copy else (lambda a: a)
     grown = []
-    for p, params in enumerate(variants):
+    for p in range(len(variants)) if only is None else only:
         g = geometry.plant(p)
         a = geometry.seg_offsets[p]
-        r = radius[a:a + len(g["start"])]
+        r = own(radius[a:a + len(g["start"])])
+        parent = g["parent"]
         end_r = np.full_like(r, 0.0)
         # a segment ends as thick as its thickest child, so tubes taper smoothly
-        np.maximum.at(end_r, g["parent"][g["parent"] >= 0], r[g["parent"] >= 0])
+        np.maximum.at(end_r, parent[parent >= 0], r[parent >= 0])
         end_r = np.where(end_r > 0, end_r, r * 0.7)
-        grown.append(_measure(GrownVariant(params, g["start"].copy(), g["end"].copy(), r, end_r, g["depth"].copy(),
-                                           g["order"].copy(), g["leaf_pos"].copy(), g["leaf_dir"].copy(),
-                                           g["leaf_up"].copy())))
+        grown.append(GrownVariant(variants[p], own(g["start"]), own(g["end"]), r, end_r, own(g["depth"]),
+                                  own(g["order"]), own(g["leaf_pos"]), own(g["leaf_dir"]), own(g["leaf_up"])))
     return grown
 
 

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from fractscape.lsystem import PLANAR, UPRIGHT, LSystem, LSystemError, derive_many, interpret_many
+from fractscape.lsystem import PLANAR, UPRIGHT, LSystem, LSystemError, derive_many, interpret_many, pack
 from tests.conftest import with_threads
 from tests.naive import rewrite_text, turtle_2d
 
@@ -106,7 +106,8 @@ def test_stochastic_choice_follows_the_weights_and_the_seed():
 
 def test_rand_gives_the_uniform_perturbation_of_eq_8():
     s = LSystem("X" * 5000, ["X -> +(40 + 10 * rand())"]).derive(1, seed=3)
-    angles = s.par[:, 0]
+    assert np.all(s.npar == 1)
+    angles = s.par                  # one parameter per module, end to end
     assert angles.min() >= 30 and angles.max() < 50
     assert abs(angles.mean() - 40) < 0.5 and abs(angles.std() - 10 / math.sqrt(3)) < 0.2
 
@@ -124,6 +125,36 @@ def test_many_plants_at_once_equal_each_alone_for_one_and_two_threads():
         alone = systems[grammar[p]].derive(iterations[p], seed=seeds[p])
         assert one.text(p) == alone.text()
     assert one.text(2) != one.text(3)          # the seeds differ
+
+
+
+def test_strings_take_one_byte_a_symbol_and_room_only_for_parameters_given():
+    s = LSystem("A(1)", ["A(x) -> F(x)[+(30)A(x / 2)]-A(x / 2)"]).derive(3)
+    assert s.sym.dtype == np.uint8 and s.npar.dtype == np.int8
+    assert s.par.shape == (int(s.npar.sum()),) and s.par_offsets.tolist() == [0, s.par.size]
+    # each module's parameters follow the previous module's: F(1) … first, then +(30), A(0.5) …
+    assert s.par[:3].tolist() == [1.0, 30.0, 0.5] and s.text().startswith("F(1)[+(30)F(0.5)")
+
+
+def test_a_run_of_plants_alone_reads_as_the_whole():
+    systems = [PLANT, LSystem("A(2)", ["A(x) -> F(x)[&(20)A(x * 0.6)]/(90)A(x * 0.8)"]), TREE]
+    grammar, iterations, seeds = [0, 1, 2, 1], [3, 4, 3, 5], [1, 2, 3, 4]
+    whole = derive_many(systems, grammar, iterations, seeds)
+    part = whole.plants(1, 3)
+    assert [part.text(p) for p in range(2)] == [whole.text(1), whole.text(2)]
+    g_whole = interpret_many(whole, step=1.0, angle_deg=25.0)
+    g_part = interpret_many(part, step=1.0, angle_deg=25.0)
+    a, b = g_whole.seg_offsets[1], g_whole.seg_offsets[3]
+    assert np.array_equal(g_part.seg_start, g_whole.seg_start[a:b])
+    assert np.array_equal(g_part.seg_parent, g_whole.seg_parent[a:b])
+
+
+def test_systems_packed_one_at_a_time_derive_as_a_list_does():
+    systems = [PLANT, TREE, LSystem("F", ["F -(1)-> F[+F]F", "F -(1)-> F[-F]F"])]
+    grammar, iterations, seeds = [2, 0, 1, 2], [4, 3, 3, 5], [1, 2, 3, 4]
+    packed = derive_many(pack(s for s in systems), grammar, iterations, seeds)
+    listed = derive_many(systems, grammar, iterations, seeds)
+    assert all(packed.text(p) == listed.text(p) for p in range(4))
 
 
 def test_three_d_turtle_symbols():

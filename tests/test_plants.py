@@ -8,8 +8,9 @@ import pytest
 from fractscape.config import parse_project
 from fractscape.config.model import PAPER_RANGES
 from fractscape.errors import ConfigError
+from fractscape import plants
 from fractscape.plants import (TARGET_DIMENSION, VariantParams, angle_offset_deg, branches_per_level,
-                               draw_variant, grow_variants, last_level, library, resolved_species)
+                               derive_variants, draw_variant, grow_variants, last_level, library, resolved_species)
 
 
 def variant(**kw):
@@ -111,6 +112,43 @@ def test_library_defaults_grow_towards_the_papers_silhouette_dimensions():
     for g in grown:        # the crowns grow inside the species' projection (inside the paper's 5–15 / 1–3 m²)
         lo, hi = lib[g.params.species].canopy_m2
         assert lo <= g.canopy_area_m2 <= hi, (g.params.species, g.canopy_area_m2)
+
+
+GEOMETRY = ("seg_start", "seg_end", "radius", "end_radius", "depth", "order", "leaf_pos", "leaf_dir", "leaf_up")
+
+
+def some_variants():
+    return [variant(seed=s, m0=2 + s % 2, theta0_deg=30.0 + 5 * s) for s in range(6)]
+
+
+def assert_same_plants(a, b):
+    for u, v in zip(a, b, strict=True):
+        assert u.params == v.params
+        for name in GEOMETRY:
+            assert np.array_equal(getattr(u, name), getattr(v, name)), name
+        assert (u.height_m, u.canopy_area_m2, u.canopy_radius_m, u.silhouette) == \
+               (v.height_m, v.canopy_area_m2, v.canopy_radius_m, v.silhouette)
+
+
+def test_measuring_every_variant_then_growing_a_few_gives_the_same_plants():
+    grown = grow_variants(some_variants(), max_symbols=10**6)
+    derived = derive_variants(some_variants(), max_symbols=10**6)
+    measures = derived.measure()
+    assert [m.canopy_radius_m for m in measures] == [g.canopy_radius_m for g in grown]
+    kept = derived.grow([4, 1], measures=measures)
+    assert_same_plants(kept, [grown[4], grown[1]])
+
+
+def test_the_turtle_batches_do_not_change_the_plants(monkeypatch):
+    whole = grow_variants(some_variants(), max_symbols=10**6)
+    monkeypatch.setattr(plants, "TURTLE_BATCH_MODULES", 1)          # one plant a batch
+    assert_same_plants(grow_variants(some_variants(), max_symbols=10**6), whole)
+
+
+def test_each_grown_variant_owns_its_arrays():
+    a, b = grow_variants(some_variants()[:2], max_symbols=10**6)
+    for name in GEOMETRY:
+        assert not np.shares_memory(getattr(a, name), getattr(b, name)), name
 
 
 def test_silhouette_dimension_of_a_straight_stem_is_one():

@@ -17,7 +17,8 @@ from fractscape.frame import SiteGrid
 from fractscape.kernels.placement import stamp_disks
 from fractscape.pipeline import Context
 from fractscape.geometry import sample_bilinear
-from fractscape.stages.vegetation import VegetationStage, shrub_share
+from fractscape.stages import vegetation
+from fractscape.stages.vegetation import VegetationStage, reserve_species, shrub_share, variant_keys
 from tests.conftest import generate_once, gltf_validator, with_threads
 
 SITE = """
@@ -152,6 +153,42 @@ def test_placement_does_not_depend_on_the_thread_count():
     one = with_threads(1, stage_on, 12.0).metrics["vegetation"]["plant_table"]
     two = with_threads(2, stage_on, 12.0).metrics["vegetation"]["plant_table"]
     assert one == two and len(one) > 10
+
+
+
+def test_sorting_out_the_lattice_by_blocks_does_not_change_the_plants(monkeypatch):
+    whole = stage_on(12.0).metrics["vegetation"]
+    monkeypatch.setattr(vegetation, "CANDIDATE_BLOCK", 1)           # one lattice row a block
+    assert stage_on(12.0).metrics["vegetation"] == whole
+
+
+@pytest.mark.parametrize("angle_span", [7, 2 ** 62])
+def test_variant_keys_are_the_distinct_rows_in_lexicographic_order(angle_span):
+    rng = np.random.default_rng(4)
+    n = 5000
+    species, profile = rng.integers(0, 5, n), rng.integers(0, 3, n)
+    angle = rng.integers(-3, 4, n) * (angle_span // 7)                 # a span too wide for one int64: rows
+    seed = rng.integers(0, 3, n)
+    keys, index = variant_keys(species, profile, angle, seed, variants=3)
+    rows, inverse = np.unique(np.stack([species, profile, angle, seed], axis=1), axis=0, return_inverse=True)
+    assert keys == [tuple(int(v) for v in row) for row in rows]
+    assert np.array_equal(index, inverse.reshape(-1))
+
+
+def test_reserved_species_go_first_and_the_rest_keep_their_order():
+    from types import SimpleNamespace
+
+    rng = np.random.default_rng(5)
+    n = 2000
+    order, region, pick = rng.permutation(n), rng.integers(0, 3, n), rng.integers(0, 6, n)
+    regions = SimpleNamespace(reserve=[[], [0, 2, 5], [1]])
+    out = reserve_species(order, region, pick, regions)
+    first = [next(i for i in order if region[i] == k and pick[i] == s) for k, ss in enumerate(regions.reserve)
+             for s in ss]
+    first = sorted(first, key=lambda i: np.flatnonzero(order == i)[0])
+    assert out[:len(first)].tolist() == first
+    assert out[len(first):].tolist() == [i for i in order.tolist() if i not in first]
+    assert reserve_species(order, region, pick, SimpleNamespace(reserve=[[], []])) is order
 
 
 def test_coverage_union_counts_overlaps_once_on_a_hand_made_layout():

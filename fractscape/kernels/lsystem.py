@@ -1,14 +1,17 @@
 """Parallel rewriting of parametric L-systems (ABOP ch. 1.10; thesis 2.2, 4.1).
 
-Strings are arrays, not Python text: a module is a symbol code (``sym``, int32), up to
-:data:`MAX_PARAMS` numeric parameters (``par``, float64) and their count (``npar``, int8).
-Many plants are rewritten at once: their strings lie end to end, plant ``p`` occupying
-``offsets[p]:offsets[p + 1]`` (CSR). One derivation step is two kernels, each a ``prange``
-over plants: :func:`count_step` measures every plant's next string, the caller takes the
-prefix sum (and checks the symbol cap), then :func:`write_step` writes each plant into its
-own slice. A plant never writes outside its slice, so the step is race-free, and every
-random choice is a hash of (plant seed, iteration, module position, draw), so the result
-does not depend on the thread count.
+Strings are arrays, not Python text: a module is a symbol code (``sym``, uint8: symbols are
+ASCII), its parameter count (``npar``, int8, at most :data:`MAX_PARAMS`) and its parameters,
+which lie end to end in ``par`` (float64; module after module, so a module without
+parameters takes no room). Many plants are rewritten at once: their strings lie end to end,
+plant ``p`` occupying modules ``offsets[p]:offsets[p + 1]`` and parameters
+``par_offsets[p]:par_offsets[p + 1]`` (CSR); a kernel walks a plant's modules in order and
+finds each module's parameters by the running sum of ``npar``. One derivation step is two
+kernels, each a ``prange`` over plants: :func:`count_step` measures every plant's next string
+(modules and parameters), the caller takes the prefix sums (and checks the symbol cap), then
+:func:`write_step` writes each plant into its own slices. A plant never writes outside its
+slices, so the step is race-free, and every random choice is a hash of (plant seed,
+iteration, module position, draw), so the result does not depend on the thread count.
 
 Grammar arrays (built by :mod:`fractscape.lsystem` from the productions' text):
 
@@ -186,55 +189,74 @@ def choose_production(s, params, npar, g, first, count, pred_npar, weight, cond,
 
 
 @kernel(parallel=True)
-def count_step(sym, par, npar, offsets, plant_grammar, plant_seed, plant_active, iteration,
-               first, count, pred_npar, weight, cond, succ, op, arg, out_counts):
-    """Length of every plant's string after one more derivation step (into ``out_counts``)."""
+def count_step(sym, par, npar, offsets, par_offsets, plant_grammar, plant_seed, plant_active, iteration,
+               first, count, pred_npar, weight, cond, succ, succ_npar, op, arg, out_counts, out_par_counts):
+    """Modules and parameters of every plant's string after one more derivation step (into
+    ``out_counts`` and ``out_par_counts``)."""
     for p in prange(offsets.size - 1):
         a, b = offsets[p], offsets[p + 1]
         if not plant_active[p]:
             out_counts[p] = b - a
+            out_par_counts[p] = par_offsets[p + 1] - par_offsets[p]
             continue
         g = plant_grammar[p]
         stack = np.empty(STACK, dtype=np.float64)
         total = 0
+        params = 0
+        q0 = par_offsets[p]
         for j in range(a, b):
-            q = choose_production(sym[j], par[j], npar[j], g, first, count, pred_npar, weight, cond,
+            n = npar[j]
+            q = choose_production(sym[j], par[q0:q0 + n], n, g, first, count, pred_npar, weight, cond,
                                   op, arg, plant_seed[p], iteration, j - a, stack)
-            total += 1 if q < 0 else succ[q, 1] - succ[q, 0]
+            q0 += n
+            if q < 0:
+                total += 1
+                params += n
+            else:
+                total += succ[q, 1] - succ[q, 0]
+                for m in range(succ[q, 0], succ[q, 1]):
+                    params += succ_npar[m]
         out_counts[p] = total
+        out_par_counts[p] = params
 
 
 @kernel(parallel=True)
-def write_step(sym, par, npar, offsets, plant_grammar, plant_seed, plant_active, iteration,
+def write_step(sym, par, npar, offsets, par_offsets, plant_grammar, plant_seed, plant_active, iteration,
                first, count, pred_npar, weight, cond, succ, succ_sym, succ_npar, succ_expr, op, arg,
-               new_offsets, new_sym, new_par, new_npar):
-    """Write every plant's next string into ``new_*[new_offsets[p]:new_offsets[p + 1]]``."""
+               new_offsets, new_par_offsets, new_sym, new_par, new_npar):
+    """Write every plant's next string into ``new_*[new_offsets[p]:new_offsets[p + 1]]`` (its
+    parameters into ``new_par[new_par_offsets[p]:new_par_offsets[p + 1]]``)."""
     for p in prange(offsets.size - 1):
         a, b = offsets[p], offsets[p + 1]
         k = new_offsets[p]
+        kp = new_par_offsets[p]
+        q0 = par_offsets[p]
         g = plant_grammar[p]
         seed = plant_seed[p]
         stack = np.empty(STACK, dtype=np.float64)
         for j in range(a, b):
+            n = npar[j]
+            params = par[q0:q0 + n]
+            q0 += n
             q = -1
             if plant_active[p]:
-                q = choose_production(sym[j], par[j], npar[j], g, first, count, pred_npar, weight, cond,
+                q = choose_production(sym[j], params, n, g, first, count, pred_npar, weight, cond,
                                       op, arg, seed, iteration, j - a, stack)
             if q < 0:
                 new_sym[k] = sym[j]
-                new_npar[k] = npar[j]
-                new_par[k, :] = par[j, :]
+                new_npar[k] = n
+                for i in range(n):
+                    new_par[kp + i] = params[i]
                 k += 1
+                kp += n
                 continue
             draw = 0
             for m in range(succ[q, 0], succ[q, 1]):
                 new_sym[k] = succ_sym[m]
                 new_npar[k] = succ_npar[m]
-                for i in range(MAX_PARAMS):
-                    if i < succ_npar[m]:
-                        value, draw = evaluate(op, arg, succ_expr[m, i, 0], succ_expr[m, i, 1], par[j], npar[j],
-                                               seed, iteration, j - a, draw, stack)
-                        new_par[k, i] = value
-                    else:
-                        new_par[k, i] = 0.0
+                for i in range(succ_npar[m]):
+                    value, draw = evaluate(op, arg, succ_expr[m, i, 0], succ_expr[m, i, 1], params, n,
+                                           seed, iteration, j - a, draw, stack)
+                    new_par[kp] = value
+                    kp += 1
                 k += 1

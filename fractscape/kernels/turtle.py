@@ -79,11 +79,15 @@ def _rotate(a, b, angle_deg):
 
 
 @kernel(parallel=True)
-def interpret(sym, par, npar, offsets, plant_grammar, action, plant_step, plant_angle, plant_width,
+def interpret(sym, par, npar, offsets, par_offsets, plant_grammar, action, plant_step, plant_angle, plant_width,
               width_factor, heading0, left0, up0, seg_offsets, leaf_offsets, max_stack,
               seg_start, seg_end, seg_width, seg_order, seg_depth, seg_parent,
               leaf_pos, leaf_dir, leaf_up, leaf_size, leaf_parent):
-    """Walk every plant's string and write its segments and leaves (local indices for parents)."""
+    """Walk every plant's string and write its segments and leaves (local indices for parents).
+
+    The string is :mod:`fractscape.kernels.lsystem`'s: a module's parameters follow the previous
+    module's in ``par`` (plant ``p``'s from ``par_offsets[p]``); the turtle reads the first.
+    """
     for p in prange(offsets.size - 1):
         g = plant_grammar[p]
         depth_cap = max_stack[p] + 1
@@ -104,12 +108,14 @@ def interpret(sym, par, npar, offsets, plant_grammar, action, plant_step, plant_
         l0 = leaf_offsets[p]
         ns = 0
         nl = 0
+        q = par_offsets[p]
         for j in range(offsets[p], offsets[p + 1]):
             a = action[g, sym[j]]
+            has = npar[j] > 0
+            v = par[q] if has else 0.0
+            q += npar[j]
             if a == A_NONE:
                 continue
-            has = npar[j] > 0
-            v = par[j, 0]
             if a == A_DRAW or a == A_MOVE:
                 length = v if has else plant_step[p]
                 if a == A_DRAW:

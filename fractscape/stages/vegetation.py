@@ -14,7 +14,8 @@ Steps:
    shrubs only; α < flat_slope_deg: arbors (and flat_shrub_share shrubs) over lawn; between,
    the shrub share rises linearly to 1. Then a species by weight, an angle class from
    Δθ = k·(α − α₀) + k_eco·(D − 1.3) (eq. (14) and (8-1)) and one of ``variants`` seeds.
-3. Every (species, angle class, seed) used is grown once (:func:`fractscape.plants.grow_variants`).
+3. Every (species, angle class, seed) used is derived and measured once
+   (:func:`fractscape.plants.derive_variants`); after step 4 the variants that plants use are grown.
 4. Greedy Poisson-disk acceptance in priority order, spacing (1 − overlap)·(sᵢ + sⱼ) with
    s = r/√d from the grown canopy radius r and the density weight d, until the union canopy
    cover reaches the coverage target.
@@ -30,8 +31,7 @@ import numpy as np
 from .._rng import derive_seed
 from ..analysis.vegetation import coverage_sum, coverage_union, shannon_index
 from ..geometry import sample_bilinear, sample_nearest
-from ..plants import (PLANT_KINDS, TARGET_DIMENSION, angle_offset_deg, draw_variant, grow_variants,
-                      resolved_species)
+from ..plants import PLANT_KINDS, TARGET_DIMENSION, angle_offset_deg, derive_variants, draw_variant, resolved_species
 
 #: most candidates of one run: a huge site gets a coarser lattice (spacing still holds, packing is looser)
 MAX_CANDIDATES = 4_000_000
@@ -40,6 +40,8 @@ MIN_DENSITY = 1e-3
 #: sub-cells per cell edge of the canopy-cover raster (so cover per cell has 1/16 steps)
 COVER_SUBSAMPLE = 4
 MAX_COVER_SUBCELLS = 64_000_000
+#: lattice cells sorted out at a time in step 1, so the per-cell temporaries stay small
+CANDIDATE_BLOCK = 1 << 14
 
 
 @dataclass
@@ -73,6 +75,151 @@ class Plants:
                          "variant": variant_name(v.params), "slope_deg": round(float(self.slope_deg[i]), 2),
                          "delta_theta_deg": round(float(self.delta_theta_deg[i]), 3)})
         return rows
+
+
+@dataclass
+class Candidates:
+    """The candidates that may grow a plant (steps 1–3), one entry each in lattice order, and the
+    distinct variants they ask for."""
+
+    x: np.ndarray               # float64, site metres
+    y: np.ndarray
+    order: np.ndarray           # int64: the candidates by priority, earliest exponential clock first
+    yaw_u: np.ndarray           # float64: the yaw deviate in [0, 1)
+    weight: np.ndarray | None   # float64 density weight d; None: 1 everywhere
+    region: np.ndarray          # int32, planting region
+    pick: np.ndarray            # int16, index into the plant species
+    variant: np.ndarray         # int32, index into variants
+    variants: list              # distinct (species, profile, angle class, variant seed), lexicographic
+    on_site: int                # lattice candidates on the site
+    dropped_excluded: int       # of those, excluded or of density weight below MIN_DENSITY
+    no_species: int             # of the rest, those whose slope allows none of their region's species
+
+    def __len__(self) -> int:
+        return int(self.x.size)
+
+
+#: what :func:`_block_candidates` returns per candidate
+_BLOCK_ARRAYS = ("x", "y", "clock", "yaw_u", "weight", "region", "pick", "angle_class", "variant_seed")
+
+
+def _block_candidates(u, row0, lat_cols, pitch, grid, grids, excluded, density, regions, plant_species,
+                      config) -> dict:
+    """Steps 1 and 2 for the lattice rows from ``row0`` whose deviates are ``u``: the arrays of
+    :data:`_BLOCK_ARRAYS` for the candidates kept (weight None without density), and the counts."""
+    cell = grid.cell_size_m
+    rows = u.shape[0] // lat_cols
+    x = (np.tile(np.arange(lat_cols), rows) + u[:, 0]) * pitch
+    y = (np.repeat(np.arange(row0, row0 + rows), lat_cols) + u[:, 1]) * pitch
+    # plants stand within the cell centres' hull, where the terrain mesh is
+    half = 0.5 * cell
+    on_site = (x >= half) & (x <= grid.width_m - half) & (y >= half) & (y <= grid.depth_m - half)
+    keep = on_site & ~sample_nearest(excluded, x, y, cell)
+    weight = None
+    if density is not None:
+        weight = np.clip(sample_nearest(density, x, y, cell), 0.0, 1.0)
+        keep &= weight >= MIN_DENSITY
+    counts = {"on_site": int(np.count_nonzero(on_site)), "kept": int(np.count_nonzero(keep))}
+    idx = np.flatnonzero(keep)
+    x, y = x[idx], y[idx]
+    slope = sample_nearest(grids["slope"], x, y, cell)
+    region = sample_nearest(regions.cell_region, x, y, cell)
+    pick = np.full(x.size, -1, dtype=np.int64)
+    for k, members in enumerate(regions.species):
+        where = np.flatnonzero(region == k)
+        if members and where.size:
+            local = choose_species(u[idx[where], 3], u[idx[where], 4], slope[where],
+                                   [plant_species[m] for m in members], regions.rules[k])
+            pick[where] = np.where(local >= 0, np.asarray(members)[np.maximum(local, 0)], -1)
+    ok = np.flatnonzero(pick >= 0)
+    counts["no_species"] = int(x.size - ok.size)
+    x, y, slope, region, pick = x[ok], y[ok], slope[ok], region[ok], pick[ok]
+    idx = idx[ok]
+    clock = -np.log1p(-u[idx, 6])
+    if weight is not None:
+        weight = weight[idx]
+        clock /= weight
+    delta_theta = _delta_theta(x, y, pick, slope, grid, grids, plant_species, config)
+    return {"x": x, "y": y, "clock": clock, "yaw_u": u[idx, 7], "weight": weight,
+            "region": region.astype(np.int32), "pick": pick.astype(np.int16),
+            "angle_class": np.round(delta_theta / config.angle_step_deg).astype(np.int64),
+            "variant_seed": np.minimum((u[idx, 5] * config.variants).astype(np.int64),
+                                       config.variants - 1).astype(np.int8), **counts}
+
+
+def _delta_theta(x, y, pick, slope, grid, grids, plant_species, config) -> np.ndarray:
+    """Δθ = k·(α − α₀) + k_eco·(D − 1.3) of eq. (14) and (8-1) at the candidates (D = 1.3 without a
+    dimension grid or where it is not finite)."""
+    cell = grid.cell_size_m
+    dim = sample_nearest(grids["dimension"], x, y, cell) if "dimension" in grids else np.full(x.size, 1.3)
+    dim = np.where(np.isfinite(dim), dim, 1.3)
+    alpha0 = np.array([s.ideal_slope_deg for s in plant_species])[pick] if pick.size else np.zeros(0)
+    return angle_offset_deg(slope, dim, alpha0, k_slope=config.k_slope, k_eco_deg=config.k_eco_deg)
+
+
+def variant_keys(species, profile, angle_class, variant_seed, *, variants: int) -> tuple[list, np.ndarray]:
+    """The distinct (species, profile, angle class, variant seed) rows in lexicographic order, and
+    each row's index into them (int32).
+
+    The four are read as the digits of one int64 in mixed radix (each from 0 within its range),
+    whose numeric order is the rows' lexicographic order, so one sort of n integers finds them
+    (rows of a range too wide for an int64 are sorted as rows).
+    """
+    if not species.size:
+        return [], np.zeros(0, dtype=np.int32)
+    a_min = int(angle_class.min())
+    radix = [int(species.max()) + 1, int(profile.max()) + 1, int(angle_class.max()) - a_min + 1, variants]
+    if math.prod(radix) >= 2 ** 63:
+        rows = np.stack([species, profile, angle_class, variant_seed], axis=1).astype(np.int64)
+        unique, index = np.unique(rows, axis=0, return_inverse=True)
+        return [tuple(int(v) for v in row) for row in unique], index.reshape(-1).astype(np.int32)
+    key = species.astype(np.int64)
+    for digit, base in ((profile, radix[1]), (angle_class - a_min, radix[2]), (variant_seed, radix[3])):
+        key *= base
+        key += digit
+    unique = np.unique(key)
+    index = np.searchsorted(unique, key).astype(np.int32)
+    del key
+    digits = []
+    for base in radix[:0:-1]:
+        digits.append(unique % base)
+        unique = unique // base
+    v, a, p, s = digits + [unique]
+    return [(int(si), int(pi), int(ai) + a_min, int(vi)) for si, pi, ai, vi in zip(s, p, a, v)], index
+
+
+def find_candidates(ctx, regions: PlantingRegions, plant_species: list, excluded: np.ndarray,
+                    pitch: float) -> Candidates:
+    """Steps 1–2 and the variants of step 3: the lattice's candidates that may grow a plant, sorted out
+    :data:`CANDIDATE_BLOCK` lattice cells at a time, in priority order, with their variants."""
+    from ..kernels.placement import N_DEVIATES, candidate_deviates
+
+    grid, config = ctx.grid, ctx.config.vegetation
+    lat_cols = max(1, int(math.ceil(grid.width_m / pitch)))
+    lat_rows = max(1, int(math.ceil(grid.depth_m / pitch)))
+    u = np.empty((lat_rows * lat_cols, N_DEVIATES))
+    candidate_deviates(lat_rows, lat_cols, derive_seed(ctx.config.seed, 0x0E6E), u)
+    density = ctx.grids.get("plant_density")
+    block_rows = max(1, CANDIDATE_BLOCK // lat_cols)
+    parts = {name: [] for name in _BLOCK_ARRAYS}
+    on_site = kept = no_species = 0
+    for row0 in range(0, lat_rows, block_rows):
+        block = _block_candidates(u[row0 * lat_cols:min(lat_rows, row0 + block_rows) * lat_cols], row0, lat_cols,
+                                  pitch, grid, ctx.grids, excluded, density, regions, plant_species, config)
+        on_site += block["on_site"]
+        kept += block["kept"]
+        no_species += block["no_species"]
+        for name in _BLOCK_ARRAYS:
+            parts[name].append(block[name])
+    del u, block
+    c = {name: None if density is None and name == "weight" else np.concatenate(parts.pop(name))
+         for name in _BLOCK_ARRAYS}
+    variants, variant = variant_keys(c["pick"], regions.profile_of[c["region"]], c.pop("angle_class"),
+                                     c.pop("variant_seed"), variants=config.variants)
+    # the density weight orders the candidates by exponential clocks of rate d (see place_plants)
+    order = np.argsort(c.pop("clock"), kind="stable")
+    return Candidates(order=order, variant=variant, variants=variants, on_site=on_site,
+                      dropped_excluded=on_site - kept, no_species=no_species, **c)
 
 
 def candidate_pitch_m(width_m: float, depth_m: float, r_min_m: float, factor: float) -> float:
@@ -188,19 +335,25 @@ def reserve_species(order: np.ndarray, region: np.ndarray, pick: np.ndarray, reg
     of each of its species moved to the front, so a small zone does not miss a species by chance."""
     if not any(regions.reserve) or order.size == 0:
         return order
-    first = []
-    rank = np.empty(order.size, dtype=np.int64)
-    rank[order] = np.arange(order.size)
+    positions = set()           # in ``order``, of each reserved (zone, species)'s first candidate
+    pick_in_order = pick[order]
     for k, members in enumerate(regions.reserve):
+        in_zone = region[order] == k
         for s in members:
-            where = np.flatnonzero((region == k) & (pick == s))
-            if where.size:
-                first.append(int(where[np.argmin(rank[where])]))
-    if not first:
+            match = in_zone & (pick_in_order == s)
+            if match.any():
+                positions.add(int(np.argmax(match)))
+    if not positions:
         return order
-    first = np.array(sorted(set(first), key=lambda i: rank[i]), dtype=np.int64)
-    rest = order[~np.isin(order, first)]
-    return np.concatenate([first, rest])
+    cut = sorted(positions)
+    out = np.empty_like(order)
+    out[:len(cut)] = order[cut]
+    # the rest keep their order: the runs of ``order`` between the moved positions, copied in turn
+    at = len(cut)
+    for a, b in zip([-1] + cut, cut + [order.size]):
+        out[at:at + b - a - 1] = order[a + 1:b]
+        at += b - a - 1
+    return out
 
 
 def shrub_share(slope_deg: np.ndarray, flat: float, steep: float, flat_share: float) -> np.ndarray:
@@ -286,6 +439,68 @@ def range_warnings(species) -> list[str]:
     return out
 
 
+@dataclass
+class Placement:
+    """Step 4's result: the accepted candidates and the canopy cover they give."""
+
+    chosen: np.ndarray          # int64, indices of the accepted candidates (ascending)
+    cover_share: np.ndarray     # float64 grid: share of each cell under canopy
+    covered: int                # sub-cells under canopy
+    subcells: int               # sub-cells of the cover raster
+    sub: int                    # sub-cells per cell edge
+    target: int                 # sub-cells to cover, all regions
+    targets: np.ndarray         # int64 per region
+    covered_by_region: np.ndarray
+    region_cells: np.ndarray    # dry cells per region
+
+
+def place_plants(ctx, cand: Candidates, canopy_radius_m: list, regions: PlantingRegions, factor: float,
+                 r_min: float) -> Placement:
+    """Step 4: greedy Poisson-disk acceptance in priority order up to each region's coverage target
+    (:func:`fractscape.kernels.placement.accept_plants`); ``canopy_radius_m`` per variant."""
+    from ..kernels.placement import accept_plants
+
+    grid = ctx.grid
+    cell = grid.cell_size_m
+    radius = np.array(canopy_radius_m)[cand.variant] if canopy_radius_m else np.zeros(0)
+    sub = COVER_SUBSAMPLE
+    while sub > 1 and grid.rows * grid.columns * sub * sub > MAX_COVER_SUBCELLS:
+        sub //= 2
+    cover = np.zeros((grid.rows * sub, grid.columns * sub), dtype=np.uint8)
+    # targets are shares of each region's ground: water and buildings do not count
+    dry = ~(ctx.grids.get("water_mask", np.zeros(grid.shape)) > 0.5)
+    layout = ctx.objects.get("layout")
+    if layout is not None:
+        dry &= ~layout.buildings
+    n_regions = len(regions.coverage)
+    region_cells = np.bincount(regions.cell_region[dry], minlength=n_regions)
+    # canopy over water and buildings counts towards no region (the last, uncounted one)
+    count_region = np.where(dry, regions.cell_region, n_regions).astype(np.int64)
+    targets = np.zeros(n_regions + 1, dtype=np.int64)
+    caps = np.full(n_regions + 1, -1, dtype=np.int64)
+    for k in range(n_regions):
+        targets[k] = int(math.ceil(regions.coverage[k] * region_cells[k] * sub * sub))
+        if regions.cap[k] is not None:
+            caps[k] = int(math.floor(regions.cap[k] * region_cells[k] * sub * sub))
+    target = int(targets.sum())
+    covered_by_region = np.zeros(targets.size, dtype=np.int64)
+    # the density weight d acts twice, so that it holds before and after the ground fills up:
+    # exponential clocks of rate d order the candidates (early plants arrive with intensity ∝ d)
+    # and spacing grows as 1/√d (a full stand holds ∝ d plants per area)
+    order = reserve_species(cand.order, cand.region, cand.pick, regions)
+    spacing = radius if cand.weight is None else radius / np.sqrt(cand.weight)
+    accepted = np.zeros(len(cand), dtype=np.bool_)
+    bucket = max(1e-3, 2.0 * factor * float(spacing.max(initial=r_min)))
+    covered = 0
+    if target > 0 and len(cand):
+        covered = accept_plants(cand.x, cand.y, spacing, radius, order, factor, bucket, grid.width_m, grid.depth_m,
+                                cover, cell / sub, cand.region, count_region, sub, targets, caps,
+                                covered_by_region, accepted)
+    cover_share = cover.reshape(grid.rows, sub, grid.columns, sub).mean(axis=(1, 3))
+    return Placement(np.flatnonzero(accepted), cover_share, int(covered), int(cover.size), sub, target,
+                     targets[:n_regions], covered_by_region[:n_regions], region_cells)
+
+
 class VegetationStage:
     """Adds the grid ``vegetation`` (share of each cell under canopy) and ``ctx.objects['plants']``."""
 
@@ -297,7 +512,6 @@ class VegetationStage:
 
     def run(self, ctx) -> None:
         from ..geometry import polygon_mask
-        from ..kernels.placement import N_DEVIATES, accept_plants, candidate_deviates
 
         config = ctx.config.vegetation
         grid = ctx.grid
@@ -307,142 +521,73 @@ class VegetationStage:
         excluded = ctx.grids.get("exclusion", np.zeros((grid.rows, grid.columns))) > 0.5
         for mask in config.exclude:
             excluded |= polygon_mask(grid, mask.polygon, invert=mask.invert) > 0.5
-        density = ctx.grids.get("plant_density")
         regions = planting_regions(ctx.objects.get("layout"), config, plant_species, grid,
                                    tolerance=ctx.config.design.coverage_tolerance)
         excluded |= regions.keep_open
 
-        # 1. candidates on a lattice fine enough for the smallest canopy
+        # 1.–2. candidates on a lattice fine enough for the smallest canopy; species, angle class, variant
         factor = 1.0 - config.canopy_overlap
         r_min = min((math.sqrt(s.canopy_m2[0] / math.pi) for s in plant_species), default=1.0)
         pitch = candidate_pitch_m(grid.width_m, grid.depth_m, r_min, factor)
-        lat_cols = max(1, int(math.ceil(grid.width_m / pitch)))
-        lat_rows = max(1, int(math.ceil(grid.depth_m / pitch)))
-        seed = derive_seed(ctx.config.seed, 0x0E6E)
-        u = np.empty((lat_rows * lat_cols, N_DEVIATES))
-        candidate_deviates(lat_rows, lat_cols, seed, u)
-        jj, ii = np.meshgrid(np.arange(lat_cols), np.arange(lat_rows))
-        x = (jj.ravel() + u[:, 0]) * pitch
-        y = (ii.ravel() + u[:, 1]) * pitch
-        # plants stand within the cell centres' hull, where the terrain mesh is
-        half = 0.5 * cell
-        on_site = (x >= half) & (x <= grid.width_m - half) & (y >= half) & (y <= grid.depth_m - half)
-        weight = np.ones(x.size) if density is None else np.clip(sample_nearest(density, x, y, cell), 0.0, 1.0)
-        keep = on_site & ~sample_nearest(excluded, x, y, cell) & (weight >= MIN_DENSITY)
-        candidates_on_site = int(np.count_nonzero(on_site))
-        dropped_excluded = candidates_on_site - int(np.count_nonzero(keep))
-        x, y, u, weight = x[keep], y[keep], u[keep], weight[keep]
-        slope = sample_nearest(ctx.grids["slope"], x, y, cell)
-        dim = sample_nearest(ctx.grids["dimension"], x, y, cell) if "dimension" in ctx.grids else np.full(x.size, 1.3)
-        dim = np.where(np.isfinite(dim), dim, 1.3)
+        cand = find_candidates(ctx, regions, plant_species, excluded, pitch)
 
-        # 2. species (from the region's list), angle class, variant
-        region = sample_nearest(regions.cell_region, x, y, cell)
-        pick = np.full(x.size, -1, dtype=np.int64)
-        for k, members in enumerate(regions.species):
-            where = region == k
-            if members and where.any():
-                local = choose_species(u[where, 3], u[where, 4], slope[where], [plant_species[m] for m in members],
-                                       regions.rules[k])
-                pick[where] = np.where(local >= 0, np.asarray(members)[np.maximum(local, 0)], -1)
-        ok = pick >= 0
-        no_species = int(np.count_nonzero(~ok))
-        x, y, u, slope, dim, pick, weight, region = (x[ok], y[ok], u[ok], slope[ok], dim[ok], pick[ok], weight[ok],
-                                                     region[ok])
-        profile = regions.profile_of[region] if region.size else np.zeros(0, dtype=np.int64)
-        alpha0 = np.array([s.ideal_slope_deg for s in plant_species])[pick] if pick.size else np.zeros(0)
-        delta_theta = angle_offset_deg(slope, dim, alpha0, k_slope=config.k_slope, k_eco_deg=config.k_eco_deg)
-        angle_class = np.round(delta_theta / config.angle_step_deg).astype(np.int64)
-        variant_seed = np.minimum((u[:, 5] * config.variants).astype(np.int64), config.variants - 1)
-
-        # 3. grow every variant that a candidate may use
+        # 3. grow every variant that a candidate may use:
         # one variant per distinct (species, profile, angle class, seed), in lexicographic order
-        stacked = np.stack([pick, profile, angle_class, variant_seed], axis=1).astype(np.int64) if pick.size \
-            else np.zeros((0, 4), dtype=np.int64)
-        unique, cand_variant = np.unique(stacked, axis=0, return_inverse=True)
-        cand_variant = cand_variant.reshape(-1).astype(np.int64)
-        keys = [tuple(int(v) for v in row) for row in unique]
         params = [replace(regions.profiles[p].apply(
                       draw_variant(plant_species[s], variant=v, angle_class=a, delta_theta_deg=a * config.angle_step_deg,
                                    seed=derive_seed(ctx.config.seed, 0x7EE, s, a + 10_000, v)), plant_species[s]),
                           profile=p)
-                  for s, p, a, v in keys]
-        check = getattr(ctx, "check_stop", None)
-        grown = grow_variants(params, max_symbols=config.max_symbols, check_stop=check)
-        radius = np.array([g.canopy_radius_m for g in grown])[cand_variant] if grown else np.zeros(0)
-
-        # 4. Poisson-disk acceptance up to the coverage target
-        sub = COVER_SUBSAMPLE
-        while sub > 1 and grid.rows * grid.columns * sub * sub > MAX_COVER_SUBCELLS:
-            sub //= 2
-        cover = np.zeros((grid.rows * sub, grid.columns * sub), dtype=np.uint8)
-        # targets are shares of each region's ground: water and buildings do not count
-        dry = ~(ctx.grids.get("water_mask", np.zeros(grid.shape)) > 0.5)
-        layout = ctx.objects.get("layout")
-        if layout is not None:
-            dry &= ~layout.buildings
-        n_regions = len(regions.coverage)
-        region_cells = np.bincount(regions.cell_region[dry], minlength=n_regions)
-        # canopy over water and buildings counts towards no region (the last, uncounted one)
-        count_region = np.where(dry, regions.cell_region, n_regions).astype(np.int64)
-        targets = np.zeros(n_regions + 1, dtype=np.int64)
-        caps = np.full(n_regions + 1, -1, dtype=np.int64)
-        for k in range(n_regions):
-            targets[k] = int(math.ceil(regions.coverage[k] * region_cells[k] * sub * sub))
-            if regions.cap[k] is not None:
-                caps[k] = int(math.floor(regions.cap[k] * region_cells[k] * sub * sub))
-        target = int(targets.sum())
-        covered_by_region = np.zeros(targets.size, dtype=np.int64)
-        # the density weight d acts twice, so that it holds before and after the ground fills up:
-        # exponential clocks of rate d order the candidates (early plants arrive with intensity ∝ d)
-        # and spacing grows as 1/√d (a full stand holds ∝ d plants per area)
-        order = np.argsort(-np.log1p(-u[:, 6]) / weight, kind="stable")
-        order = reserve_species(order, region, pick, regions)
-        spacing = radius / np.sqrt(weight)
-        accepted = np.zeros(x.size, dtype=np.bool_)
-        bucket = max(1e-3, 2.0 * factor * float(spacing.max(initial=r_min)))
-        covered = 0
-        if target > 0 and x.size:
-            covered = accept_plants(x, y, spacing, radius, order, factor, bucket, grid.width_m, grid.depth_m,
-                                    cover, cell / sub, region, count_region, sub, targets, caps,
-                                    covered_by_region, accepted)
-        targets, covered_by_region = targets[:n_regions], covered_by_region[:n_regions]
-        cover_share = cover.reshape(grid.rows, sub, grid.columns, sub).mean(axis=(1, 3))
-        ctx.grids["vegetation"] = cover_share
+                  for s, p, a, v in cand.variants]
+        # every variant is measured, but only those that plants use keep their geometry (grown after step 4)
+        derived = derive_variants(params, max_symbols=config.max_symbols, check_stop=getattr(ctx, "check_stop", None))
+        measures = derived.measure()
+        placed = place_plants(ctx, cand, [m.canopy_radius_m for m in measures], regions, factor, r_min)
+        ctx.grids["vegetation"] = placed.cover_share
 
         # keep the plants in a stable order (north-west first) and only the variants they use
-        chosen = np.flatnonzero(accepted)
-        chosen = chosen[np.lexsort((x[chosen], -y[chosen]))]
-        used = sorted(set(cand_variant[chosen].tolist()))
+        chosen = placed.chosen
+        chosen = chosen[np.lexsort((cand.x[chosen], -cand.y[chosen]))]
+        used = sorted(set(cand.variant[chosen].tolist()))
         remap = {old: new for new, old in enumerate(used)}
-        info = {s.name: s for s in plant_species}
+        x_c, y_c, pick_c = cand.x[chosen], cand.y[chosen], cand.pick[chosen]
+        # slope and Δθ are looked up again for the chosen few
+        slope_c = sample_nearest(ctx.grids["slope"], x_c, y_c, cell)
+        placed_variant = np.array([remap[v] for v in cand.variant[chosen]], dtype=np.int64)
+        yaw_rad = 2.0 * math.pi * cand.yaw_u[chosen]
+        zone = [regions.names[k] for k in cand.region[chosen]]
+        counts = {"candidates": len(cand), "on_site": cand.on_site, "dropped_excluded": cand.dropped_excluded,
+                  "no_species": cand.no_species}
+        del cand                # the candidates go before the geometry of the used variants is grown
         plants = Plants(
-            variants=[grown[i] for i in used],
-            variant=np.array([remap[v] for v in cand_variant[chosen]], dtype=np.int64),
-            species=[plant_species[s].name for s in pick[chosen]],
-            x=x[chosen], y=y[chosen], z=sample_bilinear(ctx.grids["height"], x[chosen], y[chosen], cell),
-            yaw_rad=2.0 * math.pi * u[chosen, 7], slope_deg=slope[chosen],
-            delta_theta_deg=delta_theta[chosen], zone=[regions.names[k] for k in region[chosen]], species_info=info)
+            variants=derived.grow(used, measures=measures), variant=placed_variant,
+            species=[plant_species[s].name for s in pick_c],
+            x=x_c, y=y_c, z=sample_bilinear(ctx.grids["height"], x_c, y_c, cell), yaw_rad=yaw_rad, slope_deg=slope_c,
+            delta_theta_deg=_delta_theta(x_c, y_c, pick_c, slope_c, grid, ctx.grids, plant_species, config),
+            zone=zone, species_info={s.name: s for s in plant_species})
+        del derived
         ctx.warnings.extend(range_warnings(plant_species))
         ctx.warnings.extend(canopy_warnings(plants))
         ctx.objects["plants"] = plants
         ctx.objects["species"] = species
-        ctx.metrics["vegetation"] = self._metrics(ctx, plants, species, grown, cover_share, excluded, covered,
-                                                  cover.size, target, x.size)
+        ctx.metrics["vegetation"] = self._metrics(ctx, plants, species, placed.cover_share, excluded,
+                                                  placed.covered, placed.subcells, placed.target,
+                                                  counts["candidates"])
+        targets, covered_by_region, sub = placed.targets, placed.covered_by_region, placed.sub
         met = (targets <= 0) | (covered_by_region >= targets)
-        if target > 0 and not met.all():
-            reason = shortfall_reason(len(plant_species), dropped_excluded, no_species,
-                                      candidates_total=candidates_on_site)
+        if placed.target > 0 and not met.all():
+            reason = shortfall_reason(len(plant_species), counts["dropped_excluded"], counts["no_species"],
+                                      candidates_total=counts["on_site"])
             if len(targets) == 1:
-                ctx.warnings.append(f"vegetation.coverage: reached {covered / cover.size:.1%} of the site, below the "
-                                    f"target {config.coverage:.0%}: " + reason)
+                ctx.warnings.append(f"vegetation.coverage: reached {placed.covered / placed.subcells:.1%} of the "
+                                    f"site, below the target {config.coverage:.0%}: " + reason)
             else:
-                short = [f"{regions.names[k]} {covered_by_region[k] / max(1, region_cells[k] * sub * sub):.1%} "
+                short = [f"{regions.names[k]} "
+                         f"{covered_by_region[k] / max(1, placed.region_cells[k] * sub * sub):.1%} "
                          f"(target {regions.coverage[k]:.0%})" for k in np.flatnonzero(~met)]
                 ctx.warnings.append("vegetation coverage below target in " + ", ".join(short) + ": " + reason)
 
     @staticmethod
-    def _metrics(ctx, plants: Plants, species, grown, cover_share, excluded, covered, subcells, target,
+    def _metrics(ctx, plants: Plants, species, cover_share, excluded, covered, subcells, target,
                  candidates) -> dict:
         config = ctx.config.vegetation
         grid = ctx.grid
