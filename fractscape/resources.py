@@ -2,9 +2,12 @@
 
 The estimate is a conservative model calibrated with tracemalloc (which sees NumPy's and
 Numba's allocations) on the shipped communities: a fixed part for the libraries and the
-preview figure, a part per grid cell for the stages' grids (height, slope, dimension,
-splat, normals, material and temporaries), the preview and the mesh, and the
-diamond-square lattices. docs/performance.md gives the measurements.
+preview figure, a part per grid cell for the grids the stages keep (height, slope, dimension,
+splat, normals, material, masks), and one transient part per step that needs more for a
+while: the diamond-square lattices, the vegetation, the water, the design layer (routing
+and zones), and the writers (preview and mesh). Stages run one after another and free what
+they do not keep, so the peak is the kept grids plus the largest transient part, not
+their sum. docs/performance.md gives the measurements.
 """
 
 from __future__ import annotations
@@ -24,12 +27,13 @@ MESH_BYTES_PER_CELL = 320
 LATTICE_BYTES_PER_POINT = 16
 CANDIDATE_BYTES = 200          # deviates (8 doubles), position, slope, dimension, species, class, radius…
 COVER_BYTES_PER_SUBCELL = 1
-ROUTING_BYTES_PER_CELL = 640   # the 16-connected walking graph (CSR weights and indices) and Dijkstra's arrays
+ROUTING_BYTES_PER_CELL = 400   # the kept 16- and 8-connected walking graphs (12 B an edge) and Dijkstra's arrays
 ZONE_BYTES_PER_CELL = 40       # per zone: inside mask, blend weight, mound field, check masks
 
 
 def estimate_peak_bytes(config) -> dict:
-    """{"total": bytes, and the parts}: the peak memory a run of ``config`` should need."""
+    """{"total": bytes, and the parts}: the peak memory a run of ``config`` should need,
+    ``fixed + grids + max(lattices, vegetation, water, design, preview + mesh)``."""
     from .config.model import SCALE_PRESETS
     from .kernels.diamond_square import lattice_levels
 
@@ -51,7 +55,9 @@ def estimate_peak_bytes(config) -> dict:
     parts["water"] = water_bytes(config) if config.water.bodies else 0
     parts["design"] = (cells * (ROUTING_BYTES_PER_CELL if config.entrances else 0)
                        + cells * ZONE_BYTES_PER_CELL * len(config.zones))
-    parts["total"] = sum(parts.values())
+    transient = max(parts["lattices"], parts["vegetation"], parts["water"], parts["design"],
+                    parts["preview"] + parts["mesh"])
+    parts["total"] = parts["fixed"] + parts["grids"] + transient
     return parts
 
 
@@ -73,7 +79,7 @@ def vegetation_bytes(config) -> int:
 
 
 def water_bytes(config) -> int:
-    """The shoreline lattice of the largest body (about 10 float grids of (2^L + 1)², L from the
+    """The shoreline lattice of the largest body (about 5 float grids of (2^L + 1)², L from the
     body's square, widened by its widest band, over ``shoreline_detail``) and the ripple field and
     water grids."""
     from .shoreline import (BAND_SIGMA_SHARE, DEFAULT_ROUGHNESS_SHARE, MAX_LEVELS, MIN_LEVELS, ROUGHNESS_STEPS,
@@ -93,7 +99,7 @@ def water_bytes(config) -> int:
         side = size + 2 * band * (2 + 3 * BAND_SIGMA_SHARE)          # the band lies outside, 2w wide
         detail = shoreline_detail(body.dimension, site.cell_size_m)
         levels = min(MAX_LEVELS, max(MIN_LEVELS, math.ceil(math.log2(side / detail))))
-        largest = max(largest, ((1 << levels) + 1) ** 2 * 8 * 10)
+        largest = max(largest, ((1 << levels) + 1) ** 2 * 8 * 5)     # s, F, w(x) and the contour's meshes
     ripple_side = (1 << max(1, math.ceil(math.log2(max(site.rows, site.columns))))) + 1
     return largest + ripple_side ** 2 * 8 * 2 + site.rows * site.columns * 8 * 6
 

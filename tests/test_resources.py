@@ -41,8 +41,9 @@ def test_a_huge_site_is_refused_against_available_memory(monkeypatch):
     from fractscape.errors import ResourceError
     project = parse_project("name: big\nsite: {width_m: 4000, depth_m: 4000, cell_size_m: 0.5}\n")
     monkeypatch.setattr(resources, "available_bytes", lambda: 8 * 2 ** 30)
-    # 64 M cells: about 43 GiB with mesh and preview, 1 GiB more for the plant candidates and cover
-    with pytest.raises(ResourceError, match=r"needs an estimated 44\.\d GiB .* more than the 8\.0 GiB available"):
+    # 64 M cells: about 43 GiB, the kept grids and the writers' mesh and preview (the plant
+    # candidates' 1.3 GiB come and go before the writers start)
+    with pytest.raises(ResourceError, match=r"needs an estimated 43\.0 GiB .* more than the 8\.0 GiB available"):
         resources.check_memory(project.config)
 
 
