@@ -1,14 +1,16 @@
-"""Peak memory of each pipeline stage (tracemalloc, which sees NumPy's and Numba's allocations).
+"""Peak memory of each pipeline stage and writer (tracemalloc, which sees NumPy's and Numba's allocations).
 
     python bench/memory_stages.py configs/community_c.yaml
 
-One warm run first (kernels loaded), then a traced run: per stage, the peak above what was
-allocated when the stage started, and what the stage keeps (grids and objects later stages use);
-then the whole run's peak above the start. docs/performance.md quotes it beside issue 8's target.
+One warm run first (kernels loaded), then a traced run: per stage and per output file, the memory
+above the run's start when the step starts, its peak, and when it ends (before the pipeline frees
+the step's reference cycles); then the whole run's peak. docs/performance.md quotes it beside
+issue 8's target.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 import tempfile
 import tracemalloc
@@ -25,26 +27,38 @@ def main(path: str) -> None:
     project = load_project(path)
     with tempfile.TemporaryDirectory() as tmp:
         pipeline.generate(project, Path(tmp) / "o")
-    peaks = {}
-    for stage in pipeline.STAGES:
-        def traced(ctx, _run=stage.run, _name=stage.name):
+    rows, whole = [], [0]
+
+    def traced(name, step):
+        def run(*args):
+            before, peak_so_far = tracemalloc.get_traced_memory()
+            whole[0] = max(whole[0], peak_so_far)
             tracemalloc.reset_peak()
-            before = tracemalloc.get_traced_memory()[0]
-            _run(ctx)
+            result = step(*args)
             current, peak = tracemalloc.get_traced_memory()
-            peaks[_name] = (peak - before, current - before)
-        stage.run = traced
+            whole[0] = max(whole[0], peak)
+            rows.append((name, before - base, peak - base, current - base))
+            return result
+        return run
+
+    for stage in pipeline.STAGES:
+        stage.run = traced(stage.name, stage.run)
+    outputs = pipeline.OUTPUTS
+    pipeline.OUTPUTS = tuple(dataclasses.replace(o, write=traced(o.name, o.write)) for o in outputs)
     tracemalloc.start()
     base = tracemalloc.get_traced_memory()[0]
-    with tempfile.TemporaryDirectory() as tmp:
-        pipeline.generate(project, Path(tmp) / "o")
-        whole = tracemalloc.get_traced_memory()[1] - base
-    tracemalloc.stop()
-    print("| stage | peak above its start (MiB) | kept (MiB) |")
-    print("|---|---|---|")
-    for name, (peak, kept) in peaks.items():
-        print(f"| {name} | {peak / 2**20:.1f} | {kept / 2**20:.1f} |")
-    print(f"whole run: peak {whole / 2**20:.1f} MiB above the start")
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            pipeline.generate(project, Path(tmp) / "o")
+            whole[0] = max(whole[0], tracemalloc.get_traced_memory()[1])
+    finally:
+        tracemalloc.stop()
+        pipeline.OUTPUTS = outputs
+    print("| step | at its start (MiB above the run's start) | peak | at its end |")
+    print("|---|---|---|---|")
+    for name, start, peak, end in rows:
+        print(f"| {name} | {start / 2**20:.1f} | {peak / 2**20:.1f} | {end / 2**20:.1f} |")
+    print(f"whole run: peak {(whole[0] - base) / 2**20:.1f} MiB above the start")
 
 
 if __name__ == "__main__":

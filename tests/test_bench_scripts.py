@@ -25,7 +25,7 @@ def test_bench_script_runs(script, args):
                             text=True, timeout=300, cwd=ROOT)
     assert result.returncode == 0, result.stderr
     assert any(mark in result.stdout for mark in ("layer", "| A |", "Koch curve", "| ginkgo | arbor |", "| 1.2 |", "ripple frame", "| B | 4 |",
-                                                  "| BLOCK | STEPS |", "| stage |"))
+                                                  "| BLOCK | STEPS |", "| step |"))
 
 
 def test_row_balance_refuses_impossible_thread_counts():
