@@ -199,7 +199,7 @@ def band_profile(signed: np.ndarray, half_width_m: float | np.ndarray, *,
     """b(t) = sign(t)·max(|t| − w, 0): zero within ``half_width_m`` (a number or a grid) of t = 0, a
     slope of 1 beyond it (the critical band of the shoreline field, t = s − w). Written to ``out``
     if given (``signed`` itself may be)."""
-    magnitude = np.abs(signed)
+    magnitude = np.abs(signed, dtype=np.float64)      # a new array: integer input works too
     magnitude -= half_width_m
     np.maximum(magnitude, 0.0, out=magnitude)
     return np.multiply(np.sign(signed, out=out), magnitude, out=out)

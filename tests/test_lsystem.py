@@ -127,7 +127,6 @@ def test_many_plants_at_once_equal_each_alone_for_one_and_two_threads():
     assert one.text(2) != one.text(3)          # the seeds differ
 
 
-
 def test_strings_take_one_byte_a_symbol_and_room_only_for_parameters_given():
     s = LSystem("A(1)", ["A(x) -> F(x)[+(30)A(x / 2)]-A(x / 2)"]).derive(3)
     assert s.sym.dtype == np.uint8 and s.npar.dtype == np.int8

@@ -5,10 +5,10 @@ import math
 import numpy as np
 import pytest
 
+from fractscape import plants
 from fractscape.config import parse_project
 from fractscape.config.model import PAPER_RANGES
 from fractscape.errors import ConfigError
-from fractscape import plants
 from fractscape.plants import (TARGET_DIMENSION, VariantParams, angle_offset_deg, branches_per_level,
                                derive_variants, draw_variant, grow_variants, last_level, library, resolved_species)
 

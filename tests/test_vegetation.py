@@ -155,7 +155,6 @@ def test_placement_does_not_depend_on_the_thread_count():
     assert one == two and len(one) > 10
 
 
-
 def test_sorting_out_the_lattice_by_blocks_does_not_change_the_plants(monkeypatch):
     whole = stage_on(12.0).metrics["vegetation"]
     monkeypatch.setattr(vegetation, "CANDIDATE_BLOCK", 1)           # one lattice row a block
