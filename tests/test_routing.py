@@ -15,6 +15,18 @@ OCTILE_MAX_ERROR = 1 / math.cos(math.pi / 8) - 1      # 8.24 %, at 22.5° off an
 KNIGHT_MAX_ERROR = 1 / math.cos(math.atan(0.5) / 2) - 1   # 2.75 %, at 13.3° off an axis
 
 
+def _crossed_beside(r, c, dr, dc):
+    """The cells a move from (r, c) by (dr, dc) crosses besides its ends: a diagonal's two corners,
+    a knight's move's two cells; none for a straight step."""
+    if abs(dr) == 1 and abs(dc) == 1:
+        return [(r + dr, c), (r, c + dc)]
+    if abs(dr) == 2:
+        return [(r + dr // 2, c), (r + dr // 2, c + dc)]
+    if abs(dc) == 2:
+        return [(r, c + dc // 2), (r + dr, c + dc // 2)]
+    return []
+
+
 def _mask(shape, *cells):
     m = np.zeros(shape, bool)
     for r, c in cells:
@@ -47,16 +59,7 @@ def _naive_cost(height, cell, source, target, blocked, offsets, max_grade, weigh
             r2, c2 = r + dr, c + dc
             if not open_(r2, c2):
                 continue
-            # the segment crosses these cells (a diagonal: both corners; a knight: two cells)
-            if abs(dr) == 1 and abs(dc) == 1:
-                beside = [(r + dr, c), (r, c + dc)]
-            elif abs(dr) == 2:
-                beside = [(r + dr // 2, c), (r + dr // 2, c + dc)]
-            elif abs(dc) == 2:
-                beside = [(r, c + dc // 2), (r + dr, c + dc // 2)]
-            else:
-                beside = []
-            if not all(open_(*b) for b in beside):
+            if not all(open_(*b) for b in _crossed_beside(r, c, dr, dc)):
                 continue
             length = cell * math.hypot(dr, dc)
             grade = abs(height[r2, c2] - height[r, c]) / length
@@ -345,15 +348,7 @@ def _naive_graph(height, cell, blocked, offsets, max_grade, walk_grade):
             for dr, dc in sorted(offsets, key=lambda o: o[0] * cols + o[1]):
                 if not (open_(r, c) and open_(r + dr, c + dc)):
                     continue
-                if abs(dr) == 1 and abs(dc) == 1:
-                    beside = [(r + dr, c), (r, c + dc)]
-                elif abs(dr) == 2:
-                    beside = [(r + dr // 2, c), (r + dr // 2, c + dc)]
-                elif abs(dc) == 2:
-                    beside = [(r, c + dc // 2), (r + dr, c + dc // 2)]
-                else:
-                    beside = []
-                if not all(open_(*b) for b in beside):
+                if not all(open_(*b) for b in _crossed_beside(r, c, dr, dc)):
                     continue
                 length = math.hypot(dr, dc) * cell
                 grade = abs(float(height[r + dr, c + dc]) - float(height[r, c])) / length
