@@ -243,6 +243,9 @@ def _preview_figure(*, height: np.ndarray, classes: np.ndarray, class_labels: li
         height, cmap=_elevation_cmap(), norm=norm, vert_exag=vertical_exaggeration,
         dx=cell_size_m, dy=cell_size_m, blend_mode="soft")
     shade[..., :3] = shade[..., :3] * (1.0 - lighten) + lighten
+    # 8-bit RGBA, quantised as matplotlib quantises float RGBA ((v·255) truncated): the same pixels,
+    # and each draw resamples bytes at display size instead of float64 (C's preview 75 -> 56 MiB)
+    shade = (shade * 255).astype(np.uint8)
     ax_h.imshow(shade, extent=extent, origin="upper", interpolation="nearest", zorder=0)
     bar = fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax_h, shrink=0.85)
     bar.set_label("elevation (m)")
@@ -257,8 +260,8 @@ def _preview_figure(*, height: np.ndarray, classes: np.ndarray, class_labels: li
                                     edgecolor=to_rgba("0.15", 0.55) if hatch else "none", linewidth=0.0,
                                     hatch=hatch, zorder=1))
     if has_paths:      # above the canopies: the network must stay readable under the trees
-        overlay = np.zeros((rows, cols, 4))
-        overlay[np.asarray(paths, dtype=bool)] = to_rgba(PATH_COLOUR, 0.9)
+        overlay = np.zeros((rows, cols, 4), np.uint8)
+        overlay[np.asarray(paths, dtype=bool)] = (np.array(to_rgba(PATH_COLOUR, 0.9)) * 255).astype(np.uint8)
         ax_h.imshow(overlay, extent=extent, origin="upper", interpolation="nearest", zorder=5.5)
     for ring in water:
         ring = _drawn_at(ring, PREVIEW_DETAIL * max(extent[1] - extent[0], extent[3] - extent[2]))
@@ -314,8 +317,8 @@ def _preview_figure(*, height: np.ndarray, classes: np.ndarray, class_labels: li
     legend_title = "Legend" + (" (plant canopies to scale)" if has_plants else "")
 
     n = len(class_labels)
-    ax_c.imshow(classes, extent=extent, origin="upper", interpolation="nearest",
-                cmap=ListedColormap(class_colours), vmin=-0.5, vmax=n - 0.5, zorder=0)
+    class_rgba = ListedColormap(class_colours)(Normalize(vmin=-0.5, vmax=n - 0.5)(classes), bytes=True)
+    ax_c.imshow(class_rgba, extent=extent, origin="upper", interpolation="nearest", zorder=0)
     counts = np.bincount(classes.ravel().astype(np.int64), minlength=n)
     class_handles = [Patch(facecolor=class_colours[i], edgecolor="0.3",
                            label=f"{class_labels[i]}: {100.0 * counts[i] / classes.size:.1f} %")
