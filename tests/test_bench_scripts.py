@@ -19,13 +19,14 @@ from tests.conftest import ROOT
     ("design_checks.py", ["--quick"]),
     ("block_size.py", ["--quick"]),
     ("memory_stages.py", ["configs/community_b.yaml"]),
+    ("startup_parts.py", ["--repeats", "1"]),
 ])
 def test_bench_script_runs(script, args):
     result = subprocess.run([sys.executable, str(ROOT / "bench" / script), *args], capture_output=True,
                             text=True, timeout=300, cwd=ROOT)
     assert result.returncode == 0, result.stderr
     assert any(mark in result.stdout for mark in ("layer", "| A |", "Koch curve", "| ginkgo | arbor |", "| 1.2 |", "ripple frame", "| B | 4 |",
-                                                  "| BLOCK | STEPS |", "| step |"))
+                                                  "| BLOCK | STEPS |", "| step |", "collections"))
 
 
 def test_row_balance_refuses_impossible_thread_counts():

@@ -260,11 +260,13 @@ def written_array_bytes(out_dir) -> dict[str, int]:
     """Bytes of the arrays a run wrote, uncompressed at their stored types, per file kind: EXR
     channels (their pixel type), PNG rasters (mode's bytes per pixel), raw .r16 heightmaps and glTF
     binary chunks (vertex, index and texture buffers; scene.glb repeats the other three's)."""
-    import struct
+    import os
     from pathlib import Path
 
     import OpenEXR
     from PIL import Image
+
+    from ..io.scene_gltf import _read_glb
 
     bytes_per_pixel = {"1": 1, "L": 1, "P": 1, "LA": 2, "RGB": 3, "RGBA": 4, "I;16": 2, "I": 4, "F": 4}
     out: dict[str, int] = {}
@@ -278,10 +280,9 @@ def written_array_bytes(out_dir) -> dict[str, int]:
         elif kind == "r16":
             size = path.stat().st_size
         elif kind == "glb":
-            data = path.read_bytes()
-            json_length = struct.unpack_from("<I", data, 12)[0]
-            bin_at = 20 + json_length
-            size = struct.unpack_from("<I", data, bin_at)[0] if bin_at + 8 <= len(data) else 0
+            with open(path, "rb") as stream:        # the headers and JSON chunk only, not the BIN
+                _, binary = _read_glb(stream, os.fstat(stream.fileno()).st_size, path.name)
+            size = binary.length if binary is not None else 0
         else:
             continue
         out[kind] = out.get(kind, 0) + size

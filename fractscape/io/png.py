@@ -168,6 +168,14 @@ def _drawn_at(ring, tolerance: float):
     return np.asarray(simple.exterior.coords)
 
 
+def _rgba_bytes(rgba) -> np.ndarray:
+    """Float RGBA in [0, 1] as 8-bit, quantised as matplotlib quantises float images (v·255,
+    truncated), so an image handed to imshow this way draws the same pixels; each draw then
+    resamples bytes at display size instead of float64 (C's preview writer: 75 -> 56 MiB,
+    ``python bench/memory_stages.py configs/community_c.yaml``)."""
+    return (np.asarray(rgba) * 255).astype(np.uint8)
+
+
 def _preview_figure(*, height: np.ndarray, classes: np.ndarray, class_labels: list[str],
                     class_colours: list[str], cell_size_m: float, title: str, subtitle: str = "",
                     vertical_exaggeration: float = 2.0, plants: dict | None = None, water: list | None = None,
@@ -243,9 +251,7 @@ def _preview_figure(*, height: np.ndarray, classes: np.ndarray, class_labels: li
         height, cmap=_elevation_cmap(), norm=norm, vert_exag=vertical_exaggeration,
         dx=cell_size_m, dy=cell_size_m, blend_mode="soft")
     shade[..., :3] = shade[..., :3] * (1.0 - lighten) + lighten
-    # 8-bit RGBA, quantised as matplotlib quantises float RGBA ((v·255) truncated): the same pixels,
-    # and each draw resamples bytes at display size instead of float64 (C's preview 75 -> 56 MiB)
-    shade = (shade * 255).astype(np.uint8)
+    shade = _rgba_bytes(shade)
     ax_h.imshow(shade, extent=extent, origin="upper", interpolation="nearest", zorder=0)
     bar = fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax_h, shrink=0.85)
     bar.set_label("elevation (m)")
@@ -261,7 +267,7 @@ def _preview_figure(*, height: np.ndarray, classes: np.ndarray, class_labels: li
                                     hatch=hatch, zorder=1))
     if has_paths:      # above the canopies: the network must stay readable under the trees
         overlay = np.zeros((rows, cols, 4), np.uint8)
-        overlay[np.asarray(paths, dtype=bool)] = (np.array(to_rgba(PATH_COLOUR, 0.9)) * 255).astype(np.uint8)
+        overlay[np.asarray(paths, dtype=bool)] = _rgba_bytes(to_rgba(PATH_COLOUR, 0.9))
         ax_h.imshow(overlay, extent=extent, origin="upper", interpolation="nearest", zorder=5.5)
     for ring in water:
         ring = _drawn_at(ring, PREVIEW_DETAIL * max(extent[1] - extent[0], extent[3] - extent[2]))

@@ -336,9 +336,9 @@ def reserve_species(order: np.ndarray, region: np.ndarray, pick: np.ndarray, reg
     if not any(regions.reserve) or order.size == 0:
         return order
     positions = set()           # in ``order``, of each reserved (zone, species)'s first candidate
-    pick_in_order = pick[order]
+    pick_in_order, region_in_order = pick[order], region[order]
     for k, members in enumerate(regions.reserve):
-        in_zone = region[order] == k
+        in_zone = region_in_order == k
         for s in members:
             match = in_zone & (pick_in_order == s)
             if match.any():
