@@ -1,6 +1,6 @@
 """Peak memory of each pipeline stage and writer (tracemalloc, which sees NumPy's and Numba's allocations).
 
-    python bench/memory_stages.py configs/community_c.yaml
+    python bench/memory_stages.py configs/community_c.yaml [--set site.cell_size_m=0.25 ...]
 
 One warm run first (kernels loaded), then a traced run: per stage and per output file, the memory
 above the run's start when the step starts, its peak, and when it ends (before the pipeline frees
@@ -23,8 +23,8 @@ import fractscape.pipeline as pipeline  # noqa: E402
 from fractscape.config import load_project  # noqa: E402
 
 
-def main(path: str) -> None:
-    project = load_project(path)
+def main(path: str, overrides=()) -> None:
+    project = load_project(path, overrides)
     with tempfile.TemporaryDirectory() as tmp:
         pipeline.generate(project, Path(tmp) / "o")
     rows, whole = [], [0]
@@ -62,4 +62,11 @@ def main(path: str) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1] if len(sys.argv) > 1 else str(ROOT / "configs" / "community_c.yaml"))
+    import argparse
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("project", nargs="?", default=str(ROOT / "configs" / "community_c.yaml"))
+    parser.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                        help="a project override, as generate's --set")
+    args = parser.parse_args()
+    main(args.project, args.overrides)

@@ -289,11 +289,12 @@ def written_array_bytes(out_dir) -> dict[str, int]:
     return out
 
 
-def peak_memory(config, *, progress=lambda line: None) -> dict:
+def peak_memory(config, *, overrides=(), progress=lambda line: None) -> dict:
     """Peak memory of a whole `generate` of ``config`` above the interpreter's, in a separate process:
     tracemalloc's peak (it sees NumPy's and Numba's allocations) and the process's maximum RSS, beside
     two sizes of what it outputs: its grids (every terrain.exr channel as the float64 array the
-    stages hold) and every array it wrote (:func:`written_array_bytes`)."""
+    stages hold) and every array it wrote (:func:`written_array_bytes`). ``overrides`` are ``--set``
+    assignments (e.g. ``["grid.cell_size_m=0.25"]`` to measure how the peak grows with the grid)."""
     import json
     import subprocess
     import sys
@@ -304,7 +305,7 @@ from pathlib import Path
 from fractscape.benchmark import written_array_bytes
 from fractscape.config import load_project
 from fractscape.pipeline import generate
-project = load_project({str(config)!r})
+project = load_project({str(config)!r}, {list(overrides)!r})
 with tempfile.TemporaryDirectory() as tmp:
     generate(project, Path(tmp) / "warm")               # libraries, kernels and caches in place first
     tracemalloc.start()
@@ -326,7 +327,8 @@ print(json.dumps({{"peak_bytes": peak, "output_grid_bytes": arrays, "cells": cel
     out["ratio_to_written_arrays"] = out["peak_bytes"] / written
     out["target_ratio"] = 4.0
     mib = lambda n: f"{n / 2**20:.1f} MiB"   # noqa: E731
-    progress(f"  peak memory of generate {config}: {mib(out['peak_bytes'])} above the interpreter (tracemalloc) "
+    setting = "".join(f" --set {o}" for o in overrides)
+    progress(f"  peak memory of generate {config}{setting}: {mib(out['peak_bytes'])} above the interpreter (tracemalloc) "
              f"= {out['ratio']:.1f}× its {mib(out['output_grid_bytes'])} of output grids, "
              f"{out['ratio_to_written_arrays']:.1f}× the {mib(written)} of arrays it wrote "
              f"({', '.join(f'{k} {mib(v)}' for k, v in out['written_array_bytes'].items())}) "
