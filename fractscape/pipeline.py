@@ -203,12 +203,11 @@ def _write_mesh(ctx: Context, path: Path) -> dict:
     budget = ctx.config.output.mesh_max_triangles
     mesh = terrain_mesh(ctx.grids["height"], ctx.grids["normals"], ctx.grid.cell_size_m, _albedo(ctx),
                         max_triangles=budget)
-    if budget is not None and len(mesh.faces) > budget:
-        ctx.warnings.append(f"output.mesh_max_triangles: decimation stopped at {len(mesh.faces)} triangles, "
+    if budget is not None and mesh.triangle_count > budget:
+        ctx.warnings.append(f"output.mesh_max_triangles: decimation stopped at {mesh.triangle_count} triangles, "
                             f"above the budget of {budget} (the outline needs them)")
     write_glb(path, mesh, extras=_glb_extras(ctx), generator=f"fractscape {__version__}")
-    return {"vertices": int(len(mesh.vertices)), "triangles": int(len(mesh.faces)),
-            "decimated": bool(len(mesh.faces) < 2 * (ctx.grid.rows - 1) * (ctx.grid.columns - 1)),
+    return {"vertices": mesh.vertex_count, "triangles": mesh.triangle_count, "decimated": mesh.decimated,
             "frame": "X east, Y up, Z south (glTF); metres; vertices at cell centres"}
 
 

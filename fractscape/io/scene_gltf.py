@@ -13,10 +13,10 @@ south), metres (docs/site-frame.md), so the part nodes carry no transform.
 Buildings are prisms over their footprints, flat-shaded (each wall and cap has vertices of its
 own with its outward normal), under a node ``buildings`` with one grey material.
 
-The GLB is parsed and written with ``struct`` and ``json`` alone; the output is a function of the
-inputs only (byte-identical for the same parts, arguments and buildings). Only the parts' headers
-and JSON chunks are read into memory: their BIN chunks are copied into the output in pieces of
-1 MiB, so merging costs the JSON and not the binary.
+The GLB is parsed and written by :mod:`.glb` (``struct`` and ``json`` alone); the output is a
+function of the inputs only (byte-identical for the same parts, arguments and buildings). Only
+the parts' headers and JSON chunks are read into memory: their BIN chunks are copied into the
+output in pieces of 1 MiB, so merging costs the JSON and not the binary.
 """
 
 from __future__ import annotations
@@ -24,18 +24,17 @@ from __future__ import annotations
 import base64
 import copy
 import io
-import json
 import math
 import os
-import struct
 from contextlib import ExitStack
 from pathlib import Path
-from typing import BinaryIO, Iterable, NamedTuple
+from typing import BinaryIO
 
 import numpy as np
 
 from ..frame import SiteGrid
-from .vegetation_gltf import FRAME, _check_json
+from .glb import (FRAME, _ARRAY_BUFFER, _ELEMENT_ARRAY_BUFFER, _FLOAT, _UNSIGNED_INT, _check_json, _FileRange,
+                  _read_glb, _write_glb)
 
 __all__ = ["merge_glb", "read_glb_chunks", "building_prism"]
 
@@ -47,14 +46,6 @@ BUILDING_MATERIAL = {
                              "roughnessFactor": 0.9},
     "doubleSided": False,
 }
-
-_MAGIC = 0x46546C67          # "glTF"
-_JSON = 0x4E4F534A           # "JSON"
-_BIN = 0x004E4942            # "BIN\0"
-_ARRAY_BUFFER = 34962
-_ELEMENT_ARRAY_BUFFER = 34963
-_FLOAT = 5126
-_UNSIGNED_INT = 5125
 
 # Root arrays whose objects other objects refer to by index, in the order they are written.
 _ARRAYS = ("nodes", "meshes", "materials", "textures", "images", "samplers", "accessors",
@@ -76,58 +67,6 @@ def _extension_known(name: str) -> bool:
 
 
 # --- reading ----------------------------------------------------------------------------------
-
-class _FileRange(NamedTuple):
-    """``length`` bytes of an open file from ``offset`` on."""
-
-    stream: BinaryIO
-    offset: int
-    length: int
-
-
-def _read_glb(stream: BinaryIO, size: int, name: str) -> tuple[dict, _FileRange | None]:
-    """(JSON chunk parsed, where the first BIN chunk lies or None) of a GLB of ``size`` bytes open
-    for reading; only the header, the chunk headers and the JSON chunk are read.
-
-    Raises
-    ------
-    ValueError
-        Where the bytes are not a glTF 2.0 binary: wrong magic, version or lengths, or a first
-        chunk that is not JSON.
-    """
-    if size < 20:
-        raise ValueError(f"{name}: {size} bytes is too short for a GLB")
-    stream.seek(0)
-    header = stream.read(12)
-    magic, version, length = struct.unpack("<III", header)
-    if magic != _MAGIC:
-        raise ValueError(f"{name}: not a GLB (magic {header[:4]!r}, expected b'glTF')")
-    if version != 2:
-        raise ValueError(f"{name}: GLB container version {version}, expected 2")
-    if length != size:
-        raise ValueError(f"{name}: the header says {length} bytes, the file has {size}")
-    tree, binary, offset, first = None, None, 12, True
-    while offset < length:
-        if offset + 8 > length:
-            raise ValueError(f"{name}: truncated chunk header at byte {offset}")
-        stream.seek(offset)
-        chunk_length, chunk_type = struct.unpack("<II", stream.read(8))
-        start, end = offset + 8, offset + 8 + chunk_length
-        if end > length:
-            raise ValueError(f"{name}: chunk at byte {offset} runs past the end of the file")
-        if first:
-            if chunk_type != _JSON:
-                raise ValueError(f"{name}: the first chunk is not JSON")
-            tree = json.loads(stream.read(chunk_length).decode("utf-8"))
-            first = False
-        elif chunk_type == _BIN and binary is None:
-            binary = _FileRange(stream, start, chunk_length)
-        # any other chunk type is to be ignored (glTF 2.0, 4.4.3.3)
-        offset = end + (-chunk_length % 4)
-    if tree is None:
-        raise ValueError(f"{name}: no JSON chunk")
-    return tree, binary
-
 
 def read_glb_chunks(data: bytes, *, name: str = "glb") -> tuple[dict, bytes | None]:
     """(JSON chunk parsed, BIN chunk or None) of a GLB's bytes.
@@ -428,32 +367,6 @@ def _instanced_triangles(tree: dict, roots: list[int], per_mesh: list[int]) -> i
 
 
 # --- writing ----------------------------------------------------------------------------------
-
-def _write_glb(path: Path, tree: dict, binary: Iterable, binary_length: int) -> int:
-    """Write the GLB (header, JSON chunk, BIN chunk where ``binary_length`` > 0) in pieces; its size.
-
-    ``binary`` yields the BIN chunk's ``binary_length`` bytes as bytes-like pieces, each written
-    before the next is asked for; the chunk is padded with zeros to 4 bytes.
-    """
-    text = json.dumps(tree, separators=(",", ":"), ensure_ascii=False, allow_nan=False).encode("utf-8")
-    text += b" " * (-len(text) % 4)
-    pad = b"\0" * (-binary_length % 4)
-    size = 12 + 8 + len(text) + (8 + binary_length + len(pad) if binary_length else 0)
-    with open(path, "wb") as stream:
-        stream.write(struct.pack("<III", _MAGIC, 2, size))
-        stream.write(struct.pack("<II", len(text), _JSON))
-        stream.write(text)
-        if binary_length:
-            stream.write(struct.pack("<II", binary_length + len(pad), _BIN))
-            written = 0
-            for piece in binary:
-                stream.write(piece)
-                written += memoryview(piece).nbytes
-            if written != binary_length:
-                raise RuntimeError(f"{path}: {written} bytes of binary written, {binary_length} announced")
-            stream.write(pad)
-    return size
-
 
 def _length_of(data: _FileRange | bytes) -> int:
     return data.length if isinstance(data, _FileRange) else len(data)

@@ -8,23 +8,24 @@ glTF's frame (X, Y, Z) = (east, up, south), metres (docs/site-frame.md).
 
 The GLB is written here, not through a trimesh.Scene: each variant's buffers are made in their
 stored types (:class:`MeshBuffers`) and only the distinct ones are kept, then streamed into the
-file, so the writer holds about the BIN chunk's size and leaves no reference cycles behind.
+file by :mod:`.glb`'s chunk writer, so the writer holds about the BIN chunk's size and leaves no
+reference cycles behind.
 """
 
 from __future__ import annotations
 
 import hashlib
-import json
 from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
 
 from ..frame import SiteGrid
+from .glb import (FRAME, _ARRAY_BUFFER, _ELEMENT_ARRAY_BUFFER, _FLOAT, _UNSIGNED_BYTE, _UNSIGNED_INT, _check_json,
+                  _Layout, _write_glb)
 
 __all__ = ["MeshBuffers", "plant_buffers", "plant_mesh", "write_vegetation_glb"]
 
-FRAME = "X east, Y up, Z south (glTF); metres"
 PARENT_NODE = "vegetation"
 
 
@@ -246,16 +247,6 @@ def _plant_matrices(position_m: np.ndarray, yaw_rad: np.ndarray) -> np.ndarray:
     return m
 
 
-def _check_json(what: str, value) -> dict:
-    if not isinstance(value, dict):
-        raise ValueError(f"{what}: expected a dict, got {type(value).__name__}")
-    try:
-        json.dumps(value, allow_nan=False)     # as the file is written: NaN is not JSON
-    except (TypeError, ValueError) as error:
-        raise ValueError(f"{what}: not JSON-serialisable ({error})") from None
-    return value
-
-
 def _material(variant: dict) -> dict:
     material = variant["material"]
     return {
@@ -265,10 +256,6 @@ def _material(variant: dict) -> dict:
                                  "roughnessFactor": float(material["roughness"])},
         "doubleSided": bool(material["double_sided"]),
     }
-
-
-_FLOAT, _UNSIGNED_BYTE, _UNSIGNED_INT = 5126, 5121, 5125
-_ARRAY_BUFFER, _ELEMENT_ARRAY_BUFFER = 34962, 34963
 
 
 def _accessor(attribute: str, view: int, array: np.ndarray) -> dict:
@@ -301,10 +288,8 @@ class _Buffers:
     """
 
     def __init__(self) -> None:
-        self.arrays: list[np.ndarray] = []
-        self.views: list[dict] = []
+        self.layout = _Layout()
         self.accessors: list[dict] = []
-        self.length = 0
         self._view_of: dict[tuple[str, bytes], int] = {}
         self._accessor_of: dict[tuple[str, int], int] = {}
 
@@ -316,25 +301,12 @@ class _Buffers:
         key = (attribute, hashlib.blake2b(memoryview(array).cast("B")).digest())
         view = self._view_of.get(key)
         if view is None:
-            self.length += -self.length % 4
-            view = self._view_of[key] = len(self.views)
-            self.views.append({"buffer": 0, "byteOffset": self.length, "byteLength": array.nbytes, "target": target})
-            self.arrays.append(array)
-            self.length += array.nbytes
+            view = self._view_of[key] = self.layout.add(array.nbytes, (array,), target)
         accessor = self._accessor_of.get((attribute, view))
         if accessor is None:
             accessor = self._accessor_of[(attribute, view)] = len(self.accessors)
             self.accessors.append(_accessor(attribute, view, array))
         return accessor
-
-    def pieces(self):
-        """The buffer's bytes in pieces (each array, zeros where the next starts on 4 bytes)."""
-        position = 0
-        for array, view in zip(self.arrays, self.views):
-            if view["byteOffset"] > position:
-                yield bytes(view["byteOffset"] - position)
-            yield memoryview(array).cast("B")
-            position = view["byteOffset"] + array.nbytes
 
 
 def _stored(name: str, mesh) -> MeshBuffers:
@@ -421,8 +393,6 @@ def write_vegetation_glb(path, variants, plants, *, extras: dict, generator: str
     reads it back as one geometry); each plant is a node with the yaw-and-translation matrix
     (left out where it is the identity, glTF's default). Nothing is written where a check fails.
     """
-    from .scene_gltf import _write_glb     # scene_gltf imports this module, so not at the top
-
     _check_json("extras", extras)
     index, position, yaw, node_names, plant_extras = _check_plants(plants)
     buffers = _Buffers()
@@ -471,12 +441,12 @@ def write_vegetation_glb(path, variants, plants, *, extras: dict, generator: str
         tree["accessors"] = buffers.accessors
         tree["meshes"] = meshes
     tree["nodes"] = nodes
-    if buffers.length:
-        tree["buffers"] = [{"byteLength": buffers.length}]
-        tree["bufferViews"] = buffers.views
+    if buffers.layout.length:
+        tree["buffers"] = [{"byteLength": buffers.layout.length}]
+        tree["bufferViews"] = buffers.layout.views
     if materials:
         tree["materials"] = list(materials.values())
-    _write_glb(Path(path), tree, buffers.pieces(), buffers.length)
+    _write_glb(Path(path), tree, buffers.layout.pieces(), buffers.layout.length)
 
     triangles = np.array(triangles, dtype=np.int64)
     return {

@@ -15,8 +15,8 @@ from pathlib import Path
 import numpy as np
 
 from ..frame import SiteGrid
-from .gltf import _finish_tree
-from .vegetation_gltf import FRAME, _check_json, _rows
+from .glb import FRAME, _check_json, _finish_tree
+from .vegetation_gltf import _rows
 
 __all__ = ["water_mesh", "write_water_glb"]
 
