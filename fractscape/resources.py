@@ -27,7 +27,7 @@ MESH_BYTES_PER_CELL = 320
 LATTICE_BYTES_PER_POINT = 16
 CANDIDATE_BYTES = 200          # deviates (8 doubles), position, slope, dimension, species, class, radius…
 COVER_BYTES_PER_SUBCELL = 1
-ROUTING_BYTES_PER_CELL = 400   # the kept 16- and 8-connected walking graphs (12 B an edge) and Dijkstra's arrays
+ROUTING_BYTES_PER_CELL = 100   # the search's 21 B a cell, its inputs' copies, target masks, reach grids
 ZONE_BYTES_PER_CELL = 40       # per zone: inside mask, blend weight, mound field, check masks
 
 

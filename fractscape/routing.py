@@ -2,9 +2,10 @@
 
 Grids are in the site frame (:mod:`fractscape.frame`): 2-D float arrays indexed
 (row, col), row 0 the north edge, col 0 the west edge, square cells of
-``cell_size_m`` metres, values at cell centres. A grid becomes a graph with one
-node per cell (node = ``row * cols + col``) and an edge from each cell to its
-neighbours; ``scipy.sparse.csgraph.dijkstra`` finds the least-cost paths.
+``cell_size_m`` metres, values at cell centres. A grid is a graph with one node
+per cell (node = ``row * cols + col``) and an edge from each cell to its
+neighbours; Dijkstra's search (:mod:`fractscape.kernels.grid_paths`) finds the
+least-cost paths, computing each edge when it reaches it, so no graph is stored.
 
 * :func:`route_network` — a network of paths from entrance cells to target zones,
   16-connected, weighted by plan length × :func:`grade_cost`.
@@ -19,7 +20,6 @@ not modelled: an edge's grade is its running slope only.
 
 from __future__ import annotations
 
-import contextlib
 import math
 from dataclasses import dataclass
 
@@ -46,7 +46,6 @@ _KING = ((-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1))
 _KNIGHT = ((-2, -1), (-2, 1), (-1, -2), (-1, 2), (1, -2), (1, 2), (2, -1), (2, 1))
 _OFFSETS_8 = _KING
 _OFFSETS_16 = _KING + _KNIGHT
-_PAD = 2                                   # the longest offset component
 
 
 def grade_cost(grade, walk_grade=WALK_GRADE, ramp_grade=RAMP_GRADE) -> np.ndarray:
@@ -192,16 +191,19 @@ def route_network(height, cell_size_m, sources, targets, *, blocked=None,
     cells have no edges, and no edge cuts across one: a diagonal move needs both cells
     beside it open, a knight's move both cells its segment crosses (so a wall one cell
     thick is a wall). One multi-source Dijkstra run (Dijkstra 1959;
-    ``scipy.sparse.csgraph.dijkstra`` with ``min_only=True``) from all sources gives
-    each cell its least cost and predecessor; a target's route ends at its cheapest
-    cell (ties: the first in row-major order) and follows the predecessors back.
+    :func:`fractscape.kernels.grid_paths.grid_dijkstra`, edges computed as it reaches
+    them) from all sources gives each cell its least cost and predecessor; a target's
+    route ends at its cheapest cell (ties: the first in row-major order) and follows
+    the predecessors back. Among equally cheap routes the search keeps the first
+    predecessor it finds, settling equal costs in node order.
 
     Targets are routed one after another in the dict's order, and after each route its
     centreline cells become preferred, so later routes branch off earlier ones: the
     result is a network, not a bundle of parallel paths. It depends on the order: put
     the most important target (the front door) first. The result is deterministic.
-    Each target costs one Dijkstra run over the whole grid: on 400 × 400 cells about
-    0.1 s to build the graph and 0.1 s per target.
+    Each target costs one Dijkstra run, O(m log m) in the m cells cheaper to reach than
+    the target's cheapest cell, where it ends (m is the whole grid for an unreachable
+    target). Memory: 21 bytes a cell, no stored edges.
 
     References
     ----------
@@ -220,9 +222,6 @@ def route_network(height, cell_size_m, sources, targets, *, blocked=None,
     >>> net.routes[0].length_m, int(net.centreline.sum())
     (8.0, 9)
     """
-    from scipy.sparse import csr_matrix
-    from scipy.sparse.csgraph import dijkstra
-
     height, cell, blocked = _check_grid(height, cell_size_m, blocked)
     rows, cols = height.shape
     if not (float(preferred_factor) > 0):
@@ -234,26 +233,19 @@ def route_network(height, cell_size_m, sources, targets, *, blocked=None,
         mask = np.asarray(mask, dtype=bool)
         if mask.shape != height.shape:
             raise ValueError(f"target {name!r} has shape {mask.shape}, the grid {height.shape}")
-        masks[name] = (mask & ~blocked).ravel()
+        masks[name] = mask & ~blocked
     pref = (np.zeros(height.shape, bool) if preferred is None
             else np.asarray(preferred, dtype=bool).copy())
     if pref.shape != height.shape:
         raise ValueError(f"preferred has shape {pref.shape}, the grid {height.shape}")
 
-    graph = _walk_graph(height, cell, blocked, _OFFSETS_16, ramp_grade, walk_grade)
-
     flat_h = height.ravel()
     routes, unreachable = [], []
     centreline = np.zeros(height.shape, bool)
     for name, target in masks.items():
-        with _preferring(graph, pref.ravel(), preferred_factor):
-            csgraph = csr_matrix((graph.weight, graph.indices, graph.indptr),
-                                 shape=(rows * cols, rows * cols))
-            dist, pred, src = dijkstra(csgraph, indices=nodes, return_predecessors=True,
-                                       min_only=True)
-        cand = np.where(target, dist, np.inf)
-        end = int(np.argmin(cand))
-        if not np.isfinite(cand[end]):
+        dist, pred, src, end = _search(height, cell, blocked, _OFFSETS_16, ramp_grade, walk_grade, nodes,
+                                       preferred=pref, factor=preferred_factor, stop=target)
+        if end < 0:
             unreachable.append(name)
             continue
         chain = [end]
@@ -316,22 +308,16 @@ def reach_distance(height, cell_size_m, from_mask, *, blocked=None, max_grade=RA
     >>> reach_distance(np.zeros((3, 4)), 1.0, start, limit_m=2.5)[0].tolist()
     [0.0, 1.0, 2.0, inf]
     """
-    from scipy.sparse import csr_matrix
-    from scipy.sparse.csgraph import dijkstra
-
     height, cell, blocked = _check_grid(height, cell_size_m, blocked)
     if not max_grade > 0:          # NaN too: it would keep every edge
         raise ValueError(f"max_grade must be > 0, got {max_grade!r}")
-    rows, cols = height.shape
     from_mask = np.asarray(from_mask, dtype=bool)
     if from_mask.shape != height.shape:
         raise ValueError(f"from_mask has shape {from_mask.shape}, the grid {height.shape}")
     start = np.flatnonzero(from_mask)
     if start.size == 0:
         return np.full(height.shape, np.inf)
-    graph = _walk_graph(height, cell, blocked, _OFFSETS_8, max_grade)
-    csgraph = csr_matrix((graph.weight, graph.indices, graph.indptr), shape=(rows * cols, rows * cols))
-    dist = dijkstra(csgraph, indices=start, min_only=True, limit=float(limit_m))
+    dist = _search(height, cell, blocked, _OFFSETS_8, max_grade, None, start, limit=float(limit_m))[0]
     return dist.reshape(height.shape)
 
 
@@ -434,142 +420,43 @@ def _beside(dr, dc):
     return ()
 
 
-@dataclass(frozen=True, eq=False)     # arrays: no field-wise == or hash
-class _Graph:
-    """A grid graph in CSR form, the arrays ``scipy.sparse.csgraph`` reads without copying.
+def _search(height, cell, blocked, offsets, max_grade, walk_grade, sources, *, preferred=None,
+            factor: float = 1.0, limit: float = np.inf, stop=None):
+    """(dist, pred, origin, end), flat over the grid's nodes, of the least-cost paths from ``sources``
+    over the moves ``offsets`` no steeper than ``max_grade``, weighted by the plan length times
+    :func:`grade_cost` (``walk_grade`` given) or by the plan length alone, and times
+    :math:`\\tfrac12(f_u + f_v)` with :math:`f` = ``factor`` on ``preferred`` cells: the kernel
+    :func:`fractscape.kernels.grid_paths.grid_dijkstra`, which computes each edge when it needs it
+    and stores none. With ``stop`` (a bool grid) the search ends at the cheapest ``stop`` cell, the
+    node ``end`` (-1: none reachable), and only the paths to it and to cells as cheap are final."""
+    from .kernels.grid_paths import grid_dijkstra
 
-    ``indptr`` (n + 1,) int32 and ``indices`` (E,) int32: the edges out of node ``u`` end at
-    ``indices[indptr[u]:indptr[u + 1]]``, in increasing order; ``weight`` (E,) float64, one per
-    edge. 12 bytes an edge: on 0.5 m cells a 16-connected cell has up to 16 edges.
-    """
-
-    indptr: np.ndarray
-    indices: np.ndarray
-    weight: np.ndarray
-
-
-_GRAPH_CACHE: dict = {}
-_GRAPH_CACHE_SIZE = 4
-_BLOCK_CELLS = 1 << 15          # cells a pass of _grid_graph takes at once (its temporaries: ~2 MB)
-
-
-def _walk_graph(height, cell, blocked, offsets, max_grade, walk_grade=None) -> _Graph:
-    """The graph of the moves no steeper than ``max_grade``, weighted by the plan length times
-    :func:`grade_cost` (``walk_grade`` given) or by the plan length alone.
-
-    The graph is kept for the last few grids (keyed by a digest of the heights and the blocked
-    cells): a network is routed target by target and spur by spur over the same terrain, and
-    building the graph (50–70 ms on 90,000 cells) is most of a small route's cost. A kept graph of
-    ``E`` edges holds 12 E bytes: 11–15 MB 16-connected, 7–8 MB 8-connected on community C's
-    280 × 320 cells."""
-    import hashlib
-
-    key = (hashlib.blake2b(np.ascontiguousarray(height).tobytes(), digest_size=16).digest(),
-           hashlib.blake2b(np.packbits(blocked).tobytes(), digest_size=16).digest(), height.shape,
-           float(cell), tuple(offsets), float(max_grade), None if walk_grade is None else float(walk_grade))
-    hit = _GRAPH_CACHE.get(key)
-    if hit is not None:
-        return hit
-    graph = _grid_graph(height, cell, blocked, offsets, max_grade, walk_grade)
-    if len(_GRAPH_CACHE) >= _GRAPH_CACHE_SIZE:
-        _GRAPH_CACHE.pop(next(iter(_GRAPH_CACHE)))
-    _GRAPH_CACHE[key] = graph
-    return graph
-
-
-def clear_cache() -> None:
-    """Forget the kept graphs (a network is built; their memory is better given back)."""
-    _GRAPH_CACHE.clear()
-
-
-def _grid_graph(height, cell, blocked, offsets, max_grade, walk_grade=None) -> _Graph:
-    """Every open move of no more than ``max_grade`` as a CSR graph.
-
-    A move from a cell exists where both ends are open, it stays on the grid, no cell it crosses
-    is blocked and its grade :math:`|h_v - h_u| / L` is at most ``max_grade``. The moves of a cell
-    are listed in the order of their node step ``d_row × cols + d_col``, so each CSR row has
-    increasing columns (the order ``dijkstra`` meets ties in). Two passes: the first marks the
-    moves offset by offset (a (K, rows, cols) bool array) and counts them per cell; the second
-    writes the moves of a block of cells, offset by offset, into their rows' next free slots.
-    Besides the graph's own arrays (12 bytes an edge) the temporaries are the marks (K bytes a
-    cell), one grid of grades and a few arrays of a block's length (``_BLOCK_CELLS``), never one
-    value per edge; the weights are the products of the same float64 operations as on the
-    whole grid at once.
-    """
     rows, cols = height.shape
     n = rows * cols
-    if n * len(offsets) >= 2 ** 31:         # dijkstra takes int32 indices
-        raise ValueError(f"a {rows} × {cols} grid has too many edges for int32 graph indices")
-    offsets = sorted(offsets, key=lambda o: o[0] * cols + o[1])
-    length = [math.hypot(dr, dc) * cell for dr, dc in offsets]
-    p = _PAD
-    hp = np.pad(height, p)
-    bp = np.pad(blocked, p, constant_values=True)       # off the grid = blocked
-
-    def shifted(a, dr, dc):
-        return a[p + dr:p + dr + rows, p + dc:p + dc + cols]
-
-    move = np.empty((len(offsets), rows, cols), bool)
-    rise = np.empty((rows, cols))
-    for k, (dr, dc) in enumerate(offsets):               # 8 or 16 offsets, not cells
-        ok = move[k]
-        np.logical_or(blocked, shifted(bp, dr, dc), out=ok)
-        for br, bc in _beside(dr, dc):
-            ok |= shifted(bp, br, bc)
-        np.subtract(shifted(hp, dr, dc), height, out=rise)
-        np.abs(rise, out=rise)
-        rise /= length[k]                                # the grade
-        ok |= rise > max_grade
-        np.logical_not(ok, out=ok)
-    del hp, bp, rise
-    indptr = np.zeros(n + 1, dtype=np.int32)
-    np.cumsum(move.sum(axis=0, dtype=np.int32).ravel(), out=indptr[1:])
-    indices = np.empty(indptr[-1], dtype=np.int32)
-    weight = np.empty(indptr[-1], dtype=np.float64)
-    free = indptr[:-1].copy()                            # each row's next free slot
-    flat_h = height.ravel()
-    for start in range(0, n, _BLOCK_CELLS):              # blocks of cells bound the temporaries
-        for k, (dr, dc) in enumerate(offsets):           # within a cell, the moves in offset order
-            u = np.flatnonzero(move[k].ravel()[start:start + _BLOCK_CELLS])
-            u += start
-            v = u + (dr * cols + dc)
-            at = free[u]
-            free[u] = at + 1
-            indices[at] = v
-            if walk_grade is None:
-                weight[at] = length[k]
-            else:
-                grade = np.abs(flat_h[v] - flat_h[u]) / length[k]
-                weight[at] = length[k] * grade_cost(grade, walk_grade, max_grade)
-    return _Graph(indptr=indptr, indices=indices, weight=weight)
-
-
-@contextlib.contextmanager
-def _preferring(graph: _Graph, preferred, factor: float):
-    """The graph with each edge's weight times :math:`\\tfrac12(f_u + f_v)`, :math:`f` = ``factor``
-    on ``preferred`` nodes (flat bool) and 1 elsewhere, for the duration of the ``with`` block.
-
-    The weights are changed in place, on the edges touching a preferred node only (on the others
-    the factor is exactly 1), and put back on leaving the block: a kept graph stays as it was
-    built, and a route needs no second array of weights (8 bytes an edge). Not for two threads
-    routing on one kept graph at once (nothing in fractscape does)."""
-    weight = graph.weight
-    if not preferred.any():
-        yield graph
-        return
-    touched = np.repeat(preferred, np.diff(graph.indptr))    # edges out of a preferred node
-    touched |= preferred[graph.indices]                      # and into one
-    e = np.flatnonzero(touched)
-    del touched
-    u = np.searchsorted(graph.indptr, e, side="right") - 1
-    f = np.where(preferred, float(factor), 1.0)
-    base = weight[e]
-    try:
-        weight[e] = base * (0.5 * (f[u] + f[graph.indices[e]]))
-        del u, f
-        yield graph
-    finally:
-        weight[e] = base
+    if n >= 2 ** 31:                               # predecessors are int32, as scipy's
+        raise ValueError(f"a {rows} × {cols} grid has too many cells for int32 node indices")
+    moves = np.array(offsets, dtype=np.int64)
+    beside = np.zeros((len(offsets), 2, 2), dtype=np.int64)
+    for k, (dr, dc) in enumerate(offsets):
+        for m, b in enumerate(_beside(dr, dc)):
+            beside[k, m] = b
+    lengths = np.array([math.hypot(dr, dc) * cell for dr, dc in offsets])
+    if walk_grade is None:
+        walk, ramp_a, ramp_b = -1.0, 0.0, 0.0
+    else:
+        walk, ramp = float(walk_grade), float(max_grade)
+        ramp_a = 2.0 * (ramp - walk) / walk if ramp > walk else 0.0     # grade_cost's a and b
+        ramp_b = max(RAMP_COST - 2.0 - ramp_a, 0.0)
+    preferred = np.zeros((rows, cols), bool) if preferred is None else preferred
+    stop = np.zeros((rows, cols), bool) if stop is None else stop
+    dist = np.empty(n)
+    pred = np.empty(n, np.int32)
+    origin = np.empty(n, np.int32)
+    end, _ = grid_dijkstra(height, blocked, moves, beside, lengths, float(max_grade), walk, ramp_a, ramp_b,
+                           np.ascontiguousarray(preferred, dtype=bool), float(factor),
+                           np.asarray(sources, dtype=np.int64), float(limit),
+                           np.ascontiguousarray(stop, dtype=bool), dist, pred, origin)
+    return dist, pred, origin, int(end)
 
 
 def _crossed_cells(rc, shape):

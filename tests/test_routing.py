@@ -359,45 +359,94 @@ def _naive_graph(height, cell, blocked, offsets, max_grade, walk_grade):
     return edges
 
 
-@pytest.mark.parametrize("block_cells", [7, 1 << 15])
+def _scipy_search(height, cell, blocked, offsets, max_grade, walk_grade, sources, preferred, factor, limit):
+    """scipy's multi-source Dijkstra on the graph listed by :func:`_naive_graph`, the weights times
+    ½(f_u + f_v): the reference the implicit search must agree with."""
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import dijkstra
+
+    f = np.where(preferred.ravel(), factor, 1.0)
+    u, v, w = (np.array(x) for x in zip(*_naive_graph(height, cell, blocked, offsets, max_grade, walk_grade)))
+    graph = csr_matrix((w * 0.5 * (f[u] + f[v]), (u, v)), shape=(height.size, height.size))
+    return dijkstra(graph, indices=sources, min_only=True, limit=limit)
+
+
 @pytest.mark.parametrize("offsets, max_grade, walk_grade", [
-    (KING, 0.1, None), (KING + KNIGHT, RAMP_GRADE, WALK_GRADE)])
-def test_grid_graph_lists_every_open_move_in_csr_order(monkeypatch, block_cells, offsets,
-                                                       max_grade, walk_grade):
+    (KING, 0.1, None), (KING + KNIGHT, RAMP_GRADE, WALK_GRADE), (KING + KNIGHT, WALK_GRADE, WALK_GRADE)])
+@pytest.mark.parametrize("limit", [np.inf, 4.0])
+def test_implicit_search_agrees_with_scipy_dijkstra_on_the_listed_graph(offsets, max_grade, walk_grade, limit):
+    """The edges are never stored: each settled cell's moves are computed on the spot. Distances
+    equal scipy's on the explicit graph, every predecessor is a least-cost one, and every cell
+    names the source its path starts from."""
     from fractscape import routing
 
-    monkeypatch.setattr(routing, "_BLOCK_CELLS", block_cells)   # blocks that split rows, or none
     rng = np.random.default_rng(5)
-    shape, cell = (9, 11), 0.5
-    h = rng.normal(0, 0.03, shape)
-    blocked = rng.random(shape) < 0.15
-    height, _, blocked = routing._check_grid(h, cell, blocked)
-    graph = routing._grid_graph(height, cell, blocked, offsets, max_grade, walk_grade)
-    want = _naive_graph(height, cell, blocked, offsets, max_grade, walk_grade)
-    assert graph.indptr.dtype == graph.indices.dtype == np.int32 and graph.weight.dtype == np.float64
-    assert len(graph.indptr) == height.size + 1 and graph.indptr[-1] == len(want) > 0
-    u = np.repeat(np.arange(height.size), np.diff(graph.indptr))
-    assert list(zip(u.tolist(), graph.indices.tolist(), graph.weight.tolist())) == want
+    shape, cell = (13, 17), 0.5
+    height, _, blocked = routing._check_grid(rng.normal(0, 0.03, shape), cell, rng.random(shape) < 0.15)
+    preferred = rng.random(shape) < 0.25
+    sources = np.flatnonzero(~blocked.ravel())[[0, 40, 40, 150]]       # a duplicate too
+    dist, pred, origin, _ = routing._search(height, cell, blocked, offsets, max_grade, walk_grade, sources,
+                                         preferred=preferred, factor=0.5, limit=limit)
+    want = _scipy_search(height, cell, blocked, offsets, max_grade, walk_grade, sources, preferred, 0.5, limit)
+    assert np.array_equal(np.isinf(dist), np.isinf(want)) and 0 < np.isfinite(dist).sum() < dist.size
+    assert np.allclose(dist[np.isfinite(dist)], want[np.isfinite(want)], rtol=1e-12, atol=0)
+    f = np.where(preferred.ravel(), 0.5, 1.0)
+    edges = {(a, b): w for a, b, w in _naive_graph(height, cell, blocked, offsets, max_grade, walk_grade)}
+    for v in np.flatnonzero(np.isfinite(dist)):
+        if v in sources:
+            assert dist[v] == 0 and pred[v] == -9999 and origin[v] == v
+            continue
+        u = int(pred[v])
+        assert dist[v] == pytest.approx(dist[u] + edges[u, v] * 0.5 * (f[u] + f[v]), rel=1e-12)
+        assert origin[v] == origin[u]
+    assert (pred[np.isinf(dist)] == -9999).all() and (origin[np.isinf(dist)] == -9999).all()
 
 
-def test_preferred_routing_leaves_the_kept_graph_as_built():
+def test_ties_go_to_the_smaller_node():
+    """Equal distances are settled in node order and a predecessor changes only on a strictly
+    smaller distance, so among equally cheap routes the one through smaller nodes wins."""
     from fractscape import routing
 
-    routing.clear_cache()
-    h = _hill(peak_m=2.0)
-    path = np.zeros(h.shape, bool)
-    path[5, 5:50] = True
-    targets = {"a": _mask(h.shape, (35, 50)), "b": _mask(h.shape, (38, 8))}
-    first = route_network(h, 1.0, [(2, 2)], targets, preferred=path)
-    (graph,) = routing._GRAPH_CACHE.values()
-    fresh = routing._grid_graph(*routing._check_grid(h, 1.0, None), routing._OFFSETS_16,
-                                RAMP_GRADE, WALK_GRADE)
-    assert graph.weight.tobytes() == fresh.weight.tobytes()
-    again = route_network(h, 1.0, [(2, 2)], targets, preferred=path)   # over the kept graph
-    routing.clear_cache()
-    assert [(r.cells.tobytes(), r.cost) for r in first.routes] == \
-        [(r.cells.tobytes(), r.cost) for r in again.routes]
-    assert not routing._GRAPH_CACHE
+    rook = [(-1, 0), (0, -1), (0, 1), (1, 0)]
+    height, _, blocked = routing._check_grid(np.zeros((4, 4)), 1.0, None)
+    dist, pred, _, _ = routing._search(height, 1.0, blocked, rook, 1.0, None, [0])
+    # (1, 1) costs 2 from (0, 1) [node 1] and from (1, 0) [node 4]: node 1 is settled first
+    assert dist[5] == 2 and pred[5] == 1
+    assert pred[15] == 11 and pred[11] == 7 and pred[7] == 3      # along the east edge, then south
+    again = routing._search(height, 1.0, blocked, rook, 1.0, None, [0])
+    assert np.array_equal(pred, again[1]) and np.array_equal(dist, again[0])
+
+
+@pytest.mark.parametrize("seed, relief", [(1, 0.0), (2, 0.0), (3, 0.02), (4, 0.05)])
+def test_a_search_stopped_at_the_first_target_cell_finds_the_cheapest_one(seed, relief):
+    """A route's search ends when it settles a target cell: that cell is the target's cheapest (the
+    first in row-major order among equal costs: flat ground makes many), and its path is the one the
+    whole search gives."""
+    from fractscape import routing
+
+    rng = np.random.default_rng(seed)
+    shape = (15, 18)
+    height, _, blocked = routing._check_grid(rng.normal(0, relief, shape), 1.0, rng.random(shape) < 0.1)
+    target = (rng.random(shape) < 0.04) & ~blocked
+    sources = np.flatnonzero(~blocked.ravel())[[3, 100]]
+    args = (height, 1.0, blocked, routing._OFFSETS_16, RAMP_GRADE, WALK_GRADE, sources)
+    dist, pred, _, _ = routing._search(*args)
+    _, pred_stopped, _, end = routing._search(*args, stop=target)
+    cand = np.where(target.ravel(), dist, np.inf)
+    assert np.isfinite(cand).any() and end == int(np.argmin(cand))
+
+    def chain(p, v):
+        out = [v]
+        while p[out[-1]] >= 0:
+            out.append(int(p[out[-1]]))
+        return out
+    assert chain(pred_stopped, end) == chain(pred, end)
+
+
+def test_a_blocked_start_keeps_distance_zero_but_leads_nowhere():
+    blocked = _mask((3, 3), (1, 1))
+    d = reach_distance(np.zeros((3, 3)), 1.0, _mask((3, 3), (1, 1)), blocked=blocked)
+    assert d[1, 1] == 0 and np.isinf(np.delete(d.ravel(), 4)).all()
 
 
 # --- rasterise_paths -------------------------------------------------------------------------

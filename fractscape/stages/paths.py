@@ -54,7 +54,7 @@ def build_network(height, grid, config, layout, water) -> Network:
     ``design.path_coverage_min`` of it lies within reach (at most ``design.spurs`` per zone): each
     spur is the least-cost route to the zone's nearest cell out of reach, so the network grows
     into the zone a reach at a time. Fixed paths and hard areas are preferred (half cost)."""
-    from ..routing import clear_cache, rasterise_paths, reach_distance, route_network
+    from ..routing import rasterise_paths, reach_distance, route_network
 
     design = config.design
     cell = grid.cell_size_m
@@ -106,7 +106,6 @@ def build_network(height, grid, config, layout, water) -> Network:
             centre |= spur.centreline
             path = paved(centre)
             reach = reach_of(path)
-    clear_cache()          # the edges were kept for this network's routes and reaches only
     return Network(routes=routes, unreachable=list(first.unreachable), path=path, fixed=fixed, reach=reach,
                    blocked=blocked, moved_entrances=moved)
 
