@@ -59,7 +59,8 @@ class Context:
     project: LoadedProject
     grid: SiteGrid
     threads: int = 1
-    grids: dict[str, np.ndarray] = field(default_factory=dict)     # float64, (rows, cols)
+    # (rows, cols[, k]): fields in float64; 0/1 masks and class indices in an unsigned int type
+    grids: dict[str, np.ndarray] = field(default_factory=dict)
     units: dict[str, str] = field(default_factory=dict)            # grid name -> unit
     metrics: dict[str, dict] = field(default_factory=dict)
     timings_s: dict[str, float] = field(default_factory=dict)

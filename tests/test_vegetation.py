@@ -314,3 +314,20 @@ def test_crowns_outside_the_species_projection_warn():
     assert any(w.startswith("vegetation species 'ginkgo': ") and "outside its canopy_m2 [1, 2]" in w
                for w in ctx.warnings)
     assert not any("outside its canopy_m2" in w for w in stage_on(5.0).warnings)
+
+
+def test_candidate_deviates_of_a_block_of_rows_are_the_whole_lattice_s():
+    """The placement draws the lattice's deviates a block of rows at a time (its memory is one
+    block's): each is a hash of (seed, k, row, col), so the blocks join into the whole lattice's."""
+    from fractscape.kernels.placement import N_DEVIATES, candidate_deviates
+
+    rows, cols, seed = 11, 7, 1234
+    whole = np.empty((rows * cols, N_DEVIATES))
+    candidate_deviates(0, rows, cols, seed, whole)
+    blocks = []
+    for row0 in range(0, rows, 3):
+        part = np.empty((min(3, rows - row0) * cols, N_DEVIATES))
+        candidate_deviates(row0, min(3, rows - row0), cols, seed, part)
+        blocks.append(part)
+    assert np.array_equal(np.concatenate(blocks), whole)
+    assert len(np.unique(whole)) == whole.size and ((whole >= 0) & (whole < 1)).all()

@@ -23,11 +23,14 @@ N_DEVIATES = 8       # x jitter, y jitter, keep, category, species, variant, pri
 
 
 @kernel(parallel=True)
-def candidate_deviates(lattice_rows, lattice_cols, seed, out):
-    """``out[i * lattice_cols + j, k]`` = uniform deviate k of lattice cell (i, j)."""
-    for i in prange(lattice_rows):
+def candidate_deviates(row0, lattice_rows, lattice_cols, seed, out):
+    """``out[(i - row0) * lattice_cols + j, k]`` = uniform deviate k of lattice cell (i, j), for the
+    ``lattice_rows`` rows from ``row0``: a hash of (seed, k, i, j), so any block of rows draws the
+    deviates the whole lattice would."""
+    for di in prange(lattice_rows):
+        i = row0 + di
         for j in range(lattice_cols):
-            n = i * lattice_cols + j
+            n = di * lattice_cols + j
             for k in range(N_DEVIATES):
                 out[n, k] = uniform01(hash4(seed, 0x504C_0000 + k, i, j))
 

@@ -87,7 +87,7 @@ class MaterialsStage:
             weights = add_shore_sand(weights, ctx.grids["water_mask"], ctx.grid.cell_size_m)
         classes = np.argmax(weights, axis=-1)
         ctx.grids["splat"] = weights
-        ctx.grids["material"] = classes.astype(np.float64)
+        ctx.grids["material"] = classes.astype(np.uint8)
         ctx.grids["normals"] = surface_normals(ctx.grids["height"], ctx.grid.cell_size_m)
         counts = np.bincount(classes.ravel(), minlength=len(MATERIALS))
         ctx.metrics["materials"] = {

@@ -120,14 +120,16 @@ class PathsStage:
         return bool(config.entrances)
 
     def run(self, ctx) -> None:
+        from .zones import excluded
+
         config = ctx.config
         design = config.design
         grid = ctx.grid
         cell = grid.cell_size_m
         water = ctx.grids.get("water_mask", np.zeros(grid.shape)) > 0.5
         net = build_network(ctx.grids["height"], grid, config, ctx.objects.get("layout"), water)
-        ctx.grids["path"] = net.path.astype(np.float64)
-        ctx.grids["exclusion"] = np.maximum(ctx.grids.get("exclusion", np.zeros(grid.shape)), ctx.grids["path"])
+        ctx.grids["path"] = net.path.view(np.uint8)          # 0/1, sharing the mask's bytes
+        ctx.grids["exclusion"] = excluded(ctx, net.path)
         ctx.objects["paths"] = {"network": net, "mask": net.path, "reach_m": net.reach, "blocked": net.blocked}
         names = [e.name or f"entrance_{i + 1}" for i, e in enumerate(config.entrances)]
         for i in net.moved_entrances:

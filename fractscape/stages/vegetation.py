@@ -197,14 +197,16 @@ def find_candidates(ctx, regions: PlantingRegions, plant_species: list, excluded
     grid, config = ctx.grid, ctx.config.vegetation
     lat_cols = max(1, int(math.ceil(grid.width_m / pitch)))
     lat_rows = max(1, int(math.ceil(grid.depth_m / pitch)))
-    u = np.empty((lat_rows * lat_cols, N_DEVIATES))
-    candidate_deviates(lat_rows, lat_cols, derive_seed(ctx.config.seed, 0x0E6E), u)
     density = ctx.grids.get("plant_density")
     block_rows = max(1, CANDIDATE_BLOCK // lat_cols)
+    u = np.empty((block_rows * lat_cols, N_DEVIATES))        # one block's deviates at a time
+    seed = derive_seed(ctx.config.seed, 0x0E6E)
     parts = {name: [] for name in _BLOCK_ARRAYS}
     on_site = kept = no_species = 0
     for row0 in range(0, lat_rows, block_rows):
-        block = _block_candidates(u[row0 * lat_cols:min(lat_rows, row0 + block_rows) * lat_cols], row0, lat_cols,
+        rows = min(lat_rows, row0 + block_rows) - row0
+        candidate_deviates(row0, rows, lat_cols, seed, u)
+        block = _block_candidates(u[:rows * lat_cols], row0, lat_cols,
                                   pitch, grid, ctx.grids, excluded, density, regions, plant_species, config)
         on_site += block["on_site"]
         kept += block["kept"]

@@ -23,6 +23,7 @@ violation are reported, never silently dropped.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -58,8 +59,9 @@ class SiteLayout:
 
     zones: list                 # ResolvedZone
     inside: list                # bool grid per zone (cell centre inside its polygon)
-    weight: list                # float grid per zone: 1 inside, fading over the blend band, 0 in other zones
-    zone_id: np.ndarray         # int grid: 0 outside every zone, i + 1 in zone i
+    weight: list | None         # float grid per zone: 1 inside, fading over the blend band, 0 in other zones;
+                                # None once the zones stage (its last user) has shaped the terrain
+    zone_id: np.ndarray         # unsigned int grid, the narrowest for the zone count: 0 outside every zone, i + 1 in zone i
     buildings: np.ndarray       # bool: building footprints
     hard: np.ndarray            # bool: hard areas (paving)
     no_water: np.ndarray        # bool: where water may not be placed (zones that do not allow it, buildings)
@@ -68,13 +70,19 @@ class SiteLayout:
         return self.inside[[z.name for z in self.zones].index(name)]
 
 
+def excluded(ctx, mask: np.ndarray) -> np.ndarray:
+    """The ``exclusion`` grid (1 where nothing may be planted) with ``mask`` added, as uint8."""
+    kept = ctx.grids.get("exclusion")
+    return mask.astype(np.uint8) if kept is None else np.maximum(kept, mask.astype(np.uint8))
+
+
 def site_layout(config, grid) -> SiteLayout:
     """Rasterise zones and buildings (cell centres inside, even-odd rule)."""
     from ..geometry import polygon_mask
 
     zones = [resolve_zone(z, i) for i, z in enumerate(config.zones)]
     inside = [polygon_mask(grid, z.polygon) > 0.5 for z in zones]
-    zone_id = np.zeros(grid.shape, dtype=np.int64)
+    zone_id = np.zeros(grid.shape, dtype=np.min_scalar_type(len(zones)))
     for i, m in enumerate(inside):
         zone_id[m & (zone_id == 0)] = i + 1
     buildings = np.zeros(grid.shape, dtype=bool)
@@ -251,10 +259,10 @@ class ZonesStage:
 
         ctx.grids["height"] = height
         ctx.grids["slope"] = slope
-        ctx.grids["zone"] = layout.zone_id.astype(np.float64)
-        hard = (layout.buildings | layout.hard).astype(np.float64)
-        ctx.grids["exclusion"] = np.maximum(ctx.grids.get("exclusion", np.zeros(grid.shape)), hard)
-        ctx.objects["layout"] = layout
+        ctx.grids["zone"] = layout.zone_id          # class grids stay in their integer type (EXR: float32)
+        ctx.grids["exclusion"] = excluded(ctx, layout.buildings | layout.hard)
+        # the blend weights (8 bytes a cell per zone) were for shaping only: not kept for the writers
+        ctx.objects["layout"] = dataclasses.replace(layout, weight=None)
         ctx.metrics["terrain"]["slope_deg"] = slope_statistics(slope)
         ctx.metrics["terrain"]["height_m"] = height_statistics(height)
         shaping = []
