@@ -23,7 +23,7 @@ from .errors import ResourceError
 FIXED_BYTES = 40 * 2 ** 20
 GRID_BYTES_PER_CELL = 240
 PREVIEW_BYTES_PER_CELL = 160
-MESH_BYTES_PER_CELL = 320
+MESH_BYTES_PER_CELL = 64       # the streamed terrain.glb: its row blocks, the albedo texture and its PNG
 LATTICE_BYTES_PER_POINT = 16
 CANDIDATE_BYTES = 200          # deviates (8 doubles), position, slope, dimension, species, class, radius…
 COVER_BYTES_PER_SUBCELL = 1
@@ -79,9 +79,11 @@ def vegetation_bytes(config) -> int:
 
 
 def water_bytes(config) -> int:
-    """The shoreline lattice of the largest body (about 5 float grids of (2^L + 1)², L from the
-    body's square, widened by its widest band, over ``shoreline_detail``) and the ripple field and
-    water grids."""
+    """The shoreline lattice of the largest body (one float64 grid of (2^L + 1)², L from the body's
+    square, widened by its widest band, over ``shoreline_detail``: the field s; F is built in place
+    in it block by block) and the ripple field and water grids. Community C's water stage measured
+    +37 MiB at 0.5 m (``python bench/memory_stages.py configs/community_c.yaml``) against 40 MiB
+    from this formula; it counted five lattice grids (168 MiB) before the in-place shoreline."""
     from .shoreline import (BAND_SIGMA_SHARE, DEFAULT_ROUGHNESS_SHARE, MAX_LEVELS, MIN_LEVELS, ROUGHNESS_STEPS,
                             polygon_area, shoreline_detail)
 
@@ -99,7 +101,7 @@ def water_bytes(config) -> int:
         side = size + 2 * band * (2 + 3 * BAND_SIGMA_SHARE)          # the band lies outside, 2w wide
         detail = shoreline_detail(body.dimension, site.cell_size_m)
         levels = min(MAX_LEVELS, max(MIN_LEVELS, math.ceil(math.log2(side / detail))))
-        largest = max(largest, ((1 << levels) + 1) ** 2 * 8 * 5)     # s, F, w(x) and the contour's meshes
+        largest = max(largest, ((1 << levels) + 1) ** 2 * 8)         # s (F in place in it)
     ripple_side = (1 << max(1, math.ceil(math.log2(max(site.rows, site.columns))))) + 1
     return largest + ripple_side ** 2 * 8 * 2 + site.rows * site.columns * 8 * 6
 
