@@ -298,15 +298,17 @@ def _write_vegetation_glb(ctx: Context, path: Path) -> dict:
 
 
 def _ripple_frame(ctx: Context, index: int) -> np.ndarray:
-    """Frame ``index`` of eq. (11) on the grid (t = index / fps); frame 0 is computed once per run,
-    since water.glb's displaced surface and ripple.0001.exr both use it."""
-    from .kernels.ripple import ripple_frame
+    """Frame ``index`` of eq. (11) on the grid (t = index / fps), 0 off the water; frame 0 is computed
+    once per run, since water.glb's displaced surface and ripple.0001.exr both use it."""
+    from .kernels.ripple import ripple_body_frame
 
     def make():
-        water = ctx.objects["water"]
-        frame = np.empty(ctx.grid.shape)
-        ripple_frame(water["b_h"], water["phase"], water["amplitude"], water["frequency"],
-                     index / ctx.config.water.fps, frame)
+        frame = np.zeros(ctx.grid.shape)
+        for body in ctx.objects["water"]["bodies"]:
+            ripple = body["ripple"]                   # B_H and φ on the body's bounding box
+            block = ripple["block"]
+            ripple_body_frame(ripple["b_h"], ripple["phase"], body["mask"][block], ripple["amplitude_m"],
+                              ripple["frequency_hz"], index / ctx.config.water.fps, frame[block])
         return frame
 
     return ctx.derived("ripple_frame_0", make) if index == 0 else make()

@@ -156,6 +156,43 @@ def _outer_contour(xs, ys, field_values, inside_point) -> np.ndarray | None:
     return None
 
 
+def _outer_loop(xs, ys, field_values, inside_point) -> np.ndarray | None:
+    """What ``_outer_contour`` gives for the lattice ``field_values`` (point (i, j) at (xs[j], ys[i])),
+    traced line by line (``kernels.contour``).
+
+    If the quads about ``inside_point`` have every corner below 0, no line passes them, so a loop
+    that encloses the point encloses the north-west corner (row, col) of the quad holding it, and
+    it meets the row east of there, the border being above, where it crosses an edge of the row (no
+    point of the row being exactly 0, the line meets the row nowhere else). Of the lines crossing
+    there the largest enclosing the point is the answer, as ``_outer_contour`` picks it among all.
+    Only those lines are traced, on the lattice itself; otherwise (or if none encloses the point)
+    the whole level set is contoured, as ``_outer_contour`` does, on ``_wet_window``.
+    """
+    from matplotlib.path import Path
+
+    from .kernels.contour import level_lines_through_row
+
+    spacing = xs[1] - xs[0]
+    col = min(max(int(math.floor((inside_point[0] - xs[0]) / spacing)), 0), xs.size - 2)
+    row = min(max(int(math.floor((ys[0] - inside_point[1]) / spacing)), 0), ys.size - 2)
+    about = field_values[max(row - 1, 0):row + 3, max(col - 1, 0):col + 3]
+    if np.all(about < 0.0) and not np.any(field_values[row, col:] == 0.0):
+        try:
+            lines = list(level_lines_through_row(field_values, xs, ys, row, col))
+        except ValueError:                           # a border not dry: cannot happen with _compose_field
+            lines = []
+        for k in sorted(range(len(lines)), key=lambda k: -abs(lines[k][1])):
+            line, area = lines[k]
+            ring = line[:-1]                          # a view: only this line's array lives on
+            if len(ring) >= 4 and Path(ring).contains_point(inside_point):
+                return ring if area > 0 else ring[::-1].copy()
+    window = _wet_window(field_values)
+    if window is None:
+        return None
+    rows, cols = window
+    return _outer_contour(xs[cols], ys[rows], field_values[rows, cols], inside_point)
+
+
 def _wet_window(field_values: np.ndarray) -> tuple[slice, slice] | None:
     """(rows, cols): the smallest window of the lattice holding every point with F ≤ 0 and one
     point more on each side, or None if there is none.
@@ -223,33 +260,76 @@ class _FieldFrame:
     edge_margin_m: float
 
 
-def _signed_distance(frame: _FieldFrame) -> np.ndarray:
-    """s on the lattice, float64: the distance to the outline, negative inside."""
-    from .kernels.polygon import polygon_inside_and_distance
+def _nearest_edges(frame: _FieldFrame) -> np.ndarray:
+    """s on the lattice, packed: the outline's nearest edge and the inside test per point
+    (``kernels.polygon.polygon_nearest_edges``, a byte a point for outlines of up to 128 vertices),
+    from which ``_signed_block`` recomputes s with the same bits on any block."""
+    from .kernels.polygon import polygon_nearest_edges
 
     n = frame.xs.size
-    inside, distance = polygon_inside_and_distance((n, n), frame.spacing, frame.outline_local)
-    return np.negative(distance, out=distance, where=inside)
+    return polygon_nearest_edges((n, n), frame.spacing, frame.outline_local)
 
 
-def _band_half_width(signed: np.ndarray, frame: _FieldFrame) -> np.ndarray:
-    """w(x) on the lattice, float64: the band narrows where the outline does, w(x) = min(w, 0.6 ·
-    the deepest interior point within ``reach_m`` of x), so it stays in proportion to an arm or a
-    neck."""
-    band = np.zeros_like(signed)
-    np.negative(signed, out=band, where=signed < 0.0)      # the depth inside the outline, 0 outside
-    _local_depth(band, frame.reach_m, frame.spacing)
-    band *= MAX_BAND_SHARE
-    np.minimum(band, frame.half_width_m, out=band)
-    return band
+def _signed_block(edges: np.ndarray, frame: _FieldFrame, rows: slice, cols: slice, out: np.ndarray) -> np.ndarray:
+    """s, the distance to the outline (negative inside), on the block (rows, cols) of the lattice."""
+    from .kernels.polygon import polygon_signed_distance
+
+    return polygon_signed_distance(edges[rows, cols], frame.spacing, frame.outline_local, rows_total=frame.xs.size,
+                                   origin=(rows.start or 0, cols.start or 0), out=out)
 
 
-def _compose_field(field_values: np.ndarray, signed: np.ndarray, frame: _FieldFrame) -> None:
-    """F = b(s − w(x)) + σ(x)·B_H over ``field_values`` (B_H of unit deviation, in place; s is
-    ``signed``), then F ≤ |x − pole| − the core's radius (a wet core, so some loop always encloses
-    the pole) and F ≥ −(the distance to the site's edge less ``edge_margin_m``, or to the lattice's
-    border less one spacing): dry there, so the shoreline stays on the site and is always a closed
-    loop. Composed a block of rows at a time, so its temporaries stay small.
+def _deepest_by_column(edges: np.ndarray, frame: _FieldFrame) -> tuple[int, np.ndarray] | None:
+    """(c0, M): the first pass of the deepest interior point within ``reach_m`` of x, the largest
+    depth max(−s, 0) over ±reach_m along each column, on the columns c0 … that hold the outline
+    (zero elsewhere); None if no point lies inside.
+
+    scipy's maximum filter, one axis at a time as its separable ``maximum_filter`` runs it;
+    ``_band_rows`` takes the second pass a block of rows at a time. Both passes are maxima, so any
+    split gives the whole lattice's bits.
+    """
+    from scipy.ndimage import maximum_filter1d
+
+    cols = np.flatnonzero(np.bitwise_or.reduce(edges & 1, axis=0))
+    if cols.size == 0:
+        return None
+    c0, c1 = int(cols[0]), int(cols[-1]) + 1
+    depth = np.empty((edges.shape[0], c1 - c0))
+    rows = max(1, FIELD_BLOCK_POINTS // depth.shape[1])
+    for r0 in range(0, depth.shape[0], rows):
+        s = _signed_block(edges, frame, slice(r0, r0 + rows), slice(c0, c1), depth[r0:r0 + rows])
+        np.negative(s, out=s)
+        np.copyto(s, 0.0, where=s <= 0.0)           # the depth inside the outline, +0 elsewhere
+    size = 2 * int(math.ceil(frame.reach_m / frame.spacing)) + 1
+    # each 1-D pass reads a line before writing it, so filtering onto itself is safe (no copy)
+    maximum_filter1d(depth, size, axis=0, output=depth, mode="constant", cval=0.0)
+    return c0, depth
+
+
+def _band_rows(deepest: tuple[int, np.ndarray] | None, rows: slice, frame: _FieldFrame, out: np.ndarray) -> np.ndarray:
+    """w(x) on a block of rows of the lattice, float64: w(x) = min(w, 0.6 · the deepest interior point
+    within ``reach_m`` of x), so the band narrows where the outline does and stays in proportion to
+    an arm or a neck. ``deepest`` is ``_deepest_by_column``'s."""
+    from scipy.ndimage import maximum_filter1d
+
+    out[:] = 0.0
+    if deepest is not None:
+        c0, columns = deepest
+        out[:, c0:c0 + columns.shape[1]] = columns[rows]
+        size = 2 * int(math.ceil(frame.reach_m / frame.spacing)) + 1
+        maximum_filter1d(out, size, axis=1, output=out, mode="constant", cval=0.0)
+    out *= MAX_BAND_SHARE
+    np.minimum(out, frame.half_width_m, out=out)
+    return out
+
+
+def _compose_field(field_values: np.ndarray, edges: np.ndarray, frame: _FieldFrame, deepest=None) -> None:
+    """F = b(s − w(x)) + σ(x)·B_H over ``field_values`` (B_H of unit deviation, in place; s from the
+    nearest-edge codes ``edges``), then F ≤ |x − pole| − the core's radius (a wet core, so some loop
+    always encloses the pole) and F ≥ −(the distance to the site's edge less ``edge_margin_m``, or to
+    the lattice's border less one spacing): dry there, so the shoreline stays on the site and is
+    always a closed loop. Composed a block of rows at a time, s and w(x) included, so no lattice but
+    B_H's, and the column pass of w(x) over the outline's columns (``deepest``, made here if not
+    given), is held.
 
     The band lies outside the outline, s in [0, 2w(x)]: at the critical level half of a band is
     dry, so a band about the outline dried arms and necks (docs/water.md); outside, the outline is
@@ -260,7 +340,8 @@ def _compose_field(field_values: np.ndarray, signed: np.ndarray, frame: _FieldFr
     monotone; and hypot, the costliest step, is taken only on rows where some F exceeds
     max(|Δx|, |Δy|) − the core's radius − one spacing, below which the core cannot bind.
     """
-    band = _band_half_width(signed, frame)
+    if deepest is None:
+        deepest = _deepest_by_column(edges, frame)
     (x0, y0), spacing, pole = frame.origin, frame.spacing, frame.pole
     n = frame.xs.size
     side_m = n * spacing
@@ -274,11 +355,13 @@ def _compose_field(field_values: np.ndarray, signed: np.ndarray, frame: _FieldFr
     dry_y = -np.minimum(np.minimum(gy, depth - gy) - frame.edge_margin_m,
                         np.minimum(gy - y0, y0 + side_m - gy) - spacing)
     rows = max(1, FIELD_BLOCK_POINTS // n)
-    t = np.empty((rows, n))
+    t, s_rows, w_rows = np.empty((rows, n)), np.empty((rows, n)), np.empty((rows, n))
     for r0 in range(0, n, rows):
         block = slice(r0, r0 + rows)
-        f, s, w = field_values[block], signed[block], band[block]
+        f = field_values[block]
         t_ = t[:f.shape[0]]
+        s = _signed_block(edges, frame, block, slice(0, n), s_rows[:f.shape[0]])
+        w = _band_rows(deepest, block, frame, w_rows[:f.shape[0]])
         f *= np.multiply(w, BAND_SIGMA_SHARE, out=t_)                 # σ(x) = w(x)/2
         f += band_profile(np.subtract(s, w, out=t_), w, out=t_)       # the ramp b(s − w)
         np.maximum(core_floor_x, core_floor_y[block], out=t_)
@@ -320,6 +403,7 @@ def fractal_shoreline(outline, *, dimension: float, roughness_m: float, seed: in
     import shapely
 
     from .kernels.diamond_square import midpoint_fbm
+    from .kernels.moments import standard_deviation
 
     outline = np.asarray(outline, dtype=np.float64)
     shape_outline = shapely.Polygon(outline)
@@ -339,26 +423,20 @@ def fractal_shoreline(outline, *, dimension: float, roughness_m: float, seed: in
                         xs=xs, ys=ys, half_width_m=half_width, reach_m=2.0 * half_width + 3.0 * sigma, pole=pole,
                         core_radius_m=CORE_SHARE * inradius, site_size_m=site_size_m, edge_margin_m=edge_margin_m)
 
-    # s is made once and kept for every H (the polygon kernel again would cost a sixth of each
-    # attempt); w(x) is cheap and made anew with each field, so s is the one lattice held beside
-    # the contour
-    signed = _signed_distance(frame)
+    # s is found once for every H, packed as each point's nearest edge and inside bit (a byte a
+    # point, where s itself takes 8; the polygon kernel again would cost a sixth of each attempt),
+    # and so is the first pass of w(x) over the outline's columns: each field then recomputes s,
+    # and w(x), a block of rows at a time
+    edges = _nearest_edges(frame)
+    deepest = _deepest_by_column(edges, frame)
 
     def attempt(hurst: float):
         b = midpoint_fbm(levels, hurst=hurst, seed=seed, stream=stream, form=form, additions=True)
         b -= b.mean()
-        b *= 1.0 / (b.std() or 1.0)
-        _compose_field(b, signed, frame)
-        window = _wet_window(b)
-        if window is None:
-            return None, float("nan"), float("nan")
-        rows, cols = window
-        f = b[rows, cols]
-        if f.shape != b.shape:
-            f = f.copy()                    # only the window lives on through the contour
+        b *= 1.0 / (standard_deviation(b) or 1.0)         # np.std's bits, without its copy of b
+        _compose_field(b, edges, frame, deepest)
+        ring = _outer_loop(xs, ys, b, pole)
         del b
-        ring = _outer_contour(xs[cols], ys[rows], f, pole)
-        del f
         if ring is None:
             return None, float("nan"), float("nan")
         if not shapely.Polygon(ring).is_valid:
@@ -454,28 +532,6 @@ def _closer(a: Shoreline, b: Shoreline, dimension: float) -> bool:
     if a_ok != b_ok:
         return a_ok
     return abs(a.dimension - dimension) < abs(b.dimension - dimension)
-
-
-def _local_depth(depth: np.ndarray, radius_m: float, spacing: float) -> np.ndarray:
-    """The largest of ``depth`` (≥ 0) in a square window of half-side ``radius_m`` about each
-    point, in place, zero beyond the lattice: how deep the outline is near there.
-
-    scipy's maximum filter, one axis at a time as its separable ``maximum_filter`` runs it (which
-    would copy an array filtered onto itself; each 1-D pass reads a line before writing it), and
-    only on the lines that hold a nonzero value: elsewhere the largest is 0.
-    """
-    from scipy.ndimage import maximum_filter1d
-
-    size = 2 * int(math.ceil(radius_m / spacing)) + 1
-    cols = np.flatnonzero(depth.any(axis=0))
-    if cols.size == 0:
-        return depth
-    columns = depth[:, cols[0]:cols[-1] + 1]
-    maximum_filter1d(columns, size, axis=0, output=columns, mode="constant", cval=0.0)
-    rows = np.flatnonzero(columns.any(axis=1))
-    lines = depth[rows[0]:rows[-1] + 1]
-    maximum_filter1d(lines, size, axis=1, output=lines, mode="constant", cval=0.0)
-    return depth
 
 
 def outline_cover(ring: np.ndarray, outline: np.ndarray) -> float:

@@ -105,7 +105,7 @@ def test_the_field_composed_by_blocks_of_rows_is_the_formula_on_the_whole_lattic
     b = (b - b.mean()) / b.std()
     monkeypatch.setattr(shoreline, "FIELD_BLOCK_POINTS", 7 * n)     # 19 blocks, the last of 3 rows
     composed = b.copy()
-    shoreline._compose_field(composed, shoreline._signed_distance(frame), frame)
+    shoreline._compose_field(composed, shoreline._nearest_edges(frame), frame)
 
     inside, distance = polygon_inside_and_distance((n, n), spacing, frame.outline_local)
     deepest = maximum_filter(np.where(inside, distance, 0.0), size=2 * math.ceil(3.5 * w / spacing) + 1,

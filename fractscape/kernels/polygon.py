@@ -7,7 +7,26 @@ import math
 import numpy as np
 from numba import prange
 
-from .._jit import kernel
+from .._jit import helper, kernel
+
+
+@helper()
+def _edge_distance2(px, py, ax, ay, bx, by):
+    """Squared distance from (px, py) to the segment (ax, ay)–(bx, by)."""
+    dx, dy = bx - ax, by - ay
+    length2 = dx * dx + dy * dy
+    t = 0.0 if length2 == 0.0 else min(1.0, max(0.0, ((px - ax) * dx + (py - ay) * dy) / length2))
+    ex, ey = ax + t * dx - px, ay + t * dy - py
+    return ex * ex + ey * ey
+
+
+@helper()
+def _crosses(px, py, ax, ay, bx, by):
+    """Whether the ray from (px, py) towards +x crosses the edge (ax, ay)–(bx, by) (even-odd rule)."""
+    if (ay > py) != (by > py):
+        x_cross = ax + (py - ay) * (bx - ax) / (by - ay)
+        return px < x_cross
+    return False
 
 
 @kernel(parallel=True)
@@ -24,17 +43,61 @@ def _polygon_kernel(xs, ys, depth, cell, inside, distance):
             for k in range(n):
                 ax, ay = xs[k], ys[k]
                 bx, by = xs[(k + 1) % n], ys[(k + 1) % n]
-                if (ay > py) != (by > py):
-                    x_cross = ax + (py - ay) * (bx - ax) / (by - ay)
-                    if px < x_cross:
-                        crossing = not crossing
-                dx, dy = bx - ax, by - ay
-                length2 = dx * dx + dy * dy
-                t = 0.0 if length2 == 0.0 else min(1.0, max(0.0, ((px - ax) * dx + (py - ay) * dy) / length2))
-                ex, ey = ax + t * dx - px, ay + t * dy - py
-                best = min(best, ex * ex + ey * ey)
+                if _crosses(px, py, ax, ay, bx, by):
+                    crossing = not crossing
+                best = min(best, _edge_distance2(px, py, ax, ay, bx, by))
             inside[r, c] = crossing
             distance[r, c] = math.sqrt(best)
+
+
+@kernel(parallel=True)
+def _nearest_edge_kernel(xs, ys, depth, cell, row0, col0, codes):
+    """codes[r, c] = 2·k + inside for the cell centre (row0 + r, col0 + c), k its nearest edge."""
+    rows, cols = codes.shape
+    n = xs.size
+    for r in prange(rows):
+        py = depth - (row0 + r + 0.5) * cell
+        for c in range(cols):
+            px = (col0 + c + 0.5) * cell
+            crossing = False
+            best = math.inf
+            nearest = 0
+            for k in range(n):
+                ax, ay = xs[k], ys[k]
+                bx, by = xs[(k + 1) % n], ys[(k + 1) % n]
+                if _crosses(px, py, ax, ay, bx, by):
+                    crossing = not crossing
+                d2 = _edge_distance2(px, py, ax, ay, bx, by)
+                if d2 < best:
+                    best = d2
+                    nearest = k
+            codes[r, c] = 2 * nearest + (1 if crossing else 0)
+
+
+@kernel()
+def _signed_distance_kernel(codes, xs, ys, depth, cell, row0, col0, out):
+    """out[r, c] = ±(the distance from cell centre (row0 + r, col0 + c) to its nearest edge), minus inside.
+
+    Serial: one evaluation a cell, called on blocks of a few rows at a time, where starting a
+    parallel region would cost more than the block (milliseconds on a busy machine)."""
+    rows, cols = out.shape
+    n = xs.size
+    for r in range(rows):
+        py = depth - (row0 + r + 0.5) * cell
+        for c in range(cols):
+            px = (col0 + c + 0.5) * cell
+            code = np.int64(codes[r, c])
+            k = code >> 1
+            j = (k + 1) % n
+            d = math.sqrt(_edge_distance2(px, py, xs[k], ys[k], xs[j], ys[j]))
+            out[r, c] = -d if code & 1 else d
+
+
+def _vertices(polygon) -> tuple[np.ndarray, np.ndarray]:
+    points = np.asarray(polygon, dtype=np.float64)
+    if points.ndim != 2 or points.shape[1] != 2 or points.shape[0] < 3:
+        raise ValueError("a polygon needs at least 3 (x, y) vertices")
+    return np.ascontiguousarray(points[:, 0]), np.ascontiguousarray(points[:, 1])
 
 
 def polygon_inside_and_distance(shape, cell_size_m: float, polygon) -> tuple[np.ndarray, np.ndarray]:
@@ -43,12 +106,62 @@ def polygon_inside_and_distance(shape, cell_size_m: float, polygon) -> tuple[np.
     ``shape`` is (rows, cols) of the site grid; cell centres as in docs/site-frame.md.
     Cost: rows × cols × vertices.
     """
-    points = np.asarray(polygon, dtype=np.float64)
-    if points.ndim != 2 or points.shape[1] != 2 or points.shape[0] < 3:
-        raise ValueError("a polygon needs at least 3 (x, y) vertices")
+    xs, ys = _vertices(polygon)
     rows, cols = shape
     inside = np.empty(shape, dtype=np.bool_)
     distance = np.empty(shape, dtype=np.float64)
-    _polygon_kernel(np.ascontiguousarray(points[:, 0]), np.ascontiguousarray(points[:, 1]),
-                    rows * cell_size_m, float(cell_size_m), inside, distance)
+    _polygon_kernel(xs, ys, rows * cell_size_m, float(cell_size_m), inside, distance)
     return inside, distance
+
+
+def edge_code_dtype(vertices: int) -> np.dtype:
+    """The smallest unsigned integer type that holds the codes 2·k + 1 of ``vertices`` edges."""
+    return np.dtype(np.uint8 if 2 * vertices <= 1 << 8 else np.uint16 if 2 * vertices <= 1 << 16 else np.uint32)
+
+
+def polygon_nearest_edges(shape, cell_size_m: float, polygon, *, tile=None) -> np.ndarray:
+    """The polygon's nearest edge and the inside test per cell centre, packed in one small integer.
+
+    Parameters
+    ----------
+    shape : (rows, cols) of the whole grid (cell centres as in docs/site-frame.md)
+    polygon : (n, 2) float64, site metres; edge k runs from vertex k to vertex k + 1 (mod n)
+    tile : (row0, col0, rows, cols), optional
+        Only this block; equal to the same block of the whole grid.
+
+    Returns
+    -------
+    ndarray of :func:`edge_code_dtype` (uint8 up to 128 vertices), the tile's shape:
+    2·k + inside, k the edge nearest the centre (the first of equals).
+
+    Notes
+    -----
+    The codes hold ``polygon_inside_and_distance`` in 1–4 bytes a cell instead of 9: the distance is
+    the nearest edge's, and :func:`polygon_signed_distance` recomputes it from that edge alone with
+    the same arithmetic, so it gets the same bits (tested) at 1/n of the cost.
+    """
+    from ._tile import resolve_tile
+
+    xs, ys = _vertices(polygon)
+    row0, col0, rows, cols = resolve_tile(shape, tile)
+    codes = np.empty((rows, cols), dtype=edge_code_dtype(xs.size))
+    _nearest_edge_kernel(xs, ys, int(shape[0]) * cell_size_m, float(cell_size_m), row0, col0, codes)
+    return codes
+
+
+def polygon_signed_distance(codes: np.ndarray, cell_size_m: float, polygon, *, rows_total: int,
+                            origin: tuple[int, int] = (0, 0), out: np.ndarray | None = None) -> np.ndarray:
+    """The signed distance to the polygon (negative inside), metres, from :func:`polygon_nearest_edges`.
+
+    ``codes`` is a block of a grid of ``rows_total`` rows whose first cell is ``origin`` (row0, col0);
+    the result, float64 of its shape (written to ``out`` if given), equals −distance inside and
+    distance outside of ``polygon_inside_and_distance`` there, bit for bit.
+    """
+    xs, ys = _vertices(polygon)
+    if out is None:
+        out = np.empty(codes.shape, dtype=np.float64)
+    elif out.shape != codes.shape or out.dtype != np.float64:
+        raise ValueError(f"out: expected float64 of shape {codes.shape}, got {out.dtype} {out.shape}")
+    _signed_distance_kernel(codes, xs, ys, int(rows_total) * cell_size_m, float(cell_size_m), int(origin[0]),
+                            int(origin[1]), out)
+    return out

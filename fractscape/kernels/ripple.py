@@ -6,7 +6,13 @@ import math
 
 from numba import prange
 
-from .._jit import kernel
+from .._jit import helper, kernel
+
+
+@helper()
+def _ripple_height(a, f, t, phase, b):
+    """A·sin(2π f t + φ)·B_H at one cell."""
+    return a * math.sin(2.0 * math.pi * f * t + phase) * b
 
 
 @kernel(parallel=True)
@@ -22,4 +28,21 @@ def ripple_frame(b_h, phase, amplitude, frequency, t, out):
             if a == 0.0:
                 out[r, c] = 0.0
             else:
-                out[r, c] = a * math.sin(2.0 * math.pi * frequency[r, c] * t + phase[r, c]) * b_h[r, c]
+                out[r, c] = _ripple_height(a, frequency[r, c], t, phase[r, c], b_h[r, c])
+
+
+@kernel(parallel=True)
+def ripple_body_frame(b_h, phase, water, amplitude, frequency, t, out):
+    """One water body's part of a frame at time ``t`` (s): A·sin(2π f t + φ)·B_H on the cells of
+    ``water`` (bool), the other cells of ``out`` left as they are; A (m) and f (Hz) are the body's.
+
+    ``b_h``, ``phase``, ``water`` and ``out`` are the same block of the grid (the body's bounding
+    box: ``out`` may be a view of the whole frame), so a frame costs the bodies' boxes, not a grid
+    of A, f, φ and B_H each; every cell gets the bits of :func:`ripple_frame` with A and f filled in.
+    """
+    rows, cols = out.shape
+    for r in prange(rows):
+        for c in range(cols):
+            if water[r, c]:
+                out[r, c] = 0.0 if amplitude == 0.0 else _ripple_height(amplitude, frequency, t, phase[r, c],
+                                                                        b_h[r, c])

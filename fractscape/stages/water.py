@@ -11,9 +11,14 @@ the median ground on the shoreline minus the low end of ``bank_m``), then the te
   the correction fades out over ``BANK_BLEND_M``, so the bank (the ground one cell outside
   the shoreline minus the level) meets the paper's 0.3–0.8 m.
 
-The stage adds the grids ``water_mask`` (1 on water), ``water_depth`` (m), recomputes
+The stage adds the grids ``water_mask`` (uint8, 1 on water), ``water_depth`` (m), recomputes
 ``slope`` on the carved terrain, marks water and its one-cell rim as ``exclusion`` for the
-vegetation stage, and leaves B_H, φ, A and f for the ripple frames (``ctx.objects``).
+vegetation stage, and leaves B_H, φ, A and f for the ripple frames (``ctx.objects``): B_H and φ
+on each body's bounding box, A and f as its numbers.
+
+Every grid a body needs is its block of the site grid (its bounding box, grown by how far carving
+reaches), and the shoreline's lattice holds only its fBm field beside small arrays (docs/water.md,
+Memory): the stage's memory grows with the bodies, not with the site.
 """
 
 from __future__ import annotations
@@ -45,7 +50,11 @@ def water_level(height: np.ndarray, shore_ring: np.ndarray, bank_m: tuple) -> fl
 def carve(height: np.ndarray, water: np.ndarray, cell_size_m: float, *, level_m: float, bank_m: tuple,
           depth_m: float, shelf_m: float, protected: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(new height, water depth): the bed inside ``water``, banks clipped into ``bank_m`` outside;
-    cells of ``protected`` (other bodies' water) are left as they are."""
+    cells of ``protected`` (other bodies' water) are left as they are.
+
+    The arrays may be any block of the grid that holds :func:`carve_window` of ``water``: beyond
+    it no ground moves, and the block's distances are the grid's (every water cell and a dry rim
+    lie in it), so the stage carves only that block."""
     from scipy.ndimage import distance_transform_edt
 
     if not water.any():
@@ -66,6 +75,25 @@ def carve(height: np.ndarray, water: np.ndarray, cell_size_m: float, *, level_m:
     return out, depth
 
 
+def bounding_box(mask: np.ndarray, margin: int = 0) -> tuple[slice, slice] | None:
+    """(rows, cols): the smallest block holding every True cell of ``mask``, grown by ``margin``
+    cells on each side within the grid; None for an empty mask."""
+    rows = np.flatnonzero(mask.any(axis=1))
+    if rows.size == 0:
+        return None
+    cols = np.flatnonzero(mask.any(axis=0))
+    n_rows, n_cols = mask.shape
+    return (slice(max(int(rows[0]) - margin, 0), min(int(rows[-1]) + 1 + margin, n_rows)),
+            slice(max(int(cols[0]) - margin, 0), min(int(cols[-1]) + 1 + margin, n_cols)))
+
+
+def carve_window(water: np.ndarray, cell_size_m: float) -> tuple[slice, slice] | None:
+    """The block of the grid that :func:`carve` can change: the water's bounding box and the cells
+    within the bank's blend of it (more than BANK_BLEND_M + one cell from every water cell the
+    fade is 0), with a cell to spare."""
+    return bounding_box(water, int(math.ceil((cell_size_m + BANK_BLEND_M) / cell_size_m)) + 1)
+
+
 def shore_ring(water: np.ndarray) -> np.ndarray:
     """Dry cells with a water cell among their 4 neighbours: where the bank is measured."""
     from scipy.ndimage import binary_dilation
@@ -77,12 +105,22 @@ def cells_inside(polygon: np.ndarray, grid) -> np.ndarray:
     """Cells of the site grid whose centres lie inside ``polygon`` (site metres)."""
     import shapely
 
-    r, c = np.mgrid[0:grid.rows, 0:grid.columns]
-    x = (c + 0.5) * grid.cell_size_m
-    y = grid.depth_m - (r + 0.5) * grid.cell_size_m
+    inside = np.zeros(grid.shape, dtype=bool)
+    lo, hi = np.min(polygon, axis=0), np.max(polygon, axis=0)
+    cell = grid.cell_size_m
+    # only the centres within the polygon's bounding box (and a cell more) can lie inside
+    c0, c1 = max(int(math.floor(lo[0] / cell)) - 1, 0), min(int(math.ceil(hi[0] / cell)) + 1, grid.columns)
+    r0 = max(int(math.floor((grid.depth_m - hi[1]) / cell)) - 1, 0)
+    r1 = min(int(math.ceil((grid.depth_m - lo[1]) / cell)) + 1, grid.rows)
+    if r0 >= r1 or c0 >= c1:
+        return inside
+    r, c = np.mgrid[r0:r1, c0:c1]
+    x = (c + 0.5) * cell
+    y = grid.depth_m - (r + 0.5) * cell
     shape = shapely.Polygon(polygon)
     shapely.prepare(shape)                     # GEOS's prepared geometry: fast for many points
-    return shapely.contains_xy(shape, x, y)
+    inside[r0:r1, c0:c1] = shapely.contains_xy(shape, x, y)
+    return inside
 
 
 def ripple_warnings(name: str, kind: str, amplitude: float, frequency: float) -> list[str]:
@@ -108,13 +146,17 @@ def zone_template_frequency(layout, water: np.ndarray, reach_m: float, cell_size
     candidates = [(i, z) for i, z in enumerate(layout.zones) if z.ripple_frequency_hz is not None]
     if not candidates:
         return None
-    distance = distance_transform_edt(~water) * cell_size_m
+    # only zones within reach_m count, and their cells within reach_m lie in this block, where the
+    # distance to the water is the grid's; a zone with no cell in it is beyond reach
+    rows, cols = bounding_box(water, int(math.ceil(reach_m / cell_size_m)) + 1)
+    distance = distance_transform_edt(~water[rows, cols]) * cell_size_m
     best = None
     for i, z in candidates:
         inside = layout.inside[i]
         if not inside.any():
             continue
-        key = (-int((inside & water).sum()), float(distance[inside].min()), i)
+        near = inside[rows, cols]
+        key = (-int((near & water[rows, cols]).sum()), float(distance[near].min(initial=math.inf)), i)
         if key[1] <= reach_m and (best is None or key < best[0]):
             best = (key, z)
     if best is None:
@@ -146,12 +188,12 @@ class WaterStage:
         config = ctx.config.water
         grid = ctx.grid
         cell = grid.cell_size_m
-        height = ctx.grids["height"].copy()
+        # the terrain's height, copied when the first body carves it (a shoreline's fit needs none);
+        # every per-body grid below is its block of the grid (its bounding box, or carve_window)
+        height, carved = ctx.grids["height"], False
         shape = grid.shape
         mask_all = np.zeros(shape, dtype=bool)
-        depth_all = np.zeros(shape)
-        amplitude = np.zeros(shape)
-        frequency = np.zeros(shape)
+        depths = []                              # (block, water depth there) per body
         bodies, records = [], []
         for index, body in enumerate(config.bodies):
             name = body.name or f"water_{index + 1}"
@@ -176,19 +218,27 @@ class WaterStage:
                     outline = centre + (outline - centre) * math.sqrt(body.area_m2 / shore.area_m2)
                     shore = fit(outline)
                 water = cells_inside(shore.polygon, grid)
-                if (water & mask_all).any():
+                block = carve_window(water, cell)
+                if block is None:
+                    raise ValueError("the shoreline encloses no cell centre of the grid")
+                wet, others = water[block], mask_all[block]
+                if (wet & others).any():
                     raise ValueError("its shoreline overlaps an earlier water body's; move it or merge the two")
-                ring = shore_ring(water) & ~mask_all
-                level = body.level_m if body.level_m is not None else water_level(height, ring, body.bank_m)
-                old = height
-                height, depth = carve(height, water, cell, level_m=level, bank_m=body.bank_m,
-                                      depth_m=body.depth_m, shelf_m=body.shelf_m, protected=mask_all)
+                ground = height[block]
+                ring = shore_ring(wet) & ~others               # the block holds the water's 4-neighbours
+                level = body.level_m if body.level_m is not None else water_level(ground, ring, body.bank_m)
+                carved_ground, depth = carve(ground, wet, cell, level_m=level, bank_m=body.bank_m,
+                                             depth_m=body.depth_m, shelf_m=body.shelf_m, protected=others)
             except ValueError as exc:
                 from ..errors import ConfigError, Problem
 
                 raise ConfigError([Problem(f"water.bodies[{index}]", f"{name}: {exc}", file=ctx.project.file)]) \
                     from None
-            moved = float(np.abs(height - old)[~water].max(initial=0.0))
+            if not carved:
+                height, carved = height.copy(), True
+            moved = float(np.abs(carved_ground - ground)[~wet].max(initial=0.0))
+            height[block] = carved_ground
+            depths.append((block, depth))
             if moved > LEVEE_WARN_M or depth.max() > body.depth_m + LEVEE_WARN_M:
                 ctx.warnings.append(
                     f"water body {name!r}: the level {level:.2f} m lies far from the ground: banks were built or cut "
@@ -204,7 +254,7 @@ class WaterStage:
                     + ("about 1.7 is the most a shoreline reaches on this lattice; a larger roughness_m widens "
                        "the band it may fill)" if shore.dimension < body.dimension else
                        "the outline is too small or too close to the site's edge for so smooth a shoreline)"))
-            bank = height[ring] - level
+            bank = height[block][ring] - level
             ok = (bank >= body.bank_m[0] - 1e-9) & (bank <= body.bank_m[1] + 1e-9)
             a = body.amplitude_m if body.amplitude_m is not None else float(np.mean(RIPPLE_RANGES[body.kind]["amplitude_m"]))
             f = body.frequency_hz if body.frequency_hz is not None else float(np.mean(RIPPLE_RANGES[body.kind]["frequency_hz"]))
@@ -214,14 +264,12 @@ class WaterStage:
             if zone is not None and body.kind == "dynamic":
                 f, frequency_source = zone[1], f"zone {zone[0]!r} ({zone[2]})"
             ctx.warnings.extend(ripple_warnings(name, body.kind, a, f))
-            amplitude[water] = a
-            frequency[water] = f
             mask_all |= water
-            depth_all += depth
-            bodies.append({"name": name, "polygon": shore.polygon, "level_m": level, "config": body, "mask": water})
+            bodies.append({"name": name, "polygon": shore.polygon, "level_m": level, "config": body, "mask": water,
+                           "ripple": {"block": bounding_box(water), "amplitude_m": a, "frequency_hz": f}})
             records.append({
                 "name": name, "kind": body.kind, "placement": "outline" if body.outline is not None else "basin",
-                "level_m": level, "area_m2": float(water.sum() * cell * cell),
+                "level_m": level, "area_m2": float(wet.sum() * cell * cell),
                 "shoreline_area_m2": shore.area_m2, "perimeter_m": shore.perimeter_m,
                 "target_area_m2": body.area_m2,
                 "shoreline": {"target_dimension": body.dimension, "dimension": shore.dimension, "r2": shore.r2,
@@ -237,17 +285,19 @@ class WaterStage:
                          "share_within": float(ok.mean()) if ok.size else 1.0,
                          "min_m": float(bank.min()) if bank.size else None,
                          "max_m": float(bank.max()) if bank.size else None},
-                "depth_m": {"max": float(depth.max()) if water.any() else 0.0,
-                            "mean": float(depth[water].mean()) if water.any() else 0.0},
+                "depth_m": {"max": float(depth.max()) if wet.any() else 0.0,
+                            "mean": float(depth[wet].mean()) if wet.any() else 0.0},
                 "ripple": {"amplitude_m": a, "frequency_hz": f, "frequency_source": frequency_source,
                            "hurst_target": body.ripple_hurst},
             })
 
-        # the ripple field B_H (one per body's H: cells take their body's) and the phase φ
-        b_h = np.zeros(shape)
+        # the ripple field B_H (one per body's H: cells take their body's) and the phase φ, each
+        # kept on its body's bounding box: the ripple frames write nothing beyond the water
         levels = max(1, math.ceil(math.log2(max(shape))))
         size = (1 << levels) + 1
         for index, (body, record) in enumerate(zip(bodies, records)):
+            ripple = body["ripple"]
+            rows, cols = ripple["block"]
             target = body["config"].ripple_hurst
             # midpoint fields read below their nominal H (docs/water.md): generate at the nominal H
             # whose field R/S measures as the target (a table measured once per lattice size)
@@ -255,11 +305,14 @@ class WaterStage:
             record["ripple"]["hurst_nominal"] = nominal
             field = midpoint_fbm(levels, hurst=nominal, seed=derive_seed(ctx.config.seed, 0x81B),
                                  stream=index, form=config.midpoint)
-            crop = field[:shape[0], :shape[1]]
-            within = body["mask"]
-            peak = float(np.abs(crop[within] - crop[within].mean()).max()) if within.any() else 1.0
-            normalised = (crop - (crop[within].mean() if within.any() else 0.0)) / (peak or 1.0)
-            b_h[within] = normalised[within]
+            ripple["b_h"] = ripple_field(field[rows, cols], body["mask"][rows, cols])
+            # φ: a smooth field wrapped four times round [0, 2π), so it is spatially coherent (sin(… + φ) is
+            # continuous across the wraps) and close to uniform on [0, 2π) as eq. (11) asks; any block
+            # of it has the whole grid's bits
+            smooth = fractal_noise(shape, cell_size_m=cell, wavelength_m=PHASE_WAVELENGTH_M,
+                                   seed=derive_seed(ctx.config.seed, 0x9A5E), octaves=1,
+                                   tile=(rows.start, cols.start, rows.stop - rows.start, cols.stop - cols.start))
+            ripple["phase"] = 2.0 * math.pi * np.mod(4.0 * smooth, 1.0)
             # R/S on the increments of RS_LINES rows and as many columns (up to RS_LENGTH long)
             increments, length = rs_increments(field)
             try:
@@ -274,22 +327,21 @@ class WaterStage:
                                      "hurst_r2": estimate.r2, "hurst_method": f"R/S on the increments of {RS_LINES // 2} "
                                      f"rows and {RS_LINES // 2} columns ({length} long) of the {size}² field, "
                                      "calibrated by Monte Carlo on exact fGn of the same shape"})
-        # φ: a smooth field wrapped four times round [0, 2π), so it is spatially coherent (sin(… + φ) is
-        # continuous across the wraps) and close to uniform on [0, 2π) as eq. (11) asks
-        smooth = fractal_noise(shape, cell_size_m=cell, wavelength_m=PHASE_WAVELENGTH_M,
-                               seed=derive_seed(ctx.config.seed, 0x9A5E), octaves=1)
-        phase = 2.0 * math.pi * np.mod(4.0 * smooth, 1.0)
+        del field
 
+        depth_all = np.zeros(shape)
+        for block, depth in depths:
+            depth_all[block] += depth
         ctx.grids["height"] = height
         ctx.grids["slope"] = slope_deg(height, cell)
-        ctx.grids["water_mask"] = mask_all.astype(np.float64)
+        ctx.grids["water_mask"] = mask_all.view(np.uint8)          # 0/1, sharing the mask's bytes
         ctx.grids["water_depth"] = depth_all
         from scipy.ndimage import binary_dilation
 
-        rim = binary_dilation(mask_all, iterations=1)
-        ctx.grids["exclusion"] = np.maximum(ctx.grids.get("exclusion", np.zeros(shape)), rim.astype(np.float64))
-        ctx.objects["water"] = {"bodies": bodies, "b_h": b_h, "phase": phase, "amplitude": amplitude,
-                                "frequency": frequency}
+        from .zones import excluded
+
+        ctx.grids["exclusion"] = excluded(ctx, binary_dilation(mask_all, iterations=1))
+        ctx.objects["water"] = {"bodies": bodies}
         if "terrain" in ctx.metrics:
             ctx.metrics["terrain"]["slope_deg"] = slope_statistics(ctx.grids["slope"])
             ctx.metrics["terrain"]["height_m"] = height_statistics(height)
@@ -299,6 +351,17 @@ class WaterStage:
                                            "duration_s": config.duration_s,
                                            "formula": "W = A·sin(2πft + φ)·B_H  (eq. (11))"},
                                 "terrain_after_carving": True}
+
+
+def ripple_field(field: np.ndarray, water: np.ndarray) -> np.ndarray:
+    """B_H of eq. (11) on a body's block: the midpoint field there less its mean over the body's
+    water, over the largest |deviation| (so B_H spans [−1, 1] on the water), 0 off the water."""
+    values = field[water]
+    mean = values.mean() if values.size else 0.0
+    peak = float(np.abs(values - mean).max()) if values.size else 1.0
+    out = np.zeros(field.shape)
+    out[water] = ((field - mean) / (peak or 1.0))[water]
+    return out
 
 
 def rs_increments(field: np.ndarray) -> tuple[np.ndarray, int]:
