@@ -33,9 +33,8 @@ from .io.atomic import StagedOutput
 from .config.model import UNITY_SIZES, UNREAL_SIZES
 from .io.exr import write_exr
 from .io.gltf import terrain_mesh, write_glb
-from .io.png import (encode_normals_u8, linear_to_srgb_u8, quantise_weights_u8, write_png8, write_png16,
-                     write_preview)
-from .io.raw import quantise_u16, resample_to_samples, smallest_covering, unreal_scales, write_r16
+from .io.png import albedo_srgb_u8, encode_normals_u8, quantise_weights_u8, write_png8, write_png16, write_preview
+from .io.raw import quantise_u16, quantised_samples, smallest_covering, unreal_scales, write_r16
 from .io.report import REPORT_FORMAT_VERSION, file_digest, write_report
 from .resources import check_memory
 from .stages.materials import ALBEDO_LINEAR, MATERIALS, MaterialsStage
@@ -176,7 +175,7 @@ def _write_scene(ctx: Context, path: Path) -> dict:
 
 
 def _albedo(ctx: Context) -> np.ndarray:
-    return ctx.derived("albedo", lambda: linear_to_srgb_u8(ctx.grids["splat"] @ ALBEDO_LINEAR))
+    return ctx.derived("albedo", lambda: albedo_srgb_u8(ctx.grids["splat"], ALBEDO_LINEAR))
 
 
 def _height_u16(ctx: Context):
@@ -232,8 +231,7 @@ def _write_raw(ctx: Context, path: Path) -> dict:
 
 def _engine_samples(ctx: Context, size: int):
     """The height resampled to size × size engine samples, quantised against the grid's own range."""
-    height = ctx.grids["height"]
-    return quantise_u16(resample_to_samples(height, (size, size)), float(height.min()), float(height.max()))
+    return quantised_samples(ctx.grids["height"], (size, size))
 
 
 def _write_unity(ctx: Context, path: Path) -> dict:

@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .blocks import BLOCK_CELLS, by_cell, cell_slices, row_slices
+
 # Zone fills by function: Okabe–Ito orange, bluish green and reddish purple, told apart with
 # every common colour-vision deficiency and away from the water blue.
 ZONE_COLOURS = {"leisure": "#e69f00", "ecological": "#009e73", "social": "#cc79a7"}
@@ -176,6 +178,53 @@ def _rgba_bytes(rgba) -> np.ndarray:
     return (np.asarray(rgba) * 255).astype(np.uint8)
 
 
+def _shaded_relief_u8(height: np.ndarray, *, norm, vert_exag: float, cell_size_m: float, lighten: float,
+                      block_cells: int = BLOCK_CELLS) -> np.ndarray:
+    """The map's hillshaded elevation as (rows, cols, 4) uint8, lightened towards white by ``lighten``:
+    the bytes of ``_rgba_bytes`` of matplotlib's ``LightSource(315, 45).shade(height, cmap, norm,
+    vert_exag, dx, dy, blend_mode="soft")`` with its RGB lightened, made a block of rows at a time.
+
+    The same operations as LightSource.hillshade, shade_normals and shade, on blocks of about
+    ``block_cells`` cells: the gradient of each block with one halo row either side (np.gradient's
+    central differences inside, its one-sided ones on the grid's edges), the normals' dot product per
+    cell, then the contrast stretch over the whole grid's intensity (one float64 grid, kept), and the
+    colour map, soft-light blend and lightening per block. Whole-grid float64 RGBA and normals are
+    what made the preview's peak (tests/test_raster_blocks.py holds the bytes to matplotlib's).
+    """
+    from matplotlib.colors import LightSource
+
+    light = LightSource(azdeg=315, altdeg=45)
+    cmap = _elevation_cmap()
+    direction = light.direction
+    rows, cols = height.shape
+    intensity = np.empty((rows, cols))
+    for block in row_slices(rows, cols, block_cells):
+        r0, r1 = block.start, block.stop
+        h0, h1 = max(r0 - 1, 0), min(r1 + 1, rows)
+        e_dy, e_dx = np.gradient(vert_exag * height[h0:h1], -cell_size_m, cell_size_m)
+        normal = np.empty((r1 - r0, cols, 3))
+        normal[..., 0] = -e_dx[r0 - h0:r1 - h0]
+        normal[..., 1] = -e_dy[r0 - h0:r1 - h0]
+        normal[..., 2] = 1
+        magnitude = normal[..., 0, np.newaxis] ** 2          # as matplotlib's _vector_magnitude sums
+        magnitude += normal[..., 1, np.newaxis] ** 2
+        magnitude += normal[..., 2, np.newaxis] ** 2
+        normal /= np.sqrt(magnitude, out=magnitude)
+        intensity[r0:r1] = normal.dot(direction)            # 3-D · 1-D: one dot product per cell
+    imin, imax = intensity.min(), intensity.max()
+    if (imax - imin) > 1e-6:
+        intensity -= imin
+        intensity /= (imax - imin)
+    np.clip(intensity, 0, 1, out=intensity)
+    out = np.empty((rows, cols, 4), dtype=np.uint8)
+    for block in row_slices(rows, cols, block_cells):
+        rgba = cmap(norm(height[block]))
+        rgba[..., :3] = light.blend_soft_light(rgba, intensity[block, :, np.newaxis])[..., :3]
+        rgba[..., :3] = rgba[..., :3] * (1.0 - lighten) + lighten
+        out[block] = _rgba_bytes(rgba)
+    return out
+
+
 def _preview_figure(*, height: np.ndarray, classes: np.ndarray, class_labels: list[str],
                     class_colours: list[str], cell_size_m: float, title: str, subtitle: str = "",
                     vertical_exaggeration: float = 2.0, plants: dict | None = None, water: list | None = None,
@@ -186,7 +235,7 @@ def _preview_figure(*, height: np.ndarray, classes: np.ndarray, class_labels: li
 
     matplotlib.use("Agg", force=True)
     import matplotlib.pyplot as plt
-    from matplotlib.colors import LightSource, ListedColormap, Normalize, to_rgba
+    from matplotlib.colors import ListedColormap, Normalize, to_rgba
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
     from matplotlib.patches import Polygon as PolygonPatch
@@ -247,12 +296,10 @@ def _preview_figure(*, height: np.ndarray, classes: np.ndarray, class_labels: li
     if hi - lo < 1e-9:
         hi = lo + 1.0
     norm = Normalize(vmin=lo, vmax=hi)
-    shade = LightSource(azdeg=315, altdeg=45).shade(
-        height, cmap=_elevation_cmap(), norm=norm, vert_exag=vertical_exaggeration,
-        dx=cell_size_m, dy=cell_size_m, blend_mode="soft")
-    shade[..., :3] = shade[..., :3] * (1.0 - lighten) + lighten
-    shade = _rgba_bytes(shade)
-    ax_h.imshow(shade, extent=extent, origin="upper", interpolation="nearest", zorder=0)
+    # imshow keeps a copy of each image it is given (with a mask as large), so the images made here
+    # are not kept beside them: a grid of RGBA bytes less at every draw
+    ax_h.imshow(_shaded_relief_u8(height, norm=norm, vert_exag=vertical_exaggeration, cell_size_m=cell_size_m,
+                                  lighten=lighten), extent=extent, origin="upper", interpolation="nearest", zorder=0)
     bar = fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax_h, shrink=0.85)
     bar.set_label("elevation (m)")
     ax_h.set_title("Site plan" if site_plan else f"Elevation, hillshade ×{vertical_exaggeration:g}", fontsize=10)
@@ -269,6 +316,7 @@ def _preview_figure(*, height: np.ndarray, classes: np.ndarray, class_labels: li
         overlay = np.zeros((rows, cols, 4), np.uint8)
         overlay[np.asarray(paths, dtype=bool)] = _rgba_bytes(to_rgba(PATH_COLOUR, 0.9))
         ax_h.imshow(overlay, extent=extent, origin="upper", interpolation="nearest", zorder=5.5)
+        del overlay
     for ring in water:
         ring = _drawn_at(ring, PREVIEW_DETAIL * max(extent[1] - extent[0], extent[3] - extent[2]))
         for ax in (ax_h, ax_c):
@@ -323,8 +371,8 @@ def _preview_figure(*, height: np.ndarray, classes: np.ndarray, class_labels: li
     legend_title = "Legend" + (" (plant canopies to scale)" if has_plants else "")
 
     n = len(class_labels)
-    class_rgba = ListedColormap(class_colours)(Normalize(vmin=-0.5, vmax=n - 0.5)(classes), bytes=True)
-    ax_c.imshow(class_rgba, extent=extent, origin="upper", interpolation="nearest", zorder=0)
+    ax_c.imshow(ListedColormap(class_colours)(Normalize(vmin=-0.5, vmax=n - 0.5)(classes), bytes=True),
+                extent=extent, origin="upper", interpolation="nearest", zorder=0)
     counts = np.bincount(classes.ravel().astype(np.int64), minlength=n)
     class_handles = [Patch(facecolor=class_colours[i], edgecolor="0.3",
                            label=f"{class_labels[i]}: {100.0 * counts[i] / classes.size:.1f} %")
@@ -417,21 +465,64 @@ def write_png8(path: str | Path, values: np.ndarray) -> None:
     Image.fromarray(values, mode="RGBA" if values.shape[2] == 4 else "RGB").save(str(path), format="PNG")
 
 
-def quantise_weights_u8(weights: np.ndarray) -> np.ndarray:
-    """Weights summing to 1 on the last axis → uint8 summing to exactly 255 (largest remainder)."""
-    scaled = np.asarray(weights, dtype=np.float64) * 255.0
-    base = np.floor(scaled)
-    short = (255 - base.sum(axis=-1)).astype(np.int64)            # 0 … channels − 1
-    order = np.argsort(-(scaled - base), axis=-1, kind="stable")   # largest remainders first
-    ranks = np.argsort(order, axis=-1, kind="stable")              # each channel's place in that order
-    return (base + (ranks < short[..., None])).astype(np.uint8)
+def quantise_weights_u8(weights: np.ndarray, *, block_cells: int = BLOCK_CELLS) -> np.ndarray:
+    """Weights summing to 1 on the last axis → uint8 summing to exactly 255 (largest remainder).
+
+    Computed ``block_cells`` cells at a time (each cell's result depends on that cell alone, so
+    the bytes do not depend on the block size): the uint8 result and a block's float64 and int64
+    temporaries, not seven whole-grid ones.
+    """
+    weights = np.asarray(weights)
+    flat = by_cell(weights)
+    out = np.empty(flat.shape, dtype=np.uint8)
+    for cells in cell_slices(len(flat), block_cells):
+        scaled = np.asarray(flat[cells], dtype=np.float64) * 255.0
+        base = np.floor(scaled)
+        short = (255 - base.sum(axis=-1)).astype(np.int64)            # 0 … channels − 1
+        order = np.argsort(-(scaled - base), axis=-1, kind="stable")   # largest remainders first
+        ranks = np.argsort(order, axis=-1, kind="stable")              # each channel's place in that order
+        np.add(base, ranks < short[:, None], out=base)
+        out[cells] = base
+    return out.reshape(weights.shape)
 
 
-def linear_to_srgb_u8(linear: np.ndarray) -> np.ndarray:
-    """Linear-light values in [0, 1] → 8-bit sRGB (IEC 61966-2-1)."""
+def _srgb_u8_into(linear: np.ndarray, out: np.ndarray) -> None:
+    """IEC 61966-2-1 of linear ``linear`` (float64, clipped to [0, 1]) into uint8 ``out``, rounded."""
     c = np.clip(linear, 0.0, 1.0)
     srgb = np.where(c <= 0.0031308, 12.92 * c, 1.055 * np.power(c, 1 / 2.4) - 0.055)
-    return np.round(srgb * 255.0).astype(np.uint8)
+    np.multiply(srgb, 255.0, out=srgb)
+    out[...] = np.round(srgb, out=srgb)
+
+
+def linear_to_srgb_u8(linear: np.ndarray, *, block_cells: int = BLOCK_CELLS) -> np.ndarray:
+    """Linear-light values in [0, 1] → 8-bit sRGB (IEC 61966-2-1), ``block_cells`` cells (entries
+    along the last axis) at a time."""
+    linear = np.asarray(linear)
+    flat = by_cell(linear)
+    out = np.empty(flat.shape, dtype=np.uint8)
+    for cells in cell_slices(len(flat), block_cells):
+        _srgb_u8_into(flat[cells], out[cells])
+    return out.reshape(linear.shape)
+
+
+def albedo_srgb_u8(weights: np.ndarray, albedo_linear: np.ndarray, *, block_cells: int = BLOCK_CELLS
+                   ) -> np.ndarray:
+    """The 8-bit sRGB base colour of (rows, cols, k) material ``weights`` mixing the (k, 3) linear
+    ``albedo_linear``: ``linear_to_srgb_u8(weights @ albedo_linear)``, a block of whole rows (about
+    ``block_cells`` cells) at a time.
+
+    Blocks of whole rows, because NumPy multiplies a stacked (rows, cols, k) operand one (cols, k)
+    matrix (one BLAS call) per row: each row's product is the same call on the same data as the
+    whole grid's, so the bytes are the whole grid's.
+    """
+    weights = np.asarray(weights)
+    if weights.ndim != 3:
+        raise ValueError(f"expected (rows, cols, k) weights, got shape {weights.shape}")
+    rows, cols = weights.shape[:2]
+    out = np.empty((rows, cols, np.shape(albedo_linear)[1]), dtype=np.uint8)
+    for block in row_slices(rows, cols, block_cells):
+        _srgb_u8_into(weights[block] @ albedo_linear, out[block])
+    return out
 
 
 def srgb_hex_to_linear(colour: str) -> np.ndarray:
@@ -440,6 +531,14 @@ def srgb_hex_to_linear(colour: str) -> np.ndarray:
     return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
 
 
-def encode_normals_u8(normals: np.ndarray) -> np.ndarray:
-    """Unit normals in [-1, 1] → 8-bit RGB (n + 1)/2 · 255, rounded."""
-    return np.round((np.clip(normals, -1.0, 1.0) + 1.0) * 127.5).astype(np.uint8)
+def encode_normals_u8(normals: np.ndarray, *, block_cells: int = BLOCK_CELLS) -> np.ndarray:
+    """Unit normals in [-1, 1] → 8-bit RGB (n + 1)/2 · 255, rounded, ``block_cells`` cells at a time."""
+    normals = np.asarray(normals)
+    flat = by_cell(normals)
+    out = np.empty(flat.shape, dtype=np.uint8)
+    for cells in cell_slices(len(flat), block_cells):
+        v = np.clip(flat[cells], -1.0, 1.0)
+        np.add(v, 1.0, out=v)
+        np.multiply(v, 127.5, out=v)
+        out[cells] = np.round(v, out=v)
+    return out.reshape(normals.shape)

@@ -10,38 +10,91 @@ from pathlib import Path
 
 import numpy as np
 
+from .blocks import BLOCK_CELLS, cell_slices, row_slices
 
 FLAT_TOLERANCE_M = 1e-9
 
 
-def quantise_u16(height: np.ndarray, lo: float | None = None, hi: float | None = None
-                 ) -> tuple[np.ndarray, float, float]:
+def quantise_u16(height: np.ndarray, lo: float | None = None, hi: float | None = None, *,
+                 out: np.ndarray | None = None, block_cells: int = BLOCK_CELLS) -> tuple[np.ndarray, float, float]:
     """(uint16 values, lowest m, highest m): 0 ↦ lo, 65535 ↦ hi, rounded to nearest.
 
     ``lo``/``hi`` default to the grid's own extremes; pass the source grid's when quantising a
     resampled copy, so interpolation round-off is clipped instead of stretched. A relief below
-    1 nm is flat: every value is 0 and hi = lo.
+    1 nm is flat: every value is 0 and hi = lo. ``out``: a uint16 array of ``height``'s shape to
+    fill (a block of a larger grid). Computed ``block_cells`` values at a time: the float64
+    temporaries of a block, not of the grid (each value depends on itself, lo and hi alone).
     """
-    values = np.asarray(height, dtype=np.float64)
+    values = np.asarray(height)
     lo = float(values.min()) if lo is None else float(lo)
     hi = float(values.max()) if hi is None else float(hi)
+    if out is None:
+        out = np.empty(values.shape, dtype=np.uint16)
+    elif out.shape != values.shape or out.dtype != np.uint16 or not out.flags.c_contiguous:
+        raise ValueError(f"out must be C-contiguous uint16 of shape {values.shape}, got {out.dtype} {out.shape}")
     if hi - lo <= FLAT_TOLERANCE_M:
-        return np.zeros(values.shape, dtype=np.uint16), lo, lo
-    scaled = np.clip((values - lo) * (65535.0 / (hi - lo)), 0.0, 65535.0)
-    return np.round(scaled).astype(np.uint16), lo, hi
+        out[...] = 0
+        return out, lo, lo
+    scale = 65535.0 / (hi - lo)
+    flat, flat_out = values.reshape(-1), out.reshape(-1)
+    for cells in cell_slices(flat.size, block_cells):
+        scaled = np.subtract(np.asarray(flat[cells], dtype=np.float64), lo)
+        np.multiply(scaled, scale, out=scaled)
+        np.clip(scaled, 0.0, 65535.0, out=scaled)
+        flat_out[cells] = np.round(scaled, out=scaled)
+    return out, lo, hi
 
 
 def dequantise_u16(values: np.ndarray, lo: float, hi: float) -> np.ndarray:
     return lo + np.asarray(values, dtype=np.float64) * ((hi - lo) / 65535.0)
 
 
-def write_r16(path: str | Path, values: np.ndarray) -> None:
-    """Write uint16 ``values`` row by row, little-endian, no header."""
-    np.ascontiguousarray(values, dtype="<u2").tofile(str(path))
+def write_r16(path: str | Path, values: np.ndarray, *, block_cells: int = BLOCK_CELLS) -> None:
+    """Write uint16 ``values`` row by row, little-endian, no header (a flipped or big-endian array
+    goes out a block of rows at a time, not as a whole-grid copy)."""
+    values = np.asarray(values)
+    if values.ndim < 2 or (values.dtype == np.dtype("<u2") and values.flags.c_contiguous):
+        np.ascontiguousarray(values, dtype="<u2").tofile(str(path))
+        return
+    with open(path, "wb") as fh:
+        for rows in row_slices(len(values), int(np.prod(values.shape[1:], dtype=np.int64)), block_cells):
+            np.ascontiguousarray(values[rows], dtype="<u2").tofile(fh)
 
 
 def read_r16(path: str | Path, rows: int, cols: int) -> np.ndarray:
     return np.fromfile(str(path), dtype="<u2").reshape(rows, cols)
+
+
+def _sample_positions(height_shape: tuple[int, int], samples_rc: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
+    """Each sample row's and column's position in cell-centre index units (clamped to the grid)."""
+    rows, cols = height_shape
+    n_r, n_c = samples_rc
+    # sample k sits at k/(n−1) of the extent; cell centre j at (j + ½)/cols: j = k·cols/(n−1) − ½
+    rr = np.clip(np.arange(n_r) * rows / (n_r - 1) - 0.5, 0.0, rows - 1)
+    cc = np.clip(np.arange(n_c) * cols / (n_c - 1) - 0.5, 0.0, cols - 1)
+    return rr, cc
+
+
+def resampled_blocks(height: np.ndarray, samples_rc: tuple[int, int], *, block_cells: int = BLOCK_CELLS):
+    """Yield (row slice, float64 block) of :func:`resample_to_samples`'s result, a block of about
+    ``block_cells`` samples (whole sample rows) at a time; the block's buffer is reused."""
+    from scipy.ndimage import map_coordinates    # SciPy is imported when first used: start-up
+
+    height = np.asarray(height, dtype=np.float64)
+    rr, cc = _sample_positions(height.shape, samples_rc)
+    n_r, n_c = len(rr), len(cc)
+    step = max(1, min(n_r, block_cells // max(n_c, 1)))
+    coords = np.empty((2, step, n_c))
+    buffer = np.empty((step, n_c))
+    for r0 in range(0, n_r, step):
+        r1 = min(r0 + step, n_r)
+        # the sample grid's coordinates for these rows, as np.meshgrid(rr, cc, indexing="ij") has them
+        block = coords[:, :r1 - r0]
+        block[0] = rr[r0:r1, None]
+        block[1] = cc[None, :]
+        # bilinear (order 1): each sample from its own four cells, so the block's values are the
+        # whole grid's
+        yield slice(r0, r1), map_coordinates(height, block, output=buffer[:r1 - r0], order=1, mode="nearest")
 
 
 def resample_to_samples(height: np.ndarray, samples_rc: tuple[int, int]) -> np.ndarray:
@@ -49,15 +102,25 @@ def resample_to_samples(height: np.ndarray, samples_rc: tuple[int, int]) -> np.n
     that include the site's edges, as engine terrains place them (sample 0 on the west/north
     edge, the last on the east/south edge). Bilinear; edge samples take the nearest cell centre's
     gradient-free value (clamped)."""
-    rows, cols = height.shape
-    n_r, n_c = samples_rc
-    # sample k sits at k/(n−1) of the extent; cell centre j at (j + ½)/cols: j = k·cols/(n−1) − ½
-    rr = np.clip(np.arange(n_r) * rows / (n_r - 1) - 0.5, 0.0, rows - 1)
-    cc = np.clip(np.arange(n_c) * cols / (n_c - 1) - 0.5, 0.0, cols - 1)
-    grid_r, grid_c = np.meshgrid(rr, cc, indexing="ij")
-    from scipy.ndimage import map_coordinates    # SciPy is imported when first used: start-up
+    out = np.empty(tuple(samples_rc))
+    for rows, block in resampled_blocks(height, samples_rc):
+        out[rows] = block
+    return out
 
-    return map_coordinates(np.asarray(height, dtype=np.float64), [grid_r, grid_c], order=1, mode="nearest")
+
+def quantised_samples(height: np.ndarray, samples_rc: tuple[int, int], lo: float | None = None,
+                      hi: float | None = None, *, block_cells: int = BLOCK_CELLS) -> tuple[np.ndarray, float, float]:
+    """``quantise_u16(resample_to_samples(height, samples_rc), lo, hi)`` (lo/hi default to the
+    source grid's extremes), a block of sample rows at a time: the uint16 result and a block of
+    float64 samples, not the float64 resampled grid, its coordinates and quantisation temporaries."""
+    height = np.asarray(height, dtype=np.float64)
+    lo = float(height.min()) if lo is None else float(lo)
+    hi = float(height.max()) if hi is None else float(hi)
+    out = np.empty(tuple(samples_rc), dtype=np.uint16)
+    q_lo, q_hi = lo, hi
+    for rows, block in resampled_blocks(height, samples_rc, block_cells=block_cells):
+        _, q_lo, q_hi = quantise_u16(block, lo, hi, out=out[rows], block_cells=block_cells)
+    return out, q_lo, q_hi
 
 
 def smallest_covering(sizes, needed: int) -> int:

@@ -1,0 +1,33 @@
+"""Blocks of cells for the raster writers' encoders (docs/performance.md, "Raster writers").
+
+An encoder that turns a float64 grid into 8- or 16-bit values works on one block at a time, so it
+holds its result and a block's temporaries instead of whole-grid float64 ones. Each value depends
+on its own cell (or, for row-wise work, its own row), so the bytes do not depend on the block size.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+#: cells per block: a (16384, 4) float64 temporary is 512 KiB, small enough to stay in cache
+BLOCK_CELLS = 1 << 14
+
+
+def cell_slices(n_cells: int, block_cells: int = BLOCK_CELLS):
+    """Slices of ``block_cells`` consecutive cells (the last one shorter) covering 0 … ``n_cells``."""
+    if block_cells < 1:
+        raise ValueError(f"block_cells must be ≥ 1, got {block_cells}")
+    for start in range(0, n_cells, block_cells):
+        yield slice(start, min(start + block_cells, n_cells))
+
+
+def row_slices(rows: int, cells_per_row: int, block_cells: int = BLOCK_CELLS):
+    """Slices of whole rows, about ``block_cells`` cells each (at least one row), covering 0 … ``rows``."""
+    return cell_slices(rows, max(1, block_cells // max(cells_per_row, 1)))
+
+
+def by_cell(values: np.ndarray) -> np.ndarray:
+    """``values`` as (cells, channels), the last axis being the channels: a view, copied only if it
+    must be."""
+    channels = values.shape[-1] if values.ndim else 1
+    return values.reshape(int(np.prod(values.shape[:-1], dtype=np.int64)), channels)
