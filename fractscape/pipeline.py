@@ -33,7 +33,7 @@ from .io.atomic import StagedOutput
 from .config.model import UNITY_SIZES, UNREAL_SIZES
 from .io.exr import write_exr
 from .io.gltf import terrain_mesh, write_glb
-from .io.png import albedo_srgb_u8, encode_normals_u8, quantise_weights_u8, write_png8, write_png16, write_preview
+from .io.png import write_png8, write_png16, write_preview
 from .io.raw import quantise_u16, quantised_samples, smallest_covering, unreal_scales, write_r16
 from .io.report import REPORT_FORMAT_VERSION, file_digest, write_report
 from .resources import check_memory
@@ -174,34 +174,30 @@ def _write_scene(ctx: Context, path: Path) -> dict:
                      buildings=buildings or None)
 
 
-def _albedo(ctx: Context) -> np.ndarray:
-    return ctx.derived("albedo", lambda: albedo_srgb_u8(ctx.grids["splat"], ALBEDO_LINEAR))
-
-
 def _height_u16(ctx: Context):
     return ctx.derived("height_u16", lambda: quantise_u16(ctx.grids["height"]))
 
 
 def _write_splat(ctx: Context, path: Path) -> dict:
-    write_png8(path, quantise_weights_u8(ctx.grids["splat"]))
+    write_png8(path, ctx.grids["splat"])
     return {"channels": dict(zip("RGBA", MATERIALS)), "encoding": "linear weights, 8-bit, R+G+B+A = 255",
             "row_order": "north first"}
 
 
 def _write_normal_map(ctx: Context, path: Path) -> dict:
-    write_png8(path, encode_normals_u8(ctx.grids["normals"]))
+    write_png8(path, ctx.grids["normal_map"])
     return {"convention": "tangent space, OpenGL/glTF (+X east = R, +Y north = G, +Z up = B); "
                           "DirectX/Unreal expect green flipped", "row_order": "north first"}
 
 
 def _write_albedo(ctx: Context, path: Path) -> dict:
-    write_png8(path, _albedo(ctx))
+    write_png8(path, ctx.grids["albedo"])
     return {"encoding": "sRGB", "materials_linear_rgb": {m: list(c) for m, c in zip(MATERIALS, ALBEDO_LINEAR)}}
 
 
 def _write_mesh(ctx: Context, path: Path) -> dict:
     budget = ctx.config.output.mesh_max_triangles
-    mesh = terrain_mesh(ctx.grids["height"], ctx.grids["normals"], ctx.grid.cell_size_m, _albedo(ctx),
+    mesh = terrain_mesh(ctx.grids["height"], ctx.grids["normals"], ctx.grid.cell_size_m, ctx.grids["albedo"],
                         max_triangles=budget)
     if budget is not None and mesh.triangle_count > budget:
         ctx.warnings.append(f"output.mesh_max_triangles: decimation stopped at {mesh.triangle_count} triangles, "

@@ -214,3 +214,48 @@ def test_preview_hillshade_of_flat_ground_equals_matplotlibs():
                                                     dy=1.0, blend_mode="soft")
     got = _shaded_relief_u8(h, norm=norm, vert_exag=2.0, cell_size_m=1.0, lighten=0.0, block_cells=7)
     np.testing.assert_array_equal(got, _rgba_bytes(shade))
+
+
+def materials_on(output=""):
+    """The materials stage alone on a rough synthetic terrain (height, slope)."""
+    from fractscape.config import parse_project
+    from fractscape.frame import SiteGrid
+    from fractscape.kernels.slope import slope_deg
+    from fractscape.pipeline import Context
+    from fractscape.stages.materials import MaterialsStage
+
+    project = parse_project("name: m\nsite: {width_m: 12, depth_m: 9, cell_size_m: 0.5}\n" + output)
+    grid = SiteGrid.from_site(project.config.site)
+    ctx = Context(project=project, grid=grid)
+    rng = np.random.default_rng(7)
+    ctx.grids["height"] = rng.normal(size=grid.shape).cumsum(axis=0).cumsum(axis=1) * 0.05
+    ctx.grids["slope"] = slope_deg(ctx.grids["height"], grid.cell_size_m)
+    MaterialsStage().run(ctx)
+    return ctx
+
+
+def test_the_materials_stage_keeps_the_maps_as_the_files_store_them():
+    from fractscape.kernels.surface import surface_normals
+    from fractscape.stages.materials import material_weights
+
+    ctx = materials_on()
+    weights = material_weights(ctx.grids["height"], ctx.grids["slope"], ctx.config.materials)
+    normals = surface_normals(ctx.grids["height"], ctx.grid.cell_size_m)
+    # what the writers computed from the float64 grids before, bit for bit
+    np.testing.assert_array_equal(ctx.grids["splat"], ref_weights_u8(weights))
+    np.testing.assert_array_equal(ctx.grids["albedo"], ref_srgb_u8(weights @ ALBEDO_LINEAR))
+    np.testing.assert_array_equal(ctx.grids["normal_map"], ref_normals_u8(normals))
+    np.testing.assert_array_equal(ctx.grids["normals"], normals.astype(np.float32))
+    assert {ctx.grids[k].dtype.name for k in ("splat", "albedo", "normal_map", "material")} == {"uint8"}
+    assert ctx.grids["normals"].dtype == np.float32
+    assert len(set(np.unique(ctx.grids["material"]))) > 1          # a rough site: more than one material
+
+
+@pytest.mark.parametrize("output, kept", [
+    ("output: {maps: false}\n", {"albedo", "normals"}),
+    ("output: {mesh: false}\n", {"splat", "albedo", "normal_map"}),
+    ("output: {maps: false, mesh: false}\n", set()),
+])
+def test_the_materials_stage_keeps_only_the_maps_an_output_needs(output, kept):
+    ctx = materials_on(output)
+    assert {"splat", "albedo", "normal_map", "normals"} & set(ctx.grids) == kept

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..io.png import albedo_srgb_u8, encode_normals_u8, quantise_weights_u8
 from ..kernels.surface import surface_normals
 
 MATERIALS = ("grass", "soil", "stone", "sand")          # splat channel order: R, G, B, A
@@ -72,8 +73,16 @@ def add_shore_sand(weights: np.ndarray, water_mask: np.ndarray, cell_size_m: flo
 
 
 class MaterialsStage:
-    """Adds the grids ``material`` (class index into MATERIALS), ``splat`` (rows, cols, 4) and
-    ``normals`` (rows, cols, 3: east, north, up)."""
+    """Adds the grid ``material`` (class index into MATERIALS, uint8) and the maps the writers
+    need, in the types the files store them in: ``splat`` (rows, cols, 4) uint8 weights summing
+    to 255 (splat.png), ``albedo`` (rows, cols, 3) 8-bit sRGB base colour (albedo.png and
+    terrain.glb's texture), ``normal_map`` (rows, cols, 3) uint8 (normal.png) and ``normals``
+    (rows, cols, 3: east, north, up) float32 (terrain.glb's vertex normals).
+
+    Each is computed here from the float64 weights and normals, exactly as the writers computed
+    it, and only when an enabled output needs it; the float64 grids (32 and 24 B a cell) are not
+    kept to the end of the run (docs/performance.md, "Memory per cell").
+    """
 
     name = "materials"
     channels = {"material": "index (0 grass, 1 soil, 2 stone, 3 sand)"}
@@ -86,11 +95,22 @@ class MaterialsStage:
         if "water_mask" in ctx.grids:
             weights = add_shore_sand(weights, ctx.grids["water_mask"], ctx.grid.cell_size_m)
         classes = np.argmax(weights, axis=-1)
-        ctx.grids["splat"] = weights
         ctx.grids["material"] = classes.astype(np.uint8)
-        ctx.grids["normals"] = surface_normals(ctx.grids["height"], ctx.grid.cell_size_m)
         counts = np.bincount(classes.ravel(), minlength=len(MATERIALS))
         ctx.metrics["materials"] = {
             "share": {name: float(counts[i] / classes.size) for i, name in enumerate(MATERIALS)},
             "mean_weight": {name: float(weights[..., i].mean()) for i, name in enumerate(MATERIALS)},
         }
+        del classes
+        output = ctx.config.output
+        if output.maps:
+            ctx.grids["splat"] = quantise_weights_u8(weights)
+        if output.maps or output.mesh:
+            ctx.grids["albedo"] = albedo_srgb_u8(weights, ALBEDO_LINEAR)
+        del weights
+        if output.maps or output.mesh:
+            normals = surface_normals(ctx.grids["height"], ctx.grid.cell_size_m)
+            if output.maps:
+                ctx.grids["normal_map"] = encode_normals_u8(normals)
+            if output.mesh:
+                ctx.grids["normals"] = normals.astype(np.float32)
