@@ -1,13 +1,16 @@
 """Resource guard: estimate a run's peak memory before allocating, refuse what cannot fit.
 
 The estimate is a conservative model calibrated with tracemalloc (which sees NumPy's and
-Numba's allocations) on the shipped communities: a fixed part for the libraries and the
-preview figure, a part per grid cell for the grids the stages keep (height, slope, dimension,
-splat, normals, material, masks), and one transient part per step that needs more for a
-while: the diamond-square lattices, the vegetation, the water, the design layer (routing
-and zones), and the writers (preview and mesh). Stages run one after another and free what
-they do not keep, so the peak is the kept grids plus the largest transient part, not
-their sum. docs/performance.md gives the measurements.
+Numba's allocations) on communities A and C at 0.5 and 0.25 m cells, so that its per-cell
+constants are the slopes between two grid sizes, not one project's total: a fixed part (the
+preview's canvas, the grown plant variants and their mesh buffers), a part per grid cell for
+what the stages keep for the writers (height, slope, dimension, the class and mask grids, the
+maps in their stored types, the layout's masks, the reach grid), and one transient part per
+step that needs more for a while: the diamond-square lattices, the vegetation, the water, the
+design layer (zones and routing), and the largest writer. Stages and writers run one after
+another and free what they do not keep, so the peak is the kept part plus the largest
+transient part, not their sum. docs/performance.md ("The resource estimate, refitted") gives
+the measurements (``python bench/memory_stages.py CONFIG [--set site.cell_size_m=0.25]``).
 """
 
 from __future__ import annotations
@@ -20,20 +23,31 @@ import numpy as np
 
 from .errors import ResourceError
 
+#: the preview's figure and canvas (16.7–20.2 MiB above its grid on A and C), the grown variants
+#: (4–8.6 MiB kept) and vegetation.glb's buffers (12.3 MiB on A, 23.7 on C, whatever the cell)
 FIXED_BYTES = 40 * 2 ** 20
-GRID_BYTES_PER_CELL = 240
-PREVIEW_BYTES_PER_CELL = 160
-MESH_BYTES_PER_CELL = 64       # the streamed terrain.glb: its row blocks, the albedo texture and its PNG
+#: kept to the end of the stages: measured 94.8 (A) and 107.3 (C) B a cell
+GRID_BYTES_PER_CELL = 112
+#: the preview's images: matplotlib's copy of each RGBA image, its masks and resampling (45.6–45.8)
+PREVIEW_BYTES_PER_CELL = 48
+#: terrain.exr's float32 copy of each channel (4 B a channel; measured 36 B on C's 9 channels)
+EXR_BYTES_PER_CHANNEL = 4
+#: the streamed terrain.glb: a block of rows and the texture's PNG (1.6–1.9 MiB at both cell sizes)
+MESH_BYTES_PER_CELL = 8
 LATTICE_BYTES_PER_POINT = 16
-CANDIDATE_BYTES = 200          # deviates (8 doubles), position, slope, dimension, species, class, radius…
+CANDIDATE_BYTES = 80           # position, slope, dimension, species, class, radius, a block's deviates
 COVER_BYTES_PER_SUBCELL = 1
-ROUTING_BYTES_PER_CELL = 100   # the search's 21 B a cell, its inputs' copies, target masks, reach grids
-ZONE_BYTES_PER_CELL = 40       # per zone: inside mask, blend weight, mound field, check masks
+VEGETATION_BYTES_PER_CELL = 24  # the stage's per-cell grids beside the cover raster (38 B a cell with it)
+#: the zones stage and the design checks: zone masks and blend weights, the search's 21 B a cell,
+#: its inputs' copies, target masks, reach grids (measured 89–104 B a cell on A and C, 4 and 6 zones)
+DESIGN_BYTES_PER_CELL = 96
+ZONE_BYTES_PER_CELL = 2        # per zone: its inside mask and check mask
 
 
 def estimate_peak_bytes(config) -> dict:
     """{"total": bytes, and the parts}: the peak memory a run of ``config`` should need,
-    ``fixed + grids + max(lattices, vegetation, water, design, preview + mesh)``."""
+    ``fixed + grids + max(lattices, vegetation, water, design, writers)``, where ``writers`` is
+    the largest of the preview, terrain.exr and the mesh."""
     from .config.model import SCALE_PRESETS
     from .kernels.diamond_square import lattice_levels
 
@@ -41,6 +55,7 @@ def estimate_peak_bytes(config) -> dict:
     cells = site.rows * site.columns
     parts = {"fixed": FIXED_BYTES, "grids": cells * GRID_BYTES_PER_CELL,
              "preview": cells * PREVIEW_BYTES_PER_CELL if config.output.preview else 0,
+             "exr": cells * EXR_BYTES_PER_CHANNEL * exr_channels(config),
              "mesh": cells * MESH_BYTES_PER_CELL if config.output.mesh else 0, "lattices": 0}
     if config.terrain.method == "layered":
         for layer in config.terrain.layers:
@@ -53,12 +68,19 @@ def estimate_peak_bytes(config) -> dict:
             parts["lattices"] = max(parts["lattices"], points * LATTICE_BYTES_PER_POINT)
     parts["vegetation"] = vegetation_bytes(config) if config.vegetation.enabled else 0
     parts["water"] = water_bytes(config) if config.water.bodies else 0
-    parts["design"] = (cells * (ROUTING_BYTES_PER_CELL if config.entrances else 0)
-                       + cells * ZONE_BYTES_PER_CELL * len(config.zones))
+    parts["design"] = (cells * (DESIGN_BYTES_PER_CELL + ZONE_BYTES_PER_CELL * len(config.zones))
+                       if config.zones or config.entrances else 0)
     transient = max(parts["lattices"], parts["vegetation"], parts["water"], parts["design"],
-                    parts["preview"] + parts["mesh"])
+                    parts["preview"], parts["exr"], parts["mesh"])
     parts["total"] = parts["fixed"] + parts["grids"] + transient
     return parts
+
+
+def exr_channels(config) -> int:
+    """terrain.exr's channels: height, slope, dimension and material, and zone, path, vegetation,
+    water mask and depth where the project has them."""
+    return (4 + (1 if config.zones else 0) + (1 if config.entrances else 0) + (1 if config.vegetation.enabled else 0)
+            + (2 if config.water.bodies else 0))
 
 
 def vegetation_bytes(config) -> int:
@@ -75,7 +97,7 @@ def vegetation_bytes(config) -> int:
     candidates = math.ceil(site.width_m / pitch) * math.ceil(site.depth_m / pitch)
     cells = site.rows * site.columns
     subcells = min(cells * COVER_SUBSAMPLE ** 2, max(cells, MAX_COVER_SUBCELLS))
-    return candidates * CANDIDATE_BYTES + subcells * COVER_BYTES_PER_SUBCELL + cells * 8
+    return candidates * CANDIDATE_BYTES + subcells * COVER_BYTES_PER_SUBCELL + cells * VEGETATION_BYTES_PER_CELL
 
 
 def water_bytes(config) -> int:

@@ -19,6 +19,7 @@ from tests.conftest import ROOT
     ("design_checks.py", ["--quick"]),
     ("block_size.py", ["--quick"]),
     ("memory_stages.py", ["configs/community_b.yaml"]),
+    ("memory_kept.py", ["configs/community_a.yaml", "--set", "site.cell_size_m=1.0", "--top", "5"]),
     ("startup_parts.py", ["--repeats", "1"]),
 ])
 def test_bench_script_runs(script, args):
@@ -26,7 +27,7 @@ def test_bench_script_runs(script, args):
                             text=True, timeout=300, cwd=ROOT)
     assert result.returncode == 0, result.stderr
     assert any(mark in result.stdout for mark in ("layer", "| A |", "Koch curve", "| ginkgo | arbor |", "| 1.2 |", "ripple frame", "| B | 4 |",
-                                                  "| BLOCK | STEPS |", "| step |", "collections"))
+                                                  "| BLOCK | STEPS |", "| step |", "collections", "| kept |"))
 
 
 def test_row_balance_refuses_impossible_thread_counts():

@@ -13,9 +13,12 @@ from tests.conftest import ROOT
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["community_a", "community_c"])
-def test_the_estimate_covers_the_measured_peak(tmp_path, name):
-    project = load_project(ROOT / "configs" / f"{name}.yaml")
+@pytest.mark.parametrize("name, overrides", [("community_a", []), ("community_c", []),
+                                             ("community_a", ["site.cell_size_m=0.25"])],
+                         ids=["community_a", "community_c", "community_a_at_0.25m"])
+def test_the_estimate_covers_the_measured_peak(tmp_path, name, overrides):
+    # at two cell sizes: the per-cell constants are slopes, not one grid's total
+    project = load_project(ROOT / "configs" / f"{name}.yaml", overrides)
     generate(project, tmp_path / "warm")                     # compile and import outside the measurement
     tracemalloc.start()
     try:
@@ -41,9 +44,10 @@ def test_a_huge_site_is_refused_against_available_memory(monkeypatch):
     from fractscape.errors import ResourceError
     project = parse_project("name: big\nsite: {width_m: 4000, depth_m: 4000, cell_size_m: 0.5}\n")
     monkeypatch.setattr(resources, "available_bytes", lambda: 8 * 2 ** 30)
-    # 64 M cells: about 43 GiB, the kept grids and the writers' mesh and preview (the plant
-    # candidates' 1.3 GiB come and go before the writers start)
-    with pytest.raises(ResourceError, match=r"needs an estimated 43\.0 GiB .* more than the 8\.0 GiB available"):
+    # 64 M cells: about 9.6 GiB, the kept grids (6.7 GiB) and the preview's images (2.9 GiB), the
+    # largest step (the plant candidates' 1.8 GiB come and go before the writers start)
+    with pytest.raises(ResourceError, match=r"needs an estimated 9\.6 GiB .*most of it: grids.* more than the "
+                                            r"8\.0 GiB available; raise site.cell_size_m to about 0\.547 m"):
         resources.check_memory(project.config)
 
 
