@@ -83,7 +83,7 @@ def test_one_mesh_and_node_per_body_under_a_water_node(lakes):
     children = [header["nodes"][i] for i in parent["children"]]
     assert [(n["name"], n["mesh"]) for n in children] == [("lake", 0), ("pond", 1)]
     assert all(view.get("target") in (34962, 34963) for view in header["bufferViews"])
-    assert header["asset"]["generator"] == "fractscape (via trimesh)"
+    assert header["asset"]["generator"] == "fractscape"
 
 
 def test_materials_blend_with_alpha_one_minus_transparency(lakes):
@@ -272,3 +272,124 @@ def test_invalid_options_are_refused(kwargs, message):
     with pytest.raises(ValueError, match=message):
         with np.errstate(divide="ignore", invalid="ignore"):
             water_mesh(SQUARE, LEVEL, **kwargs)
+
+
+# --- the streamed writer against trimesh's exporter ----------------------------------------------
+
+def trimesh_water_glb(path, bodies, *, extras, generator="fractscape"):
+    """water.glb as the writer once made it: a trimesh Scene through trimesh.exchange.gltf.export_glb,
+    its JSON post-processed (generator, view targets, a material per body, the body's extras)."""
+    import trimesh
+
+    from fractscape.io.glb import _finish_tree
+    from fractscape.io.water_gltf import _material
+
+    scene = trimesh.Scene()
+    scene.metadata.update(extras)
+    scene.graph.update(frame_to="water", frame_from=scene.graph.base_frame, matrix=np.eye(4))
+    for b in bodies:
+        mesh = b["mesh"]
+        scene.geometry[b["name"]] = trimesh.Trimesh(vertices=mesh.vertices, faces=mesh.faces,
+                                                    vertex_normals=mesh.vertex_normals, process=False)
+        scene.graph.update(frame_to=b["name"], frame_from="water", matrix=np.eye(4), geometry=b["name"])
+    finish_tree = _finish_tree(generator)
+    index = {b["name"]: i for i, b in enumerate(bodies)}
+
+    def finish(tree):
+        finish_tree(tree)
+        tree["materials"] = [_material(b) for b in bodies]
+        for m in tree["meshes"]:
+            for primitive in m["primitives"]:
+                primitive["material"] = index[m["name"]]
+            m.pop("extras", None)
+            if bodies[index[m["name"]]].get("extras"):
+                m["extras"] = bodies[index[m["name"]]]["extras"]
+
+    path.write_bytes(trimesh.exchange.gltf.export_glb(scene, include_normals=True, tree_postprocessor=finish))
+
+
+def glb_parts(path):
+    """(JSON chunk, BIN chunk bytes) of a .glb."""
+    data = path.read_bytes()
+    (length,) = np.frombuffer(data, "<u4", 1, 12)
+    (binary,) = np.frombuffer(data, "<u4", 1, 20 + int(length))
+    return json.loads(data[20:20 + int(length)]), data[28 + int(length):28 + int(length) + int(binary)]
+
+
+def decoded(header, binary, accessor):
+    a = header["accessors"][accessor]
+    view = header["bufferViews"][a["bufferView"]]
+    dtype = {5125: "<u4", 5126: "<f4"}[a["componentType"]]
+    width = {"SCALAR": 1, "VEC3": 3}[a["type"]]
+    return np.frombuffer(binary, dtype, a["count"] * width, view["byteOffset"] + a.get("byteOffset", 0))
+
+
+@pytest.mark.parametrize("block_rows", [1 << 16, 100], ids=["one-block", "many-blocks"])
+def test_streamed_file_is_trimesh_s_but_for_the_generator(tmp_path, monkeypatch, block_rows):
+    import fractscape.io.water_gltf as water_gltf
+
+    monkeypatch.setattr(water_gltf, "_BLOCK_ROWS", block_rows)
+    rippled = water_mesh(wiggly_star(2000), LEVEL, holes=[wiggly_star(300, radius=6.0)], max_edge_m=1.5,
+                         displacement=ripple)
+    bodies = [body("pond", rippled, extras={"kind": "dynamic", "level_m": LEVEL}),
+              body("lake", water_mesh(SQUARE, LEVEL, holes=[ISLAND]), colour=(0.1, 0.2, 0.3), transparency=0.2),
+              # a flat body of the lake's vertex count: trimesh shared the NORMAL accessor and its view
+              body("moat", water_mesh(SQUARE + 50.0, 1.0, holes=[ISLAND + 50.0]), extras={"kind": "moat"})]
+    extras = {"seed": "9", "origin_m": (1.5, -2.0), "project": "étang"}
+    write_water_glb(tmp_path / "new.glb", bodies, extras=extras, generator="fractscape 9.9")
+    trimesh_water_glb(tmp_path / "old.glb", bodies, extras=extras, generator="fractscape 9.9 (via trimesh)")
+    new, new_bin = glb_parts(tmp_path / "new.glb")
+    old, old_bin = glb_parts(tmp_path / "old.glb")
+    assert new.pop("asset") == {"version": "2.0", "generator": "fractscape 9.9"}
+    assert old.pop("asset")["generator"] == "fractscape 9.9 (via trimesh)"
+    assert json.dumps(new) == json.dumps(old)                 # every object, key order included
+    assert new_bin == old_bin
+    meshes = [m["primitives"][0] for m in new["meshes"]]
+    assert meshes[1]["attributes"]["NORMAL"] == meshes[2]["attributes"]["NORMAL"]
+    for b, primitive in zip(bodies, meshes):
+        np.testing.assert_array_equal(decoded(new, new_bin, primitive["indices"]), b["mesh"].faces.reshape(-1))
+        np.testing.assert_array_equal(decoded(new, new_bin, primitive["attributes"]["POSITION"]),
+                                      np.asarray(b["mesh"].vertices, "<f4").reshape(-1))
+    issues = validate(tmp_path / "new.glb")
+    assert issues["numErrors"] == 0 and issues["numWarnings"] == 0, issues["messages"]
+
+
+@pytest.mark.parametrize("block_rows", [1 << 16, 7], ids=["one-block", "many-blocks"])
+def test_repeated_vertices_merge_as_np_unique_ordered_them(monkeypatch, block_rows):
+    import fractscape.io.water_gltf as water_gltf
+    from fractscape.io.water_gltf import _merge_repeats
+
+    monkeypatch.setattr(water_gltf, "_BLOCK_ROWS", block_rows)
+    rng = np.random.default_rng(5)
+    xy = np.round(rng.uniform(0, 6, (4000, 2)), 0)            # many exact repeats, ties in x
+    faces = rng.integers(0, len(xy), (3000, 3))
+    unique, inverse = np.unique(xy, axis=0, return_inverse=True)
+    merged_faces = faces.copy()
+    np.testing.assert_array_equal(_merge_repeats(xy, merged_faces), unique)
+    np.testing.assert_array_equal(merged_faces, inverse.reshape(-1)[faces])    # re-indexed in place
+    distinct = wiggly_star(50)
+    merged_faces = faces % 50
+    unique, inverse = np.unique(distinct, axis=0, return_inverse=True)
+    np.testing.assert_array_equal(_merge_repeats(distinct, merged_faces), unique)
+    np.testing.assert_array_equal(merged_faces, inverse.reshape(-1)[faces % 50])
+
+
+@pytest.mark.parametrize("points", [[[0, 0]], [[0, 0], [0, 0]], [[0, 0], [1, 0], [0, 0]], [[1, 0], [1, 0], [0, 1]],
+                                    [[0, 0], [1, 0], [0, 1]], [[0, 0], [0, 0], [1, 0], [1, 1], [0, 1]]])
+def test_distinct_points_are_counted_up_to_three(points):
+    from fractscape.io.water_gltf import _distinct_up_to_3
+
+    xy = np.asarray(points, dtype=np.float64)
+    assert _distinct_up_to_3(xy) == min(3, len(np.unique(xy, axis=0)))
+
+
+def test_surface_does_not_depend_on_the_block_size(monkeypatch):
+    import fractscape.io.water_gltf as water_gltf
+
+    outline, holes = wiggly_star(3000), [wiggly_star(500, radius=6.0), wiggly_star(400, centre=(74.0, 50.0), radius=3.0)]
+    whole = water_mesh(outline, LEVEL, holes=holes, max_edge_m=1.0, displacement=ripple)
+    monkeypatch.setattr(water_gltf, "_BLOCK_ROWS", 37)
+    blocks = water_mesh(outline, LEVEL, holes=holes, max_edge_m=1.0, displacement=ripple)
+    np.testing.assert_array_equal(blocks.vertices, whole.vertices)
+    np.testing.assert_array_equal(blocks.faces, whole.faces)
+    np.testing.assert_array_equal(blocks.vertex_normals, whole.vertex_normals)
