@@ -276,12 +276,31 @@ def test_invalid_options_are_refused(kwargs, message):
 
 # --- the streamed writer against trimesh's exporter ----------------------------------------------
 
+def _finish_tree(generator: str):
+    """trimesh's glTF JSON post-processed as the old writer did: the generator, and vertex and index
+    buffer views given their ``target``."""
+    from fractscape.io.glb import _ARRAY_BUFFER, _ELEMENT_ARRAY_BUFFER
+
+    def finish(tree: dict) -> None:
+        tree.setdefault("asset", {})["generator"] = generator
+        views, accessors = tree.get("bufferViews", []), tree.get("accessors", [])
+        for mesh in tree.get("meshes", []):
+            for primitive in mesh.get("primitives", []):
+                targets = [(index, _ARRAY_BUFFER) for index in primitive.get("attributes", {}).values()]
+                if "indices" in primitive:
+                    targets.append((primitive["indices"], _ELEMENT_ARRAY_BUFFER))
+                for accessor, target in targets:
+                    view = accessors[accessor].get("bufferView")
+                    if view is not None:
+                        views[view]["target"] = target
+    return finish
+
+
 def trimesh_water_glb(path, bodies, *, extras, generator="fractscape"):
     """water.glb as the writer once made it: a trimesh Scene through trimesh.exchange.gltf.export_glb,
     its JSON post-processed (generator, view targets, a material per body, the body's extras)."""
     import trimesh
 
-    from fractscape.io.glb import _finish_tree
     from fractscape.io.water_gltf import _material
 
     scene = trimesh.Scene()

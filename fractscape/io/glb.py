@@ -4,8 +4,7 @@ A GLB is a 12-byte header, a JSON chunk and an optional BIN chunk (glTF 2.0, sec
 :func:`_write_glb` writes one from a JSON tree and the BIN chunk's bytes in pieces, so a writer
 that knows its binary length first never holds the chunk whole; :func:`_read_glb` reads back
 the JSON chunk and where the BIN chunk lies, not its bytes. ``struct`` and ``json`` alone: the
-terrain, vegetation and scene writers build their JSON themselves; water.glb still goes through
-trimesh and post-processes its JSON with :func:`_finish_tree`.
+terrain, vegetation, water and scene writers build their JSON themselves.
 """
 
 from __future__ import annotations
@@ -108,25 +107,6 @@ class _Layout:
                 raise RuntimeError(f"bufferView {index}: {written} bytes made, "
                                    f"{view['byteLength']} announced")
             position = view["byteOffset"] + written
-
-
-def _finish_tree(generator: str):
-    """Post-process trimesh's glTF JSON: name the generator, and give vertex and index buffer
-    views their ``target`` (the validator's BUFFER_VIEW_TARGET_MISSING hint)."""
-    def finish(tree: dict) -> None:
-        tree.setdefault("asset", {})["generator"] = generator
-        views = tree.get("bufferViews", [])
-        accessors = tree.get("accessors", [])
-        for mesh in tree.get("meshes", []):
-            for primitive in mesh.get("primitives", []):
-                targets = [(index, _ARRAY_BUFFER) for index in primitive.get("attributes", {}).values()]
-                if "indices" in primitive:
-                    targets.append((primitive["indices"], _ELEMENT_ARRAY_BUFFER))
-                for accessor, target in targets:
-                    view = accessors[accessor].get("bufferView")
-                    if view is not None:
-                        views[view]["target"] = target
-    return finish
 
 
 # --- reading ----------------------------------------------------------------------------------
