@@ -1,8 +1,11 @@
 """`fractscape bench`: kernel and pipeline timings with baselines measured in the same run.
 
 Every case: a first call timed on its own (it includes JIT compilation or cache loading),
-then ``repeats`` timed calls: median, min and max. Ratios are taken between figures of
-the same run, so they survive a noisy machine; absolute times do not travel.
+then ``repeats`` timed calls: median, min and max. The slow baselines (the NumPy escape loops,
+pure-Python diamond-square and L-system, porespy) take min(``repeats``, 3) timed calls
+(:data:`SLOW_BASELINE_REPEATS`; one with ``--quick``), so the ratios against them rest on a median
+too, not on one sample of a noisy machine. Ratios are taken between figures of the same run, so
+they survive a noisy machine; absolute times do not travel.
 """
 
 from __future__ import annotations
@@ -35,6 +38,10 @@ class Timing:
         return {"name": self.name, "threads": self.threads, "first_call_s": self.first_s,
                 "median_s": self.median_s, "min_s": self.min_s, "max_s": self.max_s,
                 "repeats": self.repeats, **self.extra}
+
+
+#: timed calls of each slow baseline in a full run (at most ``repeats``): a median of three
+SLOW_BASELINE_REPEATS = 3
 
 
 def time_call(name: str, fn, *, repeats: int, threads: int) -> tuple[Timing, object]:
@@ -370,7 +377,7 @@ def lsystem_scaling(*, threads: int, repeats: int = 3, progress=lambda line: Non
     return out
 
 
-def box_against_porespy(at, threads: int, checks: dict, ratios: dict, *, side: int = 2048,
+def box_against_porespy(at, threads: int, checks: dict, ratios: dict, *, side: int = 2048, reps: int = 1,
                         progress=lambda line: None) -> None:
     """Boundary-mode box counting on a side² binary image (a thresholded fBm field, a fractal
     boundary) against porespy's ``metrics.boxcount`` on its own box sizes: the same counts, and
@@ -386,7 +393,7 @@ def box_against_porespy(at, threads: int, checks: dict, ratios: dict, *, side: i
     porespy.settings.tqdm["disable"] = True
     mask = fractal_noise((side, side), cell_size_m=1.0, wavelength_m=side / 4, seed=3, octaves=8) > 0.5
     t_ps, result = at(1, f"porespy metrics.boxcount {side}² (boundary)", lambda: porespy.metrics.boxcount(mask),
-                      reps=1)
+                      reps=reps)
     sizes = np.asarray(result.size, dtype=np.int64)
     mine1, counts = at(1, f"box counting {side}² (boundary, porespy sizes)",
                        lambda: box_counts(mask, sizes, mode="boundary"))
@@ -417,6 +424,8 @@ def run_bench(*, threads: int, size=(1920, 1080), n_max: int = 300, repeats: int
     checks: dict[str, bool] = {}
     ratios: dict[str, float] = {}
 
+    slow = 1 if quick else min(repeats, SLOW_BASELINE_REPEATS)       # timed calls of a slow baseline
+
     def at(n, name, fn, reps=repeats):
         _jit.set_threads(n)
         timing, result = time_call(name, fn, repeats=reps, threads=n)
@@ -434,9 +443,9 @@ def run_bench(*, threads: int, size=(1920, 1080), n_max: int = 300, repeats: int
     base_shape = (rows // 4, cols // 4) if quick else shape
     scale = (shape[0] * shape[1]) / (base_shape[0] * base_shape[1])
     b_plain, plain = at(1, "NumPy baseline, active set (no shortcut)",
-                        lambda: baselines.numpy_escape_counts(base_shape, n_max=n_max, **whole), reps=1)
+                        lambda: baselines.numpy_escape_counts(base_shape, n_max=n_max, **whole), reps=slow)
     b_card, _ = at(1, "NumPy baseline, active set + cardioid",
-                   lambda: baselines.numpy_escape_counts(base_shape, n_max=n_max, cardioid=True, **whole), reps=1)
+                   lambda: baselines.numpy_escape_counts(base_shape, n_max=n_max, cardioid=True, **whole), reps=slow)
     same = escape_time(base_shape, n_max=n_max, smooth=False, **whole)
     checks["kernel counts equal the NumPy baseline"] = bool(np.array_equal(same, plain))
     ratios["escape time: N threads vs NumPy (no shortcut)"] = b_plain.median_s * scale / tn.median_s
@@ -489,12 +498,12 @@ def run_bench(*, threads: int, size=(1920, 1080), n_max: int = 300, repeats: int
                    lambda: diamond_square((ds_size - 1, ds_size - 1), cell_size_m=1.0,
                                           wavelength_m=float(ds_size - 1), roughness=0.6, seed=1))
     d_slow, _ = at(1, f"pure-Python diamond-square {ds_size}² (thesis)",
-                   lambda: baselines.python_diamond_square(ds_size, 0.6), reps=1)
+                   lambda: baselines.python_diamond_square(ds_size, 0.6), reps=slow)
     ratios["diamond-square: kernel vs pure Python"] = d_slow.median_s / d_fast.median_s
     mask = height > 1.0
     at(threads, "box counting (occupied)", lambda: box_counting_dimension(mask))
     at(threads, "box counting (boundary, porespy sizes)", lambda: box_counting_dimension(mask, mode="boundary"))
-    box_against_porespy(at, threads, checks, ratios, side=512 if quick else 2048, progress=progress)
+    box_against_porespy(at, threads, checks, ratios, side=512 if quick else 2048, reps=slow, progress=progress)
 
     # L-system rewriting + turtle for a forest, 1 and N threads, against Python strings
     plants, iterations = (16, 5) if quick else (64, 6)
@@ -505,7 +514,7 @@ def run_bench(*, threads: int, size=(1920, 1080), n_max: int = 300, repeats: int
     ratios["L-system forest: N threads vs 1"] = l1.median_s / ln.median_s
     ln.extra["segments"] = int(gn.seg_start.shape[0])
     py, segments = at(1, f"pure-Python L-system plant × {iterations} it (one plant)",
-                      lambda: baselines.python_lsystem_plant(iterations), reps=1)
+                      lambda: baselines.python_lsystem_plant(iterations), reps=slow)
     ratios["L-system forest: N threads vs pure Python strings"] = py.median_s * plants / ln.median_s
     # a ripple frame of eq. (11) over the whole grid, against the NumPy expression
     from ..kernels.ripple import ripple_frame
