@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from fractscape.kernels.escape_time import (escape_count, escape_time, in_cardioid_or_bulb,
+from fractscape.kernels.escape_time import (conjugate_rows, escape_count, escape_time, in_cardioid_or_bulb,
                                             interleaved_row_order, pixel_to_complex)
 from tests import naive
 
@@ -113,3 +113,33 @@ def test_block_loop_equals_the_per_pixel_loop(smooth, window, n_max):
     # 37 columns: one full 32-pixel block and a partial one
     args = dict(centre=window[0], width=window[1], n_max=n_max, smooth=smooth)
     assert np.array_equal(escape_time((23, 37), **args), escape_time((23, 37), vectorised=False, **args))
+
+
+def test_a_window_on_the_real_axis_iterates_one_row_of_each_conjugate_pair():
+    iterated, copies, sources = conjugate_rows(0, 6, 6, 9, 0.0, 3.0)
+    assert iterated.tolist() == [0, 1, 2] and copies.tolist() == [3, 4, 5] and sources.tolist() == [2, 1, 0]
+    iterated, copies, sources = conjugate_rows(0, 7, 7, 9, 0.0, 3.0)     # the middle row is its own twin
+    assert iterated.tolist() == [0, 1, 2, 3] and copies.tolist() == [4, 5, 6] and sources.tolist() == [2, 1, 0]
+    # a tile from row 4 of 10: rows 4 and 5 (grid rows 4, 5 are twins), rows 6–7 copy grid rows 3–2,
+    # which the tile does not hold: iterated
+    iterated, copies, sources = conjugate_rows(4, 4, 10, 9, 0.0, 3.0)
+    assert iterated.tolist() == [0, 2, 3] and copies.tolist() == [1] and sources.tolist() == [0]
+    # off the axis every row is iterated
+    iterated, copies, _ = conjugate_rows(0, 6, 6, 9, 0.25, 3.0)
+    assert iterated.tolist() == list(range(6)) and copies.size == 0
+
+
+@pytest.mark.parametrize("smooth", [False, True])
+@pytest.mark.parametrize("vectorised", [True, False])
+@pytest.mark.parametrize("shape, tile", [((24, 37), None), ((25, 37), None), ((1, 5), None), ((40, 37), (3, 2, 30, 30)),
+                                         ((40, 37), (25, 0, 15, 37)), ((41, 37), (10, 5, 21, 20))])
+def test_conjugate_rows_copied_equal_every_row_iterated(smooth, vectorised, shape, tile):
+    # z² + c̄ is the conjugate of z² + c in float64 arithmetic: the copied rows carry the same bits
+    args = dict(centre=(-0.75, 0.0), width=3.0, n_max=120, smooth=smooth, tile=tile, vectorised=vectorised)
+    mirrored = escape_time(shape, **args)
+    assert mirrored.tobytes() == escape_time(shape, mirror=False, **args).tobytes()
+    whole = escape_time(shape, **(args | dict(tile=None, mirror=False)))
+    r0, c0, rows, cols = tile or (0, 0, *shape)
+    assert mirrored.tobytes() == whole[r0:r0 + rows, c0:c0 + cols].tobytes()
+    if shape[0] > 1 and tile is None:
+        assert np.array_equal(mirrored, mirrored[::-1])            # symmetric about the real axis

@@ -440,6 +440,11 @@ def run_bench(*, threads: int, size=(1920, 1080), n_max: int = 300, repeats: int
     tn, cn = at(threads, "escape time (integer N)", terrain)
     checks["escape time identical for 1 and N threads"] = digest(c1) == digest(cn)
     ratios["escape time: N threads vs 1"] = t1.median_s / tn.median_s
+    # the default window is symmetric about the real axis: the kernel iterates one row of each
+    # conjugate pair and copies it; the same kernel iterating every row, for comparison
+    tf, cf = at(threads, "escape time (integer N), every row iterated",
+                lambda: escape_time(shape, n_max=n_max, smooth=False, mirror=False, **whole))
+    checks["escape time: conjugate rows copied equal every row iterated"] = digest(cf) == digest(cn)
     base_shape = (rows // 4, cols // 4) if quick else shape
     scale = (shape[0] * shape[1]) / (base_shape[0] * base_shape[1])
     b_plain, plain = at(1, "NumPy baseline, active set (no shortcut)",
@@ -450,6 +455,7 @@ def run_bench(*, threads: int, size=(1920, 1080), n_max: int = 300, repeats: int
     checks["kernel counts equal the NumPy baseline"] = bool(np.array_equal(same, plain))
     ratios["escape time: N threads vs NumPy (no shortcut)"] = b_plain.median_s * scale / tn.median_s
     ratios["escape time: N threads vs NumPy (cardioid)"] = b_card.median_s * scale / tn.median_s
+    ratios["escape time, every row iterated: N threads vs NumPy (no shortcut)"] = b_plain.median_s * scale / tf.median_s
     for label, seconds in PAPER_ROWS:
         ratios[f"escape time: N threads vs {label} (other hardware)"] = seconds / tn.median_s
 

@@ -170,8 +170,10 @@ ROWS_PER_TASK = 4   # scratch is allocated once per task: per-row allocation ser
 
 
 @kernel(parallel=True)
-def _escape_time_kernel(out, row_order, row0, col0, rows_total, cols_total,
+def _escape_time_kernel(out, row_order, copy_to, row0, col0, rows_total, cols_total,
                         centre_re, centre_im, width, n_max, bailout_sq, smooth):
+    """Rows ``row_order`` of the tile, each also written to row ``copy_to[r]`` where that is ≥ 0
+    (its conjugate twin, :func:`conjugate_rows`), while the row is in cache."""
     n = row_order.size
     for task in prange((n + ROWS_PER_TASK - 1) // ROWS_PER_TASK):
         zr = np.empty(BLOCK)
@@ -179,12 +181,15 @@ def _escape_time_kernel(out, row_order, row0, col0, rows_total, cols_total,
         cx = np.empty(BLOCK)
         count = np.empty(BLOCK)
         for k in range(task * ROWS_PER_TASK, min(n, (task + 1) * ROWS_PER_TASK)):
-            _escape_block_row(out, row_order[k], row0, col0, rows_total, cols_total, centre_re, centre_im,
+            r = row_order[k]
+            _escape_block_row(out, r, row0, col0, rows_total, cols_total, centre_re, centre_im,
                               width, n_max, bailout_sq, smooth, zr, zi, cx, count)
+            if copy_to[r] >= 0:
+                out[copy_to[r]] = out[r]
 
 
 @kernel(parallel=True)
-def _escape_time_scalar_kernel(out, row_order, row0, col0, rows_total, cols_total,
+def _escape_time_scalar_kernel(out, row_order, copy_to, row0, col0, rows_total, cols_total,
                                centre_re, centre_im, width, n_max, bailout_sq, smooth):
     """The plain per-pixel loop (one :func:`escape_count` per pixel): the benchmark's reference."""
     cols = out.shape[1]
@@ -194,6 +199,8 @@ def _escape_time_scalar_kernel(out, row_order, row0, col0, rows_total, cols_tota
             x, y = pixel_to_complex(row0 + r, col0 + c, rows_total, cols_total,
                                     centre_re, centre_im, width)
             out[r, c] = escape_count(x, y, n_max, bailout_sq, smooth)
+        if copy_to[r] >= 0:
+            out[copy_to[r]] = out[r]
 
 
 def interleaved_row_order(rows: int) -> np.ndarray:
@@ -216,10 +223,38 @@ def interleaved_row_order(rows: int) -> np.ndarray:
     return (np.arange(rows, dtype=np.int64) * g) % rows
 
 
+def conjugate_rows(row0: int, rows: int, rows_total: int, cols_total: int, centre_im: float,
+                   width: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(rows to iterate, rows to copy, their sources), local to a tile of ``rows`` from ``row0``.
+
+    On a window symmetric about the real axis (``centre_im`` = 0), grid rows g and
+    rows_total − 1 − g see conjugate points c and c̄ (:func:`pixel_to_complex`: their
+    imaginary parts are exact negatives, since (rows/2 − g − ½) is exact). The orbit of c̄
+    is the conjugate of c's step for step in float64, because IEEE rounding is symmetric in
+    sign: z² + c̄ = conj(z² + c) exactly, so |z|² and every count (integer or smooth) are
+    equal bit for bit. Of each such pair inside the tile only the northern row is iterated
+    and the other is copied; on any other window every row is iterated. A tile computes the
+    same values as the whole grid either way (the pairs it cannot see are iterated).
+    """
+    local = np.arange(rows, dtype=np.int64)
+    if centre_im != 0.0:
+        return local, local[:0], local[:0]
+    mirror = rows_total - 1 - (row0 + local) - row0
+    copy = (mirror >= 0) & (mirror < local)
+    targets, sources = local[copy], mirror[copy]
+    for r, m in zip(targets[:1], sources[:1]):          # the arithmetic's premise, checked once
+        _, y = pixel_to_complex(row0 + r, 0, rows_total, cols_total, 0.0, centre_im, width)
+        _, y_mirror = pixel_to_complex(row0 + m, 0, rows_total, cols_total, 0.0, centre_im, width)
+        if y != -y_mirror:
+            return local, local[:0], local[:0]
+    return local[~copy], targets, sources
+
+
 def escape_time(shape: tuple[int, int], *, centre: tuple[float, float], width: float,
                 n_max: int, smooth: bool = True, bailout_radius: float = 1024.0,
                 tile: tuple[int, int, int, int] | None = None,
-                row_order: str = "interleaved", vectorised: bool = True) -> np.ndarray:
+                row_order: str = "interleaved", vectorised: bool = True,
+                mirror: bool = True) -> np.ndarray:
     """Escape counts N of every cell of a grid, eq. (1)–(4) of the paper.
 
     Parameters
@@ -243,6 +278,10 @@ def escape_time(shape: tuple[int, int], *, centre: tuple[float, float], width: f
     vectorised : bool
         Iterate BLOCK pixels together (default); False runs the plain per-pixel loop,
         which gives the same counts and serves as the benchmark's reference.
+    mirror : bool
+        On a window centred on the real axis, iterate one row of each conjugate pair and
+        copy it to the other (:func:`conjugate_rows`: the same bits, half the work). False
+        iterates every row (the benchmark reports both).
 
     Returns
     -------
@@ -266,17 +305,20 @@ def escape_time(shape: tuple[int, int], *, centre: tuple[float, float], width: f
     if not (2.0 <= radius and math.isfinite(radius * radius)):
         raise ValueError(f"bailout_radius must be ≥ 2 and its square finite, got {bailout_radius!r}")
     row0, col0, rows, cols = resolve_tile(shape, tile)
-    if row_order == "interleaved":
-        order = interleaved_row_order(rows)
-    elif row_order == "contiguous":
-        order = np.arange(rows, dtype=np.int64)
-    else:
+    if row_order not in ("interleaved", "contiguous"):
         raise ValueError(f"row_order must be 'interleaved' or 'contiguous', got {row_order!r}")
+    if mirror:
+        iterated, copies, sources = conjugate_rows(row0, rows, rows_total, cols_total, float(centre[1]), float(width))
+    else:
+        iterated, copies, sources = np.arange(rows, dtype=np.int64), None, None
+    order = iterated[interleaved_row_order(len(iterated))] if row_order == "interleaved" else iterated
+    copy_to = np.full(rows, -1, dtype=np.int64)
+    if copies is not None:
+        copy_to[sources] = copies
     out = np.empty((rows, cols), dtype=np.float64)
     run = _escape_time_kernel if vectorised else _escape_time_scalar_kernel
-    run(out, order, int(row0), int(col0), rows_total, cols_total,
-                        float(centre[0]), float(centre[1]), float(width), int(n_max),
-                        radius * radius, bool(smooth))
+    run(out, np.ascontiguousarray(order), copy_to, int(row0), int(col0), rows_total, cols_total,
+        float(centre[0]), float(centre[1]), float(width), int(n_max), radius * radius, bool(smooth))
     return out
 
 
