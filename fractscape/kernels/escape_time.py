@@ -242,10 +242,10 @@ def conjugate_rows(row0: int, rows: int, rows_total: int, cols_total: int, centr
     mirror = rows_total - 1 - (row0 + local) - row0
     copy = (mirror >= 0) & (mirror < local)
     targets, sources = local[copy], mirror[copy]
-    for r, m in zip(targets[:1], sources[:1]):          # the arithmetic's premise, checked once
-        _, y = pixel_to_complex(row0 + r, 0, rows_total, cols_total, 0.0, centre_im, width)
-        _, y_mirror = pixel_to_complex(row0 + m, 0, rows_total, cols_total, 0.0, centre_im, width)
-        if y != -y_mirror:
+    if targets.size:                                      # the arithmetic's premise, checked once
+        _, y = pixel_to_complex(row0 + targets[0], 0, rows_total, cols_total, 0.0, centre_im, width)
+        _, y_twin = pixel_to_complex(row0 + sources[0], 0, rows_total, cols_total, 0.0, centre_im, width)
+        if y != -y_twin:
             return local, local[:0], local[:0]
     return local[~copy], targets, sources
 
@@ -310,11 +310,11 @@ def escape_time(shape: tuple[int, int], *, centre: tuple[float, float], width: f
     if mirror:
         iterated, copies, sources = conjugate_rows(row0, rows, rows_total, cols_total, float(centre[1]), float(width))
     else:
-        iterated, copies, sources = np.arange(rows, dtype=np.int64), None, None
+        iterated = np.arange(rows, dtype=np.int64)
+        copies = sources = iterated[:0]
     order = iterated[interleaved_row_order(len(iterated))] if row_order == "interleaved" else iterated
     copy_to = np.full(rows, -1, dtype=np.int64)
-    if copies is not None:
-        copy_to[sources] = copies
+    copy_to[sources] = copies
     out = np.empty((rows, cols), dtype=np.float64)
     run = _escape_time_kernel if vectorised else _escape_time_scalar_kernel
     run(out, np.ascontiguousarray(order), copy_to, int(row0), int(col0), rows_total, cols_total,

@@ -29,23 +29,34 @@ def _crosses(px, py, ax, ay, bx, by):
     return False
 
 
+@helper()
+def _inside_and_nearest(xs, ys, px, py):
+    """(inside by the even-odd rule, squared distance to the nearest edge, that edge's index k,
+    the first of equally near ones) of point (px, py) and the closed polyline (xs, ys)."""
+    n = xs.size
+    crossing = False
+    best = math.inf
+    nearest = 0
+    for k in range(n):
+        ax, ay = xs[k], ys[k]
+        bx, by = xs[(k + 1) % n], ys[(k + 1) % n]
+        if _crosses(px, py, ax, ay, bx, by):
+            crossing = not crossing
+        d2 = _edge_distance2(px, py, ax, ay, bx, by)
+        if d2 < best:
+            best = d2
+            nearest = k
+    return crossing, best, nearest
+
+
 @kernel(parallel=True)
 def _polygon_kernel(xs, ys, depth, cell, inside, distance):
     """Even-odd inside test and exact distance to the closed polyline (xs, ys), per cell centre."""
     rows, cols = inside.shape
-    n = xs.size
     for r in prange(rows):
         py = depth - (r + 0.5) * cell
         for c in range(cols):
-            px = (c + 0.5) * cell
-            crossing = False
-            best = math.inf
-            for k in range(n):
-                ax, ay = xs[k], ys[k]
-                bx, by = xs[(k + 1) % n], ys[(k + 1) % n]
-                if _crosses(px, py, ax, ay, bx, by):
-                    crossing = not crossing
-                best = min(best, _edge_distance2(px, py, ax, ay, bx, by))
+            crossing, best, _ = _inside_and_nearest(xs, ys, (c + 0.5) * cell, py)
             inside[r, c] = crossing
             distance[r, c] = math.sqrt(best)
 
@@ -54,23 +65,10 @@ def _polygon_kernel(xs, ys, depth, cell, inside, distance):
 def _nearest_edge_kernel(xs, ys, depth, cell, row0, col0, codes):
     """codes[r, c] = 2·k + inside for the cell centre (row0 + r, col0 + c), k its nearest edge."""
     rows, cols = codes.shape
-    n = xs.size
     for r in prange(rows):
         py = depth - (row0 + r + 0.5) * cell
         for c in range(cols):
-            px = (col0 + c + 0.5) * cell
-            crossing = False
-            best = math.inf
-            nearest = 0
-            for k in range(n):
-                ax, ay = xs[k], ys[k]
-                bx, by = xs[(k + 1) % n], ys[(k + 1) % n]
-                if _crosses(px, py, ax, ay, bx, by):
-                    crossing = not crossing
-                d2 = _edge_distance2(px, py, ax, ay, bx, by)
-                if d2 < best:
-                    best = d2
-                    nearest = k
+            crossing, _, nearest = _inside_and_nearest(xs, ys, (col0 + c + 0.5) * cell, py)
             codes[r, c] = 2 * nearest + (1 if crossing else 0)
 
 
