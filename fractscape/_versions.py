@@ -8,8 +8,12 @@ from importlib import metadata
 
 from ._version import __version__
 
-DEPENDENCIES = ("numpy", "numba", "llvmlite", "scipy", "OpenEXR", "trimesh", "fast-simplification",
-                "matplotlib", "Pillow", "PyYAML", "click", "platformdirs")
+#: every installed distribution whose release can change an output's bytes (array maths, JIT,
+#: geometry, triangulation, contouring, layout, image and EXR encoding), and the two that parse the
+#: project; ``fractscape check`` compares byte for byte only where all of them are equal
+DEPENDENCIES = ("numpy", "numba", "llvmlite", "scipy", "shapely", "contourpy", "mapbox-earcut", "OpenEXR",
+                "trimesh", "fast-simplification", "matplotlib", "kiwisolver", "pyparsing", "fonttools", "Pillow",
+                "PyYAML", "click", "platformdirs")
 
 
 def versions() -> dict[str, str]:

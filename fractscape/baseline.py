@@ -24,12 +24,30 @@ import numpy as np
 
 
 def flat_grading(height: np.ndarray, dry: np.ndarray) -> np.ndarray:
-    """The least-squares plane h = a + b·col + c·row through the dry cells."""
+    """The least-squares plane h = a + b·col + c·row through the dry cells.
+
+    Solved from its centred normal equations (two unknowns once the means are taken out) by
+    Cramer's rule, with element-wise NumPy and its pairwise sums: ``np.linalg.lstsq`` goes through
+    LAPACK and BLAS, whose kernels OpenBLAS picks by processor, and the plane's last bits decide
+    where the tree rows fall (one tree more or less on community B on another CPU).
+    """
     rows, cols = height.shape
     rr, cc = np.mgrid[0:rows, 0:cols]
-    a = np.stack([np.ones(dry.sum()), cc[dry], rr[dry]], axis=1).astype(np.float64)
-    coef, *_ = np.linalg.lstsq(a, height[dry], rcond=None)
-    return coef[0] + coef[1] * cc + coef[2] * rr
+    r, c, h = rr[dry].astype(np.float64), cc[dry].astype(np.float64), height[dry].astype(np.float64)
+    if h.size == 0:
+        return np.zeros(height.shape)
+    dr, dc, dh = r - r.mean(), c - c.mean(), h - h.mean()
+    s_cc, s_rr, s_cr = float(np.sum(dc * dc)), float(np.sum(dr * dr)), float(np.sum(dc * dr))
+    s_ch, s_rh = float(np.sum(dc * dh)), float(np.sum(dr * dh))
+    det = s_cc * s_rr - s_cr * s_cr
+    if det <= 1e-12 * max(s_cc * s_rr, 1.0):      # dry cells on one line: fit along it, level across
+        b = s_ch / s_cc if s_cc > 0 else 0.0
+        g = s_rh / s_rr if s_rr > 0 and s_cc == 0 else 0.0
+    else:
+        b = (s_ch * s_rr - s_rh * s_cr) / det
+        g = (s_rh * s_cc - s_ch * s_cr) / det
+    a = float(h.mean()) - b * float(c.mean()) - g * float(r.mean())
+    return a + b * cc + g * rr
 
 
 def tree_rows(region_mask: np.ndarray, keep_free: np.ndarray, cell_size_m: float, radius_m: float,
@@ -105,6 +123,7 @@ def conventional_layout(ctx) -> dict:
         "utilisation": use["utilisation"], "path_coverage": use["path_coverage"],
         "effective_m2": use["effective_m2"], "zones": use["zones"],
         "coverage": float(canopy.mean()), "zone_coverage": zone_cover,
-        "diversity": shannon_index([int(x.size)]),
+        "diversity": {**shannon_index([int(x.size)]),
+                      "note": "0 by construction: one species in regular rows; not a measured comparison"},
         "slope_deg_p95": float(np.percentile(slope, 95)),
     }

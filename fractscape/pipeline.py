@@ -65,6 +65,7 @@ class Context:
     timings_s: dict[str, float] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)   # found while generating (not config warnings)
     objects: dict = field(default_factory=dict)         # non-grid results (the placed plants)
+    run: dict = field(default_factory=dict)             # run metadata for the report (not compared by check)
     _derived: dict = field(default_factory=dict)
 
     def derived(self, key: str, make: Callable[[], object]):
@@ -347,7 +348,7 @@ PLANT_COLUMNS = ["id", "species", "x_m", "y_m", "z_m", "height_m", "canopy_radiu
 def _write_plants_csv(ctx: Context, path: Path) -> dict:
     from .io.tables import write_csv
 
-    write_csv(path, ctx.metrics["vegetation"]["plant_table"], PLANT_COLUMNS)
+    write_csv(path, ctx.objects["plants"].table(), PLANT_COLUMNS)
     return {"rows": len(ctx.objects["plants"]), "frame": "site metres: x east, y north; z terrain height at the base",
             "rotation": "degrees counter-clockwise from east, seen from above"}
 
@@ -509,7 +510,7 @@ def generate(project: LoadedProject, out_dir: str | Path, *, threads: int | None
     staged = StagedOutput(out_dir, [o.name for o in outputs], report=REPORT_NAME, force=force)
     started = time.perf_counter()
     ctx = Context(project=project, grid=SiteGrid.from_site(config.site), threads=threads_used)
-    ctx.metrics["resources"] = {"estimated_peak_bytes": memory["total"]}
+    ctx.run["estimated_peak_bytes"] = memory["total"]
     stages = [s for s in STAGES if s.enabled(config)]
     total = len(stages) + len(outputs) + 1
     step = 0
@@ -582,6 +583,7 @@ def build_report(ctx: Context, outputs: list[dict], threads: int) -> dict:
             "numba_cache_dir": _jit.CACHE_DIR,
             "kernels": _jit.kernel_cache_stats(),
             "platform": platform.platform(),
+            **ctx.run,
         },
         "versions": versions(),
         "outputs": outputs,

@@ -94,7 +94,9 @@ def _extent(polygon: np.ndarray) -> float:
 def polygon_area(xy: np.ndarray) -> float:
     """Signed shoelace area (positive counter-clockwise)."""
     x, y = xy[:, 0], xy[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+    # element-wise products and NumPy's pairwise sum, not np.dot: BLAS's dot kernel (picked by
+    # processor) sums in another order on another CPU, and the area steers the shoreline's fit
+    return 0.5 * float(np.sum(x * np.roll(y, -1)) - np.sum(y * np.roll(x, -1)))
 
 
 def shoreline_dimension(polygon: np.ndarray, *, pixels: int = SHORELINE_PIXELS,

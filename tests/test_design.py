@@ -240,7 +240,12 @@ def test_every_zone_has_its_constraints_checked_with_target_measure_and_verdict(
             assert c["target"] and c["statistic"] and isinstance(c["passed"], bool)
     assert design["passed"], design["failed"]
     site = {c["constraint"]: c for c in design["site"]}
-    assert site["no_plants_on_paths"]["measured"] == 0 and site["zones_reached"]["passed"]
+    assert site["zones_reached"]["passed"]
+    # held by construction: reported apart, not counted among the constraints, still measured
+    invariants = {c["constraint"]: c for c in design["invariants"]}
+    assert {"no_plants_on_water", "no_plants_on_buildings", "no_plants_on_paths"} <= set(invariants)
+    assert not set(invariants) & set(site)
+    assert invariants["no_plants_on_paths"]["measured"] == 0 and all(c["passed"] for c in invariants.values())
 
 
 def test_zones_get_their_own_coverage_species_and_branching_angles(report, design_out):
@@ -275,10 +280,12 @@ def test_paths_reach_the_zones_and_make_them_accessible(report, design_out):
 
 def test_the_conventional_layout_is_measured_beside_the_design(report):
     design = report["metrics"]["design"]
-    base = design["baseline"]
-    assert base["diversity"]["bits"] == 0.0 and base["trees"] > 0 and base["tree_species"] == "camphor"
+    base = design["conventional"]
+    assert base["trees"] > 0 and base["tree_species"] == "camphor"
     assert 0.0 <= base["utilisation"] <= 1.0 and base["slope_deg_p95"] < 2.0      # flat grading
-    assert design["comparison"]["shannon_bits"]["design"] > 1.0
+    # one species in rows: its Shannon index is 0 by construction, said so and not compared
+    assert base["diversity"]["bits"] == 0.0 and "by construction" in base["diversity"]["note"]
+    assert "shannon_bits" not in design["comparison"] and design["diversity"]["bits"] > 1.0
     assert "paper" in design["paper_reference"]["source"]
 
 
@@ -405,3 +412,20 @@ def test_a_design_is_byte_identical_for_one_and_two_threads(tmp_path):
         digests.append({p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in out.iterdir()
                         if p.name != "report.json"})
     assert digests[0] == digests[1] and "scene.glb" in digests[0]
+
+
+def test_the_conventional_grading_is_the_least_squares_plane_of_the_dry_cells():
+    from fractscape.baseline import flat_grading
+
+    rng = np.random.default_rng(5)
+    height = rng.random((30, 40)) + np.arange(40) * 0.05
+    dry = rng.random((30, 40)) > 0.3
+    rr, cc = np.mgrid[0:30, 0:40]
+    a = np.stack([np.ones(dry.sum()), cc[dry], rr[dry]], axis=1)
+    coef = np.linalg.lstsq(a, height[dry], rcond=None)[0]
+    assert np.allclose(flat_grading(height, dry), coef[0] + coef[1] * cc + coef[2] * rr, rtol=0, atol=1e-12)
+    # dry cells along one row: the plane follows the row and is level across it
+    line = np.zeros((30, 40), dtype=bool)
+    line[7] = True
+    plane = flat_grading(height, line)
+    assert np.allclose(plane[0], plane[29]) and np.allclose(plane[7], np.polyval(np.polyfit(np.arange(40), height[7], 1), np.arange(40)))

@@ -101,3 +101,14 @@ def test_local_dimension_map_separates_rough_from_smooth_ground():
 def test_windows_smaller_than_32_cells_are_refused():
     with pytest.raises(ValueError, match="32"):
         local_dimension_map(np.zeros((64, 64)), window=16)
+
+
+def test_the_line_fit_is_least_squares_without_blas():
+    from fractscape.analysis.dimension import _fit
+
+    rng = np.random.default_rng(3)
+    x = np.log(np.arange(1, 40, dtype=float))
+    y = 1.37 * x + 0.2 + 0.05 * rng.standard_normal(x.size)
+    slope, r2 = _fit(x, y)
+    assert slope == pytest.approx(np.polyfit(x, y, 1)[0], rel=1e-12)
+    assert r2 == pytest.approx(np.corrcoef(x, y)[0, 1] ** 2, rel=1e-12)

@@ -150,8 +150,8 @@ def test_terrain_dimension_and_slope_pick_the_angle_class():
 
 
 def test_placement_does_not_depend_on_the_thread_count():
-    one = with_threads(1, stage_on, 12.0).metrics["vegetation"]["plant_table"]
-    two = with_threads(2, stage_on, 12.0).metrics["vegetation"]["plant_table"]
+    one = with_threads(1, stage_on, 12.0).objects["plants"].table()
+    two = with_threads(2, stage_on, 12.0).objects["plants"].table()
     assert one == two and len(one) > 10
 
 
@@ -252,7 +252,7 @@ def test_plant_table_and_schedule_agree_with_the_report(out):
     assert len(rows) == veg["plants"] > 0
     assert list(rows[0]) == ["id", "species", "x_m", "y_m", "z_m", "height_m", "canopy_radius_m", "rotation_deg",
                              "zone", "variant", "slope_deg", "delta_theta_deg"]
-    assert [float(r["x_m"]) for r in rows] == [p["x_m"] for p in veg["plant_table"]]
+    assert "plant_table" not in veg          # plants.csv holds it; the report keeps the counts
     with open(out / "planting_schedule.csv", newline="") as f:
         schedule = list(csv.DictReader(f))
     counted = {r["species"]: int(r["count"]) for r in schedule if r["count"]}

@@ -1,6 +1,7 @@
 """Water bodies (paper II.D, III.B.2): shoreline dimension (eq. (13)) by construction, simple
 shorelines, banks within 0.3–0.8 m, ripple frames (eq. (11)), the fBm field (eq. (12)), outputs."""
 
+import csv
 import json
 import math
 import subprocess
@@ -316,9 +317,11 @@ def test_water_outputs_frames_channels_and_report(out):
     assert body["ripple"]["hurst_target"] == 0.65 and 0.45 < body["ripple"]["hurst_estimated"] < 0.7
     assert 0.45 < body["ripple"]["hurst_variogram"] < 0.8
     # nothing grows on the water or its rim
-    plants = report["metrics"]["vegetation"]["plant_table"]
+    with open(out / "plants.csv", newline="") as fh:
+        plants = list(csv.DictReader(fh))
+    assert plants
     for p in plants:
-        r, c = int((30 - p["y_m"]) / 0.5), int(p["x_m"] / 0.5)
+        r, c = int((30 - float(p["y_m"])) / 0.5), int(float(p["x_m"]) / 0.5)
         assert mask[r, c] == 0
 
 

@@ -47,8 +47,17 @@ class HurstEstimate:
 
 
 def _fit(x: np.ndarray, y: np.ndarray) -> tuple[float, float]:
-    """Least-squares slope of y on x and its R²."""
-    slope, intercept = np.polyfit(x, y, 1)
+    """Least-squares slope of y on x and its R².
+
+    The closed form b = Σ(x − x̄)(y − ȳ) / Σ(x − x̄)², a = ȳ − b·x̄, in element-wise NumPy and its
+    pairwise sum: ``np.polyfit`` solves through LAPACK and BLAS, whose kernels OpenBLAS picks by
+    processor, so the same versions gave other last bits (and reports) on another CPU.
+    """
+    x = np.asarray(x, dtype=np.float64)
+    y = np.asarray(y, dtype=np.float64)
+    dx = x - x.mean()
+    slope = float(np.sum(dx * (y - y.mean())) / np.sum(dx * dx))
+    intercept = float(y.mean() - slope * x.mean())
     residual = y - (slope * x + intercept)
     total = np.sum((y - y.mean()) ** 2)
     r2 = 1.0 - float(np.sum(residual ** 2) / total) if total > 0 else 1.0

@@ -57,10 +57,12 @@ def _summary(result, seconds: float) -> str:
     g = result.report["grid"]
     design = result.report["metrics"].get("design")
     if design is not None:
-        n = sum(len(z["checks"]) for z in design["zones"]) + len(design["site"])
+        constraints = [c for z in design["zones"] for c in z["checks"]] + design["site"]
+        held = sum(c["passed"] for c in design["invariants"])
         use = design["utilisation"]["utilisation"]
-        base = design.get("baseline", {}).get("utilisation")
-        lines.append(f"  design: {n - len(design['failed'])} of {n} constraints pass"
+        base = design.get("conventional", {}).get("utilisation")
+        lines.append(f"  design: {sum(c['passed'] for c in constraints)} of {len(constraints)} constraints pass"
+                     + (f" ({held} of {len(design['invariants'])} invariants hold)" if design["invariants"] else "")
                      + (f" · space utilisation {use:.1%}" if use is not None else "")
                      + (f" (conventional layout {base:.1%})" if base is not None else ""))
     lines.append(f"  terrain {g['rows']} × {g['columns']} cells (rows × columns) · elevation {h['min']:.2f}–{h['max']:.2f} m"
@@ -117,9 +119,10 @@ def generate_command(project_file, out_dir, overrides, threads, force, quiet, wa
 
 
 def failed_checks(design: dict) -> list[str]:
-    """One line per failed design constraint: where, what, target and measured value."""
+    """One line per failed design constraint or broken invariant: where, what, target and measured value."""
     out = []
-    for where, checks in [(z["zone"], z["checks"]) for z in design["zones"]] + [("site", design["site"])]:
+    for where, checks in ([(z["zone"], z["checks"]) for z in design["zones"]] + [("site", design["site"])]
+                          + [("invariant broken (a fractscape bug)", design["invariants"])]):
         for c in checks:
             if not c["passed"]:
                 measured = c["measured"]

@@ -58,7 +58,7 @@ def polygon_problems(points, width_m: float, depth_m: float) -> list[str]:
         out.append(f"vertex {k} ({p[k, 0]:g}, {p[k, 1]:g}) lies outside the {width_m:g} × {depth_m:g} m site"
                    + (f" ({outside.size} vertices do)" if outside.size > 1 else ""))
     x, y = p[:, 0], p[:, 1]
-    area = 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
+    area = 0.5 * abs(float(np.sum(x * np.roll(y, -1)) - np.sum(y * np.roll(x, -1))))
     crossing = self_intersection(p) if len(p) > 3 else None
     if crossing is not None:
         i, j = crossing

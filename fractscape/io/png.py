@@ -508,20 +508,26 @@ def linear_to_srgb_u8(linear: np.ndarray, *, block_cells: int = BLOCK_CELLS) -> 
 def albedo_srgb_u8(weights: np.ndarray, albedo_linear: np.ndarray, *, block_cells: int = BLOCK_CELLS
                    ) -> np.ndarray:
     """The 8-bit sRGB base colour of (rows, cols, k) material ``weights`` mixing the (k, 3) linear
-    ``albedo_linear``: ``linear_to_srgb_u8(weights @ albedo_linear)``, a block of whole rows (about
-    ``block_cells`` cells) at a time.
+    ``albedo_linear``: ``linear_to_srgb_u8(Σ_j weights[..., j] · albedo_linear[j])``, a block of
+    whole rows (about ``block_cells`` cells) at a time.
 
-    Blocks of whole rows, because NumPy multiplies a stacked (rows, cols, k) operand one (cols, k)
-    matrix (one BLAS call) per row: each row's product is the same call on the same data as the
-    whole grid's, so the bytes are the whole grid's.
+    The sum runs material by material in element-wise NumPy, not as ``weights @ albedo_linear``:
+    a matrix product goes to BLAS, whose kernel (and its use of fused multiply-adds) OpenBLAS
+    picks by processor, so the same versions gave other bytes on another CPU. Element-wise, every
+    cell's colour is the same operations in the same order on any machine and in any block.
     """
     weights = np.asarray(weights)
     if weights.ndim != 3:
         raise ValueError(f"expected (rows, cols, k) weights, got shape {weights.shape}")
+    albedo = np.asarray(albedo_linear, dtype=np.float64)
     rows, cols = weights.shape[:2]
-    out = np.empty((rows, cols, np.shape(albedo_linear)[1]), dtype=np.uint8)
+    out = np.empty((rows, cols, albedo.shape[1]), dtype=np.uint8)
     for block in row_slices(rows, cols, block_cells):
-        _srgb_u8_into(weights[block] @ albedo_linear, out[block])
+        w = weights[block]
+        mix = w[..., 0, None] * albedo[0]
+        for j in range(1, albedo.shape[0]):
+            mix += w[..., j, None] * albedo[j]
+        _srgb_u8_into(mix, out[block])
     return out
 
 

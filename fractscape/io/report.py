@@ -10,7 +10,7 @@ import hashlib
 import json
 from pathlib import Path
 
-REPORT_FORMAT_VERSION = 1
+REPORT_FORMAT_VERSION = 2
 
 
 def file_digest(path: str | Path) -> tuple[int, str]:

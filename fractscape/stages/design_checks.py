@@ -121,13 +121,21 @@ def zone_checks(ctx, zone, inside: np.ndarray, use: dict) -> list[dict]:
     return out
 
 
-def site_checks(ctx) -> list[dict]:
-    """The element collaborative constraints between terrain, vegetation and water (paper Table 1)."""
+def site_checks(ctx) -> tuple[list[dict], list[dict]]:
+    """The element collaborative constraints between terrain, vegetation and water (paper Table 1),
+    as ``(constraints, invariants)``.
+
+    An invariant holds by construction: water, buildings, hard areas and paths are in the
+    ``exclusion`` grid before placement, so no plant can stand on them; a bank is clipped into its
+    range when its body is carved, so it stays there unless another body's carving reaches it.
+    They are still measured, so a broken invariant (a bug) fails the design loudly, but they are
+    not design constraints a project can miss.
+    """
     from ..geometry import sample_nearest
 
     grid = ctx.grid
     cell = grid.cell_size_m
-    out = []
+    out, invariants = [], []
     plants = ctx.objects.get("plants")
     water = ctx.grids.get("water_mask", np.zeros(grid.shape)) > 0.5
     layout = ctx.objects["layout"]
@@ -135,13 +143,16 @@ def site_checks(ctx) -> list[dict]:
         def on(mask):
             return int(sample_nearest(mask, plants.x, plants.y, cell).sum())
 
-        out.append(check("no_plants_on_water", "plants standing on water", "0", on(water), on(water) == 0, None))
+        excluded_first = "excluded before placement (the exclusion grid)"
+        invariants.append(check("no_plants_on_water", "plants standing on water", "0", on(water), on(water) == 0,
+                                excluded_first))
         hard = layout.buildings | layout.hard
-        out.append(check("no_plants_on_buildings", "plants on building footprints or hard areas", "0", on(hard),
-                         on(hard) == 0, "issue: hard areas get no planting"))
+        invariants.append(check("no_plants_on_buildings", "plants on building footprints or hard areas", "0",
+                                on(hard), on(hard) == 0, f"issue: hard areas get no planting; {excluded_first}"))
         if "path" in ctx.grids:
             path = ctx.grids["path"] > 0.5
-            out.append(check("no_plants_on_paths", "plants standing on paths", "0", on(path), on(path) == 0, None))
+            invariants.append(check("no_plants_on_paths", "plants standing on paths", "0", on(path), on(path) == 0,
+                                    excluded_first))
         if water.any():
             near = water_distance_m(ctx) <= BANK_BAND_M
             veg = ctx.config.vegetation
@@ -155,13 +166,17 @@ def site_checks(ctx) -> list[dict]:
     for record in ctx.metrics.get("water", {}).get("bodies", []):
         share = record["bank"]["share_within"]
         lo, hi = record["bank"]["range_m"]
-        out.append(check(f"bank_height[{record['name']}]", f"share of shoreline cells whose bank is {lo:g}–{hi:g} m",
-                         f"≥ {BANK_SHARE_MIN:.0%}", share, share >= BANK_SHARE_MIN, "paper III.B.2: banks 0.3–0.8 m"))
+        touches = record["bank"]["touches_other_body"]
+        bank = check(f"bank_height[{record['name']}]", f"share of shoreline cells whose bank is {lo:g}–{hi:g} m",
+                     f"≥ {BANK_SHARE_MIN:.0%}", share, share >= BANK_SHARE_MIN,
+                     "paper III.B.2: banks 0.3–0.8 m" + ("" if touches else
+                                                         "; clipped into the range when the body is carved"))
+        (out if touches else invariants).append(bank)
     paths = ctx.metrics.get("paths")
     if paths is not None:
         out.append(check("zones_reached", "zones no walkable route reaches", "none", paths["unreachable"],
                          not paths["unreachable"], "paper V.C: accessibility"))
-    return out
+    return out, invariants
 
 
 class DesignChecksStage:
@@ -188,7 +203,7 @@ class DesignChecksStage:
             checks = zone_checks(ctx, z, inside, u if paths is not None else None)
             zones.append({"zone": z.name, "function": z.function, "group": z.group,
                           "passed": all(c["passed"] for c in checks), "checks": checks})
-        site = site_checks(ctx)
+        site, invariants = site_checks(ctx)
         if paths is not None and use["path_coverage"] is not None:
             d = ctx.config.design
             site.append(check("path_coverage", f"share of all zones' area within {d.reach_m:g} m walk of a path",
@@ -196,20 +211,22 @@ class DesignChecksStage:
                               use["path_coverage"] >= d.path_coverage_min, "paper V.C: path coverage ≥ 90 %"))
         failed = [f"{z['zone']}: {c['constraint']}" for z in zones for c in z["checks"] if not c["passed"]]
         failed += [f"site: {c['constraint']}" for c in site if not c["passed"]]
+        failed += [f"invariant: {c['constraint']}" for c in invariants if not c["passed"]]
         plants = ctx.metrics.get("vegetation", {})
-        design = {"passed": not failed, "failed": failed, "zones": zones, "site": site, "utilisation": use,
+        design = {"passed": not failed, "failed": failed, "zones": zones, "site": site, "invariants": invariants,
+                  "utilisation": use,
                   "diversity": plants.get("diversity"), "coverage": plants.get("coverage", {}).get("union")}
         if ctx.config.design.baseline:
             from ..baseline import conventional_layout
 
             base = conventional_layout(ctx)
-            design["baseline"] = base
+            design["conventional"] = base
             design["comparison"] = {
                 "utilisation": {"design": use["utilisation"], "conventional": base["utilisation"]},
                 "path_coverage": {"design": use["path_coverage"], "conventional": base["path_coverage"]},
                 "coverage": {"design": design["coverage"], "conventional": base["coverage"]},
-                "shannon_bits": {"design": (design["diversity"] or {}).get("bits"),
-                                 "conventional": base["diversity"]["bits"]},
             }
+            # the conventional layout plants one species in rows, so its Shannon index is 0 by
+            # construction: reported there with that note, not compared as if it were measured
         design["paper_reference"] = PAPER_REFERENCE
         ctx.metrics["design"] = design

@@ -662,5 +662,4 @@ class VegetationStage:
                 "min": float(plants.delta_theta_deg.min()) if len(plants) else None,
                 "max": float(plants.delta_theta_deg.max()) if len(plants) else None,
             },
-            "plant_table": plants.table(),
         }

@@ -94,6 +94,11 @@ def carve_window(water: np.ndarray, cell_size_m: float) -> tuple[slice, slice] |
     return bounding_box(water, int(math.ceil((cell_size_m + BANK_BLEND_M) / cell_size_m)) + 1)
 
 
+def _blocks_meet(a: tuple[slice, slice], b: tuple[slice, slice]) -> bool:
+    """Whether two blocks of the grid (row and column slices) share a cell."""
+    return all(max(p.start, q.start) < min(p.stop, q.stop) for p, q in zip(a, b))
+
+
 def shore_ring(water: np.ndarray) -> np.ndarray:
     """Dry cells with a water cell among their 4 neighbours: where the bank is measured."""
     from scipy.ndimage import binary_dilation
@@ -290,6 +295,13 @@ class WaterStage:
                 "ripple": {"amplitude_m": a, "frequency_hz": f, "frequency_source": frequency_source,
                            "hurst_target": body.ripple_hurst},
             })
+
+        # a body's bank is clipped into its range when it is carved (carve), so it stays there unless
+        # a later body's carving reaches it: the bank check is an invariant only for bodies whose
+        # carve windows meet no other body's (docs/design.md, "Invariants")
+        for i, (record, (block, _)) in enumerate(zip(records, depths)):
+            record["bank"]["touches_other_body"] = any(
+                _blocks_meet(block, other) for j, (other, _) in enumerate(depths) if j != i)
 
         # the ripple field B_H (one per body's H: cells take their body's) and the phase φ, each
         # kept on its body's bounding box: the ripple frames write nothing beyond the water
