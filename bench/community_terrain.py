@@ -12,10 +12,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from fractscape.config import load_project
-from fractscape.frame import SiteGrid
+from fractscape.project import load_project
+from fractscape.site.frame import SiteGrid
 from fractscape.pipeline import Context
-from fractscape.stages.terrain import TerrainStage
+from fractscape.terrain.stage import TerrainStage
 
 ROOT = Path(__file__).resolve().parent.parent
 PURE = ["terrain.method=mandelbrot", "terrain.layers=[]", "terrain.post=[]"]

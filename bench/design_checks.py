@@ -51,7 +51,7 @@ def stage_timings(names: list[str], repeats: int) -> None:
     import statistics
 
     sys.path.insert(0, str(ROOT))
-    from fractscape.config import load_project
+    from fractscape.project import load_project
     from fractscape.pipeline import generate
 
     print("| community | grid | " + " | ".join(STAGE_COLUMNS) + " | preview.png | glb files | other files | total |")

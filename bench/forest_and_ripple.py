@@ -25,7 +25,7 @@ from fractscape import _jit  # noqa: E402
 from fractscape.benchmark import lsystem_forest  # noqa: E402
 from fractscape.benchmark.baselines import python_lsystem_plant  # noqa: E402
 from fractscape.kernels.ripple import ripple_frame  # noqa: E402
-from fractscape.lsystem import PLANAR, LSystem, derive_many, interpret_many  # noqa: E402
+from fractscape.vegetation.lsystem import PLANAR, LSystem, derive_many, interpret_many  # noqa: E402
 from _timing import samples_s  # noqa: E402
 
 PLANTS, ITERATIONS = 64, 6

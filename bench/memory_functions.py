@@ -22,7 +22,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 import fractscape.pipeline as pipeline  # noqa: E402
-from fractscape.config import load_project  # noqa: E402
+from fractscape.project import load_project  # noqa: E402
 
 
 def profiled(step, table: dict):

@@ -53,8 +53,8 @@ def main() -> None:
 
 
 def decimation() -> None:
-    from fractscape.config import load_project
-    from fractscape.io.gltf import read_glb
+    from fractscape.project import load_project
+    from fractscape.io.glb import read_glb
     from fractscape.pipeline import generate
 
     project = load_project(ROOT / "configs" / "community_b.yaml", ["output.mesh_max_triangles=2000"])

@@ -31,7 +31,7 @@ sys.path.insert(0, str(ROOT))
 CHILD = r'''
 import time, json; T = [("interpreter", time.time())]
 import fractscape.cli; T.append(("import fractscape.cli", time.time()))
-from fractscape.config import load_project
+from fractscape.project import load_project
 load_project("configs/community_a.yaml"); T.append(("load_project", time.time()))
 import fractscape.pipeline; T.append(("import fractscape.pipeline", time.time()))
 print(json.dumps(T))
@@ -74,7 +74,7 @@ def yaml_parsers() -> None:
 
 
 def collection_cost() -> None:
-    from fractscape.config import load_project
+    from fractscape.project import load_project
     from fractscape.pipeline import generate
 
     project = load_project(ROOT / "configs" / "community_c.yaml")

@@ -25,7 +25,7 @@ sys.path.insert(0, str(ROOT))
 from fractscape.analysis.dimension import hurst_from_variogram  # noqa: E402
 from fractscape.analysis.hurst import rescaled_range_hurst  # noqa: E402
 from fractscape.kernels.diamond_square import midpoint_fbm  # noqa: E402
-from fractscape.shoreline import (DIMENSION_TOLERANCE, fit_shoreline, fractal_shoreline,  # noqa: E402
+from fractscape.water.shoreline import (DIMENSION_TOLERANCE, fit_shoreline, fractal_shoreline,  # noqa: E402
                                   polygon_area, shoreline_detail)
 
 #: a 700 m² pentagon on an 80 × 60 m site, and community C's 24 m pond on its 160 × 140 m site
@@ -96,7 +96,7 @@ def timings() -> None:
     import time
 
     from fractscape.analysis.hurst import _compute_calibration_table, default_windows
-    from fractscape.stages.water import _effective_hurst_table
+    from fractscape.water.stage import _effective_hurst_table
 
     t0 = time.perf_counter()
     _compute_calibration_table(128, 512, tuple(int(w) for w in default_windows(512)))

@@ -10,7 +10,8 @@ Kernels: :func:`fractscape.kernels.escape_time.escape_time`, :func:`fractscape.k
 """
 
 from ._version import __version__
-from .config import LoadedProject, load_project, parse_project
+from .config import LoadedProject
+from .project import load_project, parse_project
 from .errors import ConfigError, FractscapeError
 
 __all__ = ["__version__", "load_project", "parse_project", "LoadedProject", "generate",

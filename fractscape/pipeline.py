@@ -27,25 +27,28 @@ from ._versions import versions
 from .analysis.slope_stats import SLOPE_CLASSES, slope_class_index
 from .config import LoadedProject
 from .config.export import config_to_dict
-from .frame import SiteGrid
+from .site.frame import SiteGrid
 from .errors import OutputError
 from .io.atomic import StagedOutput
 from .config.model import UNITY_SIZES, UNREAL_SIZES
 from .io.exr import write_exr
-from .io.gltf import terrain_mesh, write_glb
+from .io.terrain_gltf import terrain_mesh, write_terrain_glb
 from .io.png import write_png8, write_png16, write_preview
 from .io.raw import quantise_u16, quantised_samples, smallest_covering, unreal_scales, write_r16
 from .io.report import REPORT_FORMAT_VERSION, file_digest, write_report
-from .resources import check_memory
-from .stages.materials import ALBEDO_LINEAR, MATERIALS, MaterialsStage
-from .stages.terrain import TerrainStage
-from .stages.vegetation import VegetationStage
-from .stages.design_checks import DesignChecksStage
-from .stages.paths import PathsStage
-from .stages.water import WaterStage, frame_count
-from .stages.zones import ZonesStage
+from .memory import check_memory
+from .materials.stage import ALBEDO_LINEAR, MATERIALS, MaterialsStage
+from .terrain.stage import TerrainStage
+from .vegetation.stage import VegetationStage
+from .design.checks import DesignChecksStage
+from .design.paths import PathsStage
+from .water.stage import WaterStage, frame_count
+from .design.shaping import ZonesStage
+from .site.stage import SiteStage
+from .stage_spec import declared_view
 
-STAGES = (TerrainStage(), ZonesStage(), WaterStage(), PathsStage(), MaterialsStage(), VegetationStage(),
+#: the stages in run order; each declares what it reads and writes (``stage.spec``)
+STAGES = (SiteStage(), TerrainStage(), ZonesStage(), WaterStage(), PathsStage(), MaterialsStage(), VegetationStage(),
           DesignChecksStage())
 
 SLOPE_CLASS_COLOURS = ["#2b8a3e", "#8ccf6f", "#f2e394", "#e8913a", "#b0302a"]
@@ -157,7 +160,7 @@ def _write_preview(ctx: Context, path: Path) -> None:
 
 def _write_scene(ctx: Context, path: Path) -> dict:
     """scene.glb: terrain, water and vegetation (already written beside it) and the buildings, in one file."""
-    from .geometry import sample_bilinear
+    from .site.rasterise import sample_bilinear
     from .io.scene_gltf import merge_glb
 
     parts = [(name.split(".")[0], path.parent / name) for name in ("terrain.glb", "water.glb", "vegetation.glb")
@@ -203,7 +206,7 @@ def _write_mesh(ctx: Context, path: Path) -> dict:
     if budget is not None and mesh.triangle_count > budget:
         ctx.warnings.append(f"output.mesh_max_triangles: decimation stopped at {mesh.triangle_count} triangles, "
                             f"above the budget of {budget} (the outline needs them)")
-    write_glb(path, mesh, extras=_glb_extras(ctx), generator=f"fractscape {__version__}")
+    write_terrain_glb(path, mesh, extras=_glb_extras(ctx), generator=f"fractscape {__version__}")
     return {"vertices": mesh.vertex_count, "triangles": mesh.triangle_count, "decimated": mesh.decimated,
             "frame": "X east, Y up, Z south (glTF); metres; vertices at cell centres"}
 
@@ -264,8 +267,8 @@ def _glb_extras(ctx: Context) -> dict:
 
 def _write_vegetation_glb(ctx: Context, path: Path) -> dict:
     from .io.vegetation_gltf import plant_buffers, write_vegetation_glb
-    from .io.png import srgb_hex_to_linear
-    from .stages.vegetation import variant_name
+    from .colour import srgb_hex_to_linear
+    from .vegetation.stage import variant_name
 
     plants = ctx.objects["plants"]
 
@@ -310,8 +313,8 @@ def _ripple_frame(ctx: Context, index: int) -> np.ndarray:
 
 
 def _write_water_glb(ctx: Context, path: Path) -> dict:
-    from .geometry import sample_bilinear
-    from .io.png import srgb_hex_to_linear
+    from .site.rasterise import sample_bilinear
+    from .colour import srgb_hex_to_linear
     from .io.water_gltf import water_mesh, write_water_glb
 
     water = ctx.objects["water"]
@@ -518,7 +521,7 @@ def generate(project: LoadedProject, out_dir: str | Path, *, threads: int | None
         for stage in stages:
             progress.start(stage.name, step, total)
             t0 = time.perf_counter()
-            stage.run(ctx)
+            stage.run(declared_view(ctx, stage))
             free_garbage()
             ctx.units.update(stage.channels)
             ctx.timings_s[stage.name] = time.perf_counter() - t0

@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from fractscape.config import load_project, parse_project
+from fractscape.project import load_project, parse_project
 from fractscape.errors import ConfigError
 from tests.conftest import CONFIGS, MINIMAL
 

@@ -10,10 +10,10 @@ import pytest
 from click.testing import CliRunner
 
 from fractscape.cli import main
-from fractscape.config import parse_project
-from fractscape.frame import SiteGrid
-from fractscape.geometry import polygon_mask
-from fractscape.templates import resolve_zone, templates_table
+from fractscape.project import parse_project
+from fractscape.site.frame import SiteGrid
+from fractscape.site.rasterise import polygon_mask
+from fractscape.design.presets import resolve_zone, templates_table
 from tests.conftest import generate_once, gltf_validator
 
 SITE = """\
@@ -135,8 +135,8 @@ def test_zone_rasterisation_keeps_the_polygon_area_within_a_cell(polygon):
 
 def _shaped(text=SITE):
     from fractscape.pipeline import Context
-    from fractscape.stages.terrain import TerrainStage
-    from fractscape.stages.zones import ZonesStage
+    from fractscape.terrain.stage import TerrainStage
+    from fractscape.design.shaping import ZonesStage
 
     p = project(text)
     ctx = Context(project=p, grid=SiteGrid.from_site(p.config.site))
@@ -196,8 +196,8 @@ def test_shaping_reports_what_it_could_not_meet():
 
 def test_utilisation_on_a_hand_made_site():
     from fractscape.analysis.utilisation import utilisation
-    from fractscape.stages.zones import SiteLayout
-    from fractscape.templates import ResolvedZone
+    from fractscape.design.shaping import SiteLayout
+    from fractscape.design.presets import ResolvedZone
 
     rows, cols = 10, 20                         # 1 m cells, 200 m²
     left = np.zeros((rows, cols), bool)
@@ -415,7 +415,7 @@ def test_a_design_is_byte_identical_for_one_and_two_threads(tmp_path):
 
 
 def test_the_conventional_grading_is_the_least_squares_plane_of_the_dry_cells():
-    from fractscape.baseline import flat_grading
+    from fractscape.design.conventional import flat_grading
 
     rng = np.random.default_rng(5)
     height = rng.random((30, 40)) + np.arange(40) * 0.05

@@ -326,7 +326,7 @@ def test_what_a_step_leaves_in_reference_cycles_is_freed_before_the_next_step():
 def test_a_run_leaves_the_collector_as_it_found_it(tmp_path):
     import gc
 
-    from fractscape.config import parse_project
+    from fractscape.project import parse_project
 
     pipeline.generate(parse_project(MINIMAL), tmp_path / "o")
     assert gc.get_freeze_count() == 0 and gc.isenabled()

@@ -9,7 +9,7 @@ import pytest
 from click.testing import CliRunner
 
 from fractscape.cli import main
-from fractscape.config import load_project
+from fractscape.project import load_project
 from fractscape.config.export import config_to_dict
 from tests.conftest import ROOT
 

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from fractscape.lsystem import PLANAR, UPRIGHT, LSystem, LSystemError, derive_many, interpret_many, pack
+from fractscape.vegetation.lsystem import PLANAR, UPRIGHT, LSystem, LSystemError, derive_many, interpret_many, pack
 from tests.conftest import with_threads
 from tests.naive import rewrite_text, turtle_2d
 

@@ -5,12 +5,13 @@ import math
 import numpy as np
 import pytest
 
-from fractscape import plants
-from fractscape.config import parse_project
+from fractscape.project import parse_project
 from fractscape.config.model import PAPER_RANGES
 from fractscape.errors import ConfigError
-from fractscape.plants import (TARGET_DIMENSION, VariantParams, angle_offset_deg, branches_per_level,
-                               derive_variants, draw_variant, grow_variants, last_level, library, resolved_species)
+from fractscape.vegetation import tree as plants
+from fractscape.vegetation.species import library, resolved_species
+from fractscape.vegetation.tree import (TARGET_DIMENSION, VariantParams, angle_offset_deg, branches_per_level,
+                                        derive_variants, draw_variant, grow_variants, last_level)
 
 
 def variant(**kw):
@@ -215,7 +216,7 @@ def test_bad_species_entries_get_one_clear_line(entry, message):
 
 
 def test_whole_branch_counts_are_drawn_over_the_whole_range():
-    from fractscape.plants import draw_whole
+    from fractscape.vegetation.tree import draw_whole
 
     draws = [draw_whole((2, 4), (i + 0.5) / 300) for i in range(300)]
     assert {d: draws.count(d) for d in (2, 3, 4)} == {2: 100, 3: 100, 4: 100}

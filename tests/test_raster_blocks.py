@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 from matplotlib.colors import LightSource, Normalize
 
-from fractscape.io.blocks import cell_slices, row_slices
-from fractscape.io.png import (_elevation_cmap, _rgba_bytes, _shaded_relief_u8, albedo_srgb_u8, encode_normals_u8,
-                               linear_to_srgb_u8, quantise_weights_u8)
+from fractscape.blocks import cell_slices, row_slices
+from fractscape.colour import albedo_srgb_u8, encode_normals_u8, linear_to_srgb_u8, quantise_weights_u8
+from fractscape.io.png import _elevation_cmap, _rgba_bytes, _shaded_relief_u8
 from fractscape.io.raw import quantise_u16, quantised_samples, resample_to_samples, write_r16
-from fractscape.stages.materials import ALBEDO_LINEAR
+from fractscape.materials.stage import ALBEDO_LINEAR
 
 SHAPES = [(1, 1), (2, 3), (7, 5), (13, 11)]
 
@@ -218,11 +218,11 @@ def test_preview_hillshade_of_flat_ground_equals_matplotlibs():
 
 def materials_on(output=""):
     """The materials stage alone on a rough synthetic terrain (height, slope)."""
-    from fractscape.config import parse_project
-    from fractscape.frame import SiteGrid
+    from fractscape.project import parse_project
+    from fractscape.site.frame import SiteGrid
     from fractscape.kernels.slope import slope_deg
     from fractscape.pipeline import Context
-    from fractscape.stages.materials import MaterialsStage
+    from fractscape.materials.stage import MaterialsStage
 
     project = parse_project("name: m\nsite: {width_m: 12, depth_m: 9, cell_size_m: 0.5}\n" + output)
     grid = SiteGrid.from_site(project.config.site)
@@ -236,7 +236,7 @@ def materials_on(output=""):
 
 def test_the_materials_stage_keeps_the_maps_as_the_files_store_them():
     from fractscape.kernels.surface import surface_normals
-    from fractscape.stages.materials import material_weights
+    from fractscape.materials.stage import material_weights
 
     ctx = materials_on()
     weights = material_weights(ctx.grids["height"], ctx.grids["slope"], ctx.config.materials)

@@ -11,12 +11,12 @@ from PIL import Image
 
 from fractscape.cli import main
 from fractscape.config.model import MaterialsConfig
-from fractscape.io.gltf import grid_faces, read_glb
-from fractscape.io.png import encode_normals_u8, quantise_weights_u8
+from fractscape.io.terrain_gltf import grid_faces, read_glb
+from fractscape.colour import encode_normals_u8, quantise_weights_u8
 from fractscape.io.raw import dequantise_u16, read_r16, resample_to_samples, unreal_scales
 from fractscape.kernels.slope import slope_deg
 from fractscape.kernels.surface import surface_normals
-from fractscape.stages.materials import material_weights
+from fractscape.materials.stage import material_weights
 from tests.conftest import generate_once, gltf_validator
 
 PROJECT = """

@@ -6,9 +6,9 @@ import pytest
 from click.testing import CliRunner
 
 from fractscape.cli import main
-from fractscape.config import load_project, parse_project
+from fractscape.project import load_project, parse_project
 from fractscape.pipeline import generate
-from fractscape.resources import estimate_peak_bytes, parse_size
+from fractscape.memory import estimate_peak_bytes, parse_size
 from tests.conftest import ROOT
 
 

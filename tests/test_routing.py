@@ -1,4 +1,4 @@
-"""Walkable path routing (fractscape.routing): costs, routes, reach, rasterising."""
+"""Walkable path routing (fractscape.design.routing): costs, routes, reach, rasterising."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from fractscape.routing import (RAMP_GRADE, WALK_GRADE, grade_cost, rasterise_paths,
+from fractscape.design.routing import (RAMP_GRADE, WALK_GRADE, grade_cost, rasterise_paths,
                                 reach_distance, route_network)
 
 OCTILE_MAX_ERROR = 1 / math.cos(math.pi / 8) - 1      # 8.24 %, at 22.5° off an axis

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 import trimesh
 
-from fractscape.io.gltf import read_glb, terrain_mesh, write_glb
+from fractscape.io.glb import read_glb
+from fractscape.io.terrain_gltf import terrain_mesh, write_terrain_glb
 from fractscape.io.scene_gltf import building_prism, merge_glb, read_glb_chunks
 from fractscape.io.vegetation_gltf import plant_mesh, write_vegetation_glb
 from fractscape.io.water_gltf import water_mesh, write_water_glb
@@ -77,7 +78,7 @@ def write_terrain(path):
     normals = np.stack([-dz_dx, dz_dy, np.ones_like(height)], axis=-1)   # row index runs south: dy = −dr
     normals /= np.linalg.norm(normals, axis=-1, keepdims=True)
     albedo = np.stack([(r * 16) % 256, (c * 16) % 256, np.full_like(r, 90)], axis=-1).astype(np.uint8)
-    write_glb(path, terrain_mesh(height, normals, 1.0, albedo), extras={"part": "terrain"})
+    write_terrain_glb(path, terrain_mesh(height, normals, 1.0, albedo), extras={"part": "terrain"})
 
 
 def write_vegetation(path):

@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from fractscape.config import parse_project
-from fractscape.frame import SiteGrid
+from fractscape.project import parse_project
+from fractscape.site.frame import SiteGrid
 from fractscape.pipeline import Context
-from fractscape.stages.terrain import TerrainStage
+from fractscape.terrain.stage import TerrainStage
 
 GRID = SiteGrid(rows=10, columns=20, cell_size_m=0.5)   # 10 m wide, 5 m deep
 

@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from fractscape.io import gltf
-from fractscape.io.gltf import grid_faces, read_glb, terrain_mesh, write_glb
+from fractscape.io import terrain_gltf as gltf
+from fractscape.io.glb import read_glb
+from fractscape.io.terrain_gltf import grid_faces, terrain_mesh, write_terrain_glb
 from fractscape.io.scene_gltf import read_glb_chunks
 from tests.conftest import gltf_validator
 
@@ -83,7 +84,7 @@ def test_accessors_hold_the_grids(tmp_path, monkeypatch, rows, cols, block):
     mesh = terrain_mesh(height, normals, cell, albedo)
     assert (mesh.vertex_count, mesh.triangle_count, mesh.decimated) == (rows * cols, 2 * (rows - 1) * (cols - 1),
                                                                           False)
-    size = write_glb(tmp_path / "t.glb", mesh, extras=EXTRAS, generator="fractscape test")
+    size = write_terrain_glb(tmp_path / "t.glb", mesh, extras=EXTRAS, generator="fractscape test")
     assert size == (tmp_path / "t.glb").stat().st_size
     tree, arrays, png = decoded(tmp_path / "t.glb")
     positions, gl_normals, texcoords, triangles = expected(height, normals, cell)
@@ -106,7 +107,7 @@ def test_accessors_hold_the_grids(tmp_path, monkeypatch, rows, cols, block):
 
 def test_trimesh_reads_the_same_mesh(tmp_path):
     height, normals, albedo = grids(6, 8, 1.0)
-    write_glb(tmp_path / "t.glb", terrain_mesh(height, normals, 1.0, albedo), extras=EXTRAS)
+    write_terrain_glb(tmp_path / "t.glb", terrain_mesh(height, normals, 1.0, albedo), extras=EXTRAS)
     scene, _ = read_glb(tmp_path / "t.glb")
     mesh = scene.geometry["terrain"]
     positions, gl_normals, texcoords, triangles = expected(height, normals, 1.0)
@@ -119,7 +120,7 @@ def test_trimesh_reads_the_same_mesh(tmp_path):
 def test_large_grids_index_in_uint32(tmp_path):
     rows, cols, cell = 320, 240, 0.25                             # 76,800 vertices: above uint16
     height, normals, albedo = grids(rows, cols, cell)
-    write_glb(tmp_path / "t.glb", terrain_mesh(height, normals, cell, albedo), extras=EXTRAS)
+    write_terrain_glb(tmp_path / "t.glb", terrain_mesh(height, normals, cell, albedo), extras=EXTRAS)
     tree, arrays, _ = decoded(tmp_path / "t.glb")
     assert arrays["indices"].dtype == np.uint32
     positions, gl_normals, texcoords, triangles = expected(height, normals, cell)
@@ -136,7 +137,7 @@ def test_the_writer_streams_in_bounded_memory(tmp_path):
     mesh = terrain_mesh(height, normals, cell, albedo)
     tracemalloc.start()
     try:
-        write_glb(tmp_path / "t.glb", mesh, extras=EXTRAS)
+        write_terrain_glb(tmp_path / "t.glb", mesh, extras=EXTRAS)
         peak = tracemalloc.get_traced_memory()[1]
     finally:
         tracemalloc.stop()
@@ -150,7 +151,7 @@ def test_decimated_mesh_goes_through_the_same_writer(tmp_path):
     height, normals, albedo = grids(rows, cols, cell)
     mesh = terrain_mesh(height, normals, cell, albedo, max_triangles=400)
     assert mesh.decimated and mesh.triangle_count <= 400 and mesh.vertex_count < rows * cols
-    write_glb(tmp_path / "t.glb", mesh, extras=EXTRAS)
+    write_terrain_glb(tmp_path / "t.glb", mesh, extras=EXTRAS)
     tree, arrays, png = decoded(tmp_path / "t.glb")
     assert len(arrays["indices"]) == mesh.triangle_count and arrays["indices"].max() < mesh.vertex_count
     p = arrays["POSITION"].astype(np.float64)
@@ -193,5 +194,5 @@ def test_malformed_grids_are_refused(change, message):
 def test_extras_that_are_not_json_write_nothing(tmp_path):
     height, normals, albedo = grids(4, 4, 1.0)
     with pytest.raises(ValueError, match="not JSON-serialisable"):
-        write_glb(tmp_path / "t.glb", terrain_mesh(height, normals, 1.0, albedo), extras={"x": float("nan")})
+        write_terrain_glb(tmp_path / "t.glb", terrain_mesh(height, normals, 1.0, albedo), extras={"x": float("nan")})
     assert not (tmp_path / "t.glb").exists()

@@ -8,13 +8,13 @@ import pytest
 from click.testing import CliRunner
 
 from fractscape.cli import main
-from fractscape.config import parse_project
+from fractscape.project import parse_project
 from fractscape.errors import ConfigError
-from fractscape.frame import SiteGrid
+from fractscape.site.frame import SiteGrid
 from fractscape.kernels.relax import terrace, thermal_relax
 from fractscape.kernels.slope import slope_deg
 from fractscape.pipeline import Context
-from fractscape.stages.terrain import TerrainStage, auto_octaves, resolve_layers
+from fractscape.terrain.stage import TerrainStage, auto_octaves, resolve_layers
 from tests.conftest import with_threads
 
 LAYERED = """
@@ -177,7 +177,7 @@ def test_a_mask_that_covers_nothing_leaves_the_layer_flat():
 
 
 def test_feathered_and_inverted_masks():
-    from fractscape.geometry import polygon_mask
+    from fractscape.site.rasterise import polygon_mask
     grid = SiteGrid(rows=30, columns=40, cell_size_m=0.5)          # 20 m × 15 m
     west = [[0, 0], [10, 0], [10, 15], [0, 15]]
     hard = polygon_mask(grid, west)

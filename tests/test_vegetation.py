@@ -12,13 +12,14 @@ from click.testing import CliRunner
 
 from fractscape.analysis.vegetation import coverage_sum, coverage_union, shannon_index
 from fractscape.cli import main
-from fractscape.config import parse_project
-from fractscape.frame import SiteGrid
+from fractscape.project import parse_project
+from fractscape.site.frame import SiteGrid
 from fractscape.kernels.placement import stamp_disks
 from fractscape.pipeline import Context
-from fractscape.geometry import sample_bilinear
-from fractscape.stages import vegetation
-from fractscape.stages.vegetation import VegetationStage, reserve_species, shrub_share, variant_keys
+from fractscape.site.rasterise import sample_bilinear
+from fractscape.vegetation import stage as vegetation
+from fractscape.vegetation.regions import reserve_species
+from fractscape.vegetation.stage import VegetationStage, shrub_share, variant_keys
 from tests.conftest import generate_once, gltf_validator, with_threads
 
 SITE = """
@@ -230,7 +231,7 @@ def out(tmp_path_factory):
 
 
 def test_vegetation_glb_instances_variants_and_passes_the_validator(out):
-    from fractscape.io.gltf import read_glb
+    from fractscape.io.glb import read_glb
 
     report = json.loads((out / "report.json").read_text())
     veg = report["metrics"]["vegetation"]

@@ -9,7 +9,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from fractscape.io.gltf import read_glb
+from fractscape.io.glb import read_glb
 from fractscape.io.vegetation_gltf import MeshBuffers, plant_buffers, plant_mesh, write_vegetation_glb
 from tests.conftest import gltf_validator
 

@@ -12,14 +12,14 @@ import shapely
 from click.testing import CliRunner
 
 from fractscape.cli import main
-from fractscape.config import parse_project
-from fractscape.frame import SiteGrid
+from fractscape.project import parse_project
+from fractscape.site.frame import SiteGrid
 from fractscape.kernels.diamond_square import midpoint_fbm
 from fractscape.kernels.ripple import ripple_frame
-from fractscape.lsystem import PLANAR, LSystem, interpret_many
+from fractscape.vegetation.lsystem import PLANAR, LSystem, interpret_many
 from fractscape.pipeline import Context
-from fractscape.shoreline import fit_shoreline, fractal_shoreline, outline_cover, shoreline_detail, shoreline_dimension
-from fractscape.stages.water import WaterStage, carve, shore_ring
+from fractscape.water.shoreline import fit_shoreline, fractal_shoreline, outline_cover, shoreline_detail, shoreline_dimension
+from fractscape.water.stage import WaterStage, carve, shore_ring
 from tests.conftest import generate_once, gltf_validator
 
 OUTLINE = np.array([[10.0, 8.0], [30.0, 7.0], [34.0, 18.0], [24.0, 25.0], [9.0, 20.0]])
@@ -132,7 +132,7 @@ def test_contouring_the_wet_window_gives_the_lattices_lines_point_for_point():
     order, so the shoreline comes out the same bits from a smaller lattice."""
     import contourpy
 
-    from fractscape.shoreline import _wet_window
+    from fractscape.water.shoreline import _wet_window
 
     n = 257
     b = midpoint_fbm(8, hurst=-1.0, seed=5, additions=True)
@@ -326,7 +326,7 @@ def test_water_outputs_frames_channels_and_report(out):
 
 
 def test_water_glb_passes_the_validator_and_blends(out):
-    from fractscape.io.gltf import read_glb
+    from fractscape.io.glb import read_glb
 
     _, header = read_glb(out / "water.glb")
     material = header["materials"][0]
@@ -369,7 +369,7 @@ def test_an_automatic_basin_sits_at_low_ground_and_ripple_ranges_warn():
 def test_ripple_fields_are_generated_at_the_h_that_r_s_measures_as_the_target():
     """Midpoint fields read 0.05–0.1 below their nominal H; the stage corrects for it."""
     from fractscape.analysis.hurst import rescaled_range_hurst
-    from fractscape.stages.water import nominal_hurst, rs_increments
+    from fractscape.water.stage import nominal_hurst, rs_increments
 
     for target in (0.5, 0.65, 0.8):
         nominal = nominal_hurst(target, 8)

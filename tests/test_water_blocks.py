@@ -10,14 +10,14 @@ import contourpy
 import numpy as np
 import pytest
 
-from fractscape.frame import SiteGrid
+from fractscape.site.frame import SiteGrid
 from fractscape.kernels.contour import level_lines_through_row
 from fractscape.kernels.diamond_square import midpoint_fbm
 from fractscape.kernels.moments import standard_deviation
 from fractscape.kernels.polygon import (edge_code_dtype, polygon_inside_and_distance, polygon_nearest_edges,
                                         polygon_signed_distance)
 from fractscape.kernels.ripple import ripple_body_frame, ripple_frame
-from fractscape.stages.water import (bounding_box, carve, carve_window, cells_inside, ripple_field,
+from fractscape.water.stage import (bounding_box, carve, carve_window, cells_inside, ripple_field,
                                      zone_template_frequency)
 
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from shapely.geometry import Polygon
 
-from fractscape.io.gltf import read_glb
+from fractscape.io.glb import read_glb
 from fractscape.io.water_gltf import water_mesh, write_water_glb
 from tests.conftest import gltf_validator
 

@@ -12,7 +12,7 @@ and the space utilisation rate as its share of the landscape. fractscape makes b
   - ecological: it is ground that can be planted (dry, no building or hard area): the slope
     rules of III.B.2 put drought-tolerant shrubs even on the steepest ground;
 * a cell is *accessible* when it lies within ``design.reach_m`` walking distance of a path
-  (:func:`fractscape.routing.reach_distance`);
+  (:func:`fractscape.design.routing.reach_distance`);
 * utilisation = effective area / landscape area, the landscape area being the site less its
   building footprints; per zone, effective area / the zone's dry area (water is not activity
   ground; path coverage uses the same dry area).

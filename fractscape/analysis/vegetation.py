@@ -6,6 +6,9 @@ import math
 
 import numpy as np
 
+#: sub-cells per cell edge of the canopy-cover raster (so cover per cell has 1/16 steps)
+COVER_SUBSAMPLE = 4
+
 
 def coverage_sum(canopy_areas_m2, total_area_m2: float) -> float:
     """C = Σ S_i / S_total of eq. (10), as the paper writes it: overlaps count twice (can exceed 1)."""

@@ -160,7 +160,7 @@ def site_scaling(*, threads: int, sizes=((50, 40), (100, 80), (200, 160)), repea
     import tempfile
     from pathlib import Path
 
-    from ..config import parse_project
+    from ..project import parse_project
     from ..pipeline import generate
 
     points = []
@@ -184,7 +184,7 @@ def pipeline_timings(configs, *, threads: int, repeats: int = 3, progress=lambda
     import tempfile
     from pathlib import Path
 
-    from ..config import load_project
+    from ..project import load_project
     from ..pipeline import generate
 
     out = []
@@ -310,7 +310,7 @@ def peak_memory(config, *, overrides=(), progress=lambda line: None) -> dict:
 import json, resource, tempfile, tracemalloc
 from pathlib import Path
 from fractscape.benchmark import written_array_bytes
-from fractscape.config import load_project
+from fractscape.project import load_project
 from fractscape.pipeline import generate
 project = load_project({str(config)!r}, {list(overrides)!r})
 with tempfile.TemporaryDirectory() as tmp:
@@ -346,7 +346,7 @@ print(json.dumps({{"peak_bytes": peak, "output_grid_bytes": arrays, "cells": cel
 def lsystem_forest(plants: int, iterations: int):
     """Derive and interpret a forest: ``plants`` stochastic fractal plants (two weighted variants of
     X's production, a seed each) at ``iterations``; returns the turtle geometry."""
-    from ..lsystem import PLANAR, LSystem, derive_many, interpret_many
+    from ..vegetation.lsystem import PLANAR, LSystem, derive_many, interpret_many
 
     system = LSystem("X", ["X -(1)-> F+[[X]-X]-F[-FX]+X", "X -(1)-> F-[[X]+X]+F[+FX]-X", "F -> FF"],
                      name="stochastic fractal plant")

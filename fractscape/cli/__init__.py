@@ -15,7 +15,7 @@ from .check import check_command
 from .generate import generate_command
 from .init import init_command
 from .schema import schema_command
-from .templates import templates_command
+from .presets import templates_command
 from .validate import validate_command
 
 

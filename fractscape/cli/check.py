@@ -20,7 +20,7 @@ def check_command(report, threads) -> None:
     environment; decoded grids and metrics within tolerances in another), 1 with
     a list of differences otherwise.
     """
-    from ..regress import check_report
+    from ..check import check_report
 
     result = check_report(report, threads=threads)
     for note in result.notes:

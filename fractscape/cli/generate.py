@@ -7,7 +7,7 @@ import time
 
 import click
 
-from ..config import load_project
+from ..project import load_project
 from ..errors import UsageError
 from .options import (check_terminated, echo_err, force_option, handle_errors, print_warnings, quiet_option,
                       set_option, strict_warnings_option, threads_option)
@@ -94,7 +94,7 @@ def generate_command(project_file, out_dir, overrides, threads, force, quiet, wa
     print_warnings(project.warnings, as_errors=warnings_as_errors)
     limit = None
     if max_memory is not None:
-        from ..resources import parse_size
+        from ..memory import parse_size
         try:
             limit = parse_size(max_memory)
         except ValueError as exc:

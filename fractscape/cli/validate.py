@@ -6,7 +6,7 @@ import sys
 
 import click
 
-from ..config import load_project
+from ..project import load_project
 from ..errors import ConfigError
 from .options import echo_err, handle_errors, print_warnings, set_option, strict_warnings_option
 

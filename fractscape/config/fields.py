@@ -105,6 +105,15 @@ def rule(*fields: str):
     return mark
 
 
+def domain_rule(*fields: str):
+    """Mark a plain function (of a feature package) as a cross-field rule over ``fields`` of the
+    section it is given for (``build(..., domain_rules={Section: [func]})``); as :func:`rule`."""
+    def mark(func):
+        func.rule_fields = fields
+        return func
+    return mark
+
+
 def rules(cls: type):
     """The cross-field rules of a model class, in declaration order."""
     return [member.__func__ for member in vars(cls).values()

@@ -428,12 +428,6 @@ class VegetationConfig:
             return [(("steep_slope_deg",), f"must not be below flat_slope_deg ({v.flat_slope_deg:g}°)")]
         return []
 
-    @rule("species")
-    def _species_known_or_complete(v):
-        from ..plants import species_problems
-
-        return species_problems(v.species)
-
 
 
 #: the paper's ripple ranges per waterscape kind (II.D, eq. (11)): amplitude m, frequency Hz
@@ -602,13 +596,6 @@ class ZoneConfig:
     lower_statistic: str = option("choice", "Statistic of the zone's cells that slope_min_deg checks.",
                                   default="p50", choices=LOWER_PERCENTILES)
 
-    @rule("function", "group", "slope_max_deg", "slope_min_deg", "coverage", "coverage_max", "arbor_species",
-          "shrub_species", "theta_range_deg")
-    def _limits_meet(v):
-        from ..templates import limit_conflicts
-
-        return limit_conflicts(v)
-
 
 @dataclass(frozen=True)
 class BuildingConfig:
@@ -776,12 +763,6 @@ class ProjectConfig:
             if mask is not None:
                 out += [(path, message) for message in polygon_problems(mask.polygon, v.site.width_m, v.site.depth_m)]
         return out
-
-    @rule("site", "zones", "buildings", "entrances", "paths")
-    def _site_plan_fits(v):
-        from ..templates import site_plan_problems
-
-        return site_plan_problems(v)
 
     @rule("site", "terrain")
     def _layer_scales_fit_the_grid(v):

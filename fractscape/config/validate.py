@@ -38,8 +38,9 @@ _POINT = Spec(kind="vec2", doc="")
 
 
 class _Validator:
-    def __init__(self, doc: Document):
+    def __init__(self, doc: Document, domain_rules=None):
         self.doc = doc
+        self.domain_rules = domain_rules or {}
         self.errors: list[Problem] = []
         self.warnings: list[Problem] = []
 
@@ -73,7 +74,7 @@ class _Validator:
                 value = self.value(spec, data[name], sub)
             values[name] = value
         ok = all(v is not INVALID for v in values.values())
-        for check in rules(cls):
+        for check in rules(cls) + list(self.domain_rules.get(cls, ())):
             if all(values[f] is not INVALID for f in check.rule_fields):
                 for subpath, message in check(SimpleNamespace(**values)):
                     target = path + tuple(subpath)
@@ -176,13 +177,16 @@ class _Validator:
         return value
 
 
-def build(cls: type, doc: Document):
+def build(cls: type, doc: Document, domain_rules=None):
     """Validate ``doc`` against model class ``cls``.
 
-    Returns ``(config, warnings)``; raises :class:`ConfigError` with every
-    problem found.
+    ``domain_rules`` maps a model class to more cross-field rules (functions marked with
+    :func:`fractscape.config.fields.rule`'s ``rule_fields``) that the feature packages own, such
+    as species completeness and preset conflicts; they run like the class's own rules, so their
+    problems carry the same file, line and key path. Returns ``(config, warnings)``; raises
+    :class:`ConfigError` with every problem found.
     """
-    validator = _Validator(doc)
+    validator = _Validator(doc, domain_rules)
     if doc.data is None:
         raise ConfigError([Problem("", f"the file is empty; expected a mapping with keys "
                                        f"{', '.join(specs(cls))}", file=doc.file)])

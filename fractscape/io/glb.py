@@ -161,3 +161,13 @@ def _read_glb(stream: BinaryIO, size: int, name: str) -> tuple[dict, _FileRange 
     if tree is None:
         raise ValueError(f"{name}: no JSON chunk")
     return tree, binary
+
+
+def read_glb(path: str | Path):
+    """(trimesh.Scene, parsed JSON chunk) of a .glb, for tests and checks."""
+    import trimesh
+
+    data = Path(path).read_bytes()
+    length = struct.unpack_from("<I", data, 12)[0]
+    header = json.loads(data[20:20 + length])
+    return trimesh.load(str(path), force="scene"), header

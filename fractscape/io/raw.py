@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .blocks import BLOCK_CELLS, cell_slices, row_slices
+from ..blocks import BLOCK_CELLS, cell_slices, row_slices
 
 FLAT_TOLERANCE_M = 1e-9
 

@@ -32,7 +32,7 @@ from typing import BinaryIO
 
 import numpy as np
 
-from ..frame import SiteGrid
+from ..site.frame import SiteGrid
 from .glb import (FRAME, _ARRAY_BUFFER, _ELEMENT_ARRAY_BUFFER, _FLOAT, _UNSIGNED_INT, _check_json, _FileRange,
                   _read_glb, _write_glb)
 

@@ -20,7 +20,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..frame import SiteGrid
+from ..site.frame import SiteGrid
 from .glb import (FRAME, _ARRAY_BUFFER, _ELEMENT_ARRAY_BUFFER, _FLOAT, _UNSIGNED_BYTE, _UNSIGNED_INT, _check_json,
                   _Layout, _write_glb)
 

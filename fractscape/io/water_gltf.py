@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..frame import SiteGrid
+from ..site.frame import SiteGrid
 from .glb import FRAME, _ARRAY_BUFFER, _ELEMENT_ARRAY_BUFFER, _FLOAT, _UNSIGNED_INT, _check_json, _Layout, _write_glb
 from .vegetation_gltf import _rows
 

@@ -14,7 +14,7 @@ import shutil
 import tempfile
 from pathlib import Path
 
-from fractscape.config import load_project
+from fractscape.project import load_project
 from fractscape.pipeline import generate
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .frame import SiteGrid
-from .kernels.polygon import polygon_inside_and_distance
+from ..kernels.polygon import polygon_inside_and_distance
 
 
 def polygon_mask(grid: SiteGrid, polygon, *, feather_m: float = 0.0, invert: bool = False) -> np.ndarray:

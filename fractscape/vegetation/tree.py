@@ -1,4 +1,4 @@
-"""The species library and the paper's arbor/shrub model as parametric L-system productions.
+"""The paper's arbor/shrub model as parametric L-system productions.
 
 The paper's branching model (II.C) for one plant variant:
 
@@ -24,78 +24,15 @@ branches of successive levels from lining up. Radii follow the pipe model
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
-from functools import lru_cache
-from pathlib import Path
 
 import numpy as np
 
-from .config.model import PLANT_KINDS  # noqa: F401  (re-exported for the stage)
 
-LIBRARY_FILE = Path(__file__).resolve().parent / "data" / "species.yaml"
 GOLDEN_ANGLE_DEG = 137.50776405003785
 #: the paper's silhouette dimensions (III.B.2)
 TARGET_DIMENSION = {"arbor": 1.3, "shrub": 1.6}
-#: keys every plant species needs; lawn and ground cover need only their colour
-PLANT_KEYS = ("kind", "drought_tolerant", "l0_m", "r", "lmin_m", "theta0_deg", "delta_deg", "m0", "beta",
-              "m_max", "canopy_m2", "ideal_slope_deg", "tip_radius_m", "leaf_size_m", "bark_colour", "leaf_colour")
-AREA_KEYS = ("kind", "leaf_colour")
-
-
-@lru_cache(maxsize=1)
-def library() -> dict:
-    """The shipped species library: name → SpeciesConfig (validated like a project file)."""
-    from .config.fields import section_list
-    from .config.model import SpeciesConfig
-    from .config.validate import build
-    from .config.yaml_loader import parse_document
-
-    @dataclass(frozen=True)
-    class Library:
-        species: tuple = section_list(SpeciesConfig, "species", max_items=1000)
-
-    doc = parse_document(LIBRARY_FILE.read_bytes(), file=str(LIBRARY_FILE))
-    config, _ = build(Library, doc)
-    return {s.name: s for s in config.species}
-
-
-def required_keys(kind: str | None) -> tuple[str, ...]:
-    return AREA_KEYS if kind in ("lawn", "groundcover") else PLANT_KEYS
-
-
-def merge_species(entry) -> object:
-    """A project's species entry over the library entry of the same name (given keys win)."""
-    base = library().get(entry.name)
-    if base is None:
-        return entry
-    given = {f.name: getattr(entry, f.name) for f in dataclasses.fields(entry)
-             if getattr(entry, f.name) is not None}
-    return dataclasses.replace(base, **given)
-
-
-def species_problems(entries) -> list:
-    """Rule for ``vegetation.species``: known or complete, and each name once."""
-    out = []
-    seen = set()
-    for i, entry in enumerate(entries):
-        if entry.name in seen:
-            out.append((("species", i, "name"), f"{entry.name!r} is listed twice"))
-        seen.add(entry.name)
-        merged = merge_species(entry)
-        missing = [k for k in required_keys(merged.kind) if getattr(merged, k) is None]
-        if missing:
-            known = ", ".join(sorted(library()))
-            out.append((("species", i), f"{entry.name!r} is not in the species library ({known}); a new "
-                                        f"species needs {', '.join(missing)}"))
-    return out
-
-
-def resolved_species(config) -> list:
-    """The species a vegetation section plants, library values filled in."""
-    entries = config.species or tuple(library().values())
-    return [merge_species(e) for e in entries]
 
 
 def angle_offset_deg(slope_deg, terrain_dimension, ideal_slope_deg, *, k_slope: float, k_eco_deg: float):
@@ -186,7 +123,7 @@ def draw_whole(bounds, u: float) -> int:
 
 def draw_variant(species, *, variant: int, angle_class: int, delta_theta_deg: float, seed: int) -> VariantParams:
     """Draw one variant's parameters uniformly from the species' ranges (hash-keyed by ``seed``)."""
-    from ._rng import uniform_py
+    from .._rng import uniform_py
 
     def pick(key: str, slot: int) -> float:
         lo, hi = getattr(species, key)
@@ -236,9 +173,9 @@ def grow_variants(variants: list[VariantParams], *, max_symbols: int, check_stop
 
 
 def derive_variants(variants: list[VariantParams], *, max_symbols: int, check_stop=None) -> "DerivedVariants":
-    """The derived strings of every variant (:func:`fractscape.lsystem.derive_many`, all at once).
+    """The derived strings of every variant (:func:`fractscape.vegetation.lsystem.derive_many`, all at once).
 
-    Each variant's L-system is parsed and packed in turn (:func:`fractscape.lsystem.pack`), so only
+    Each variant's L-system is parsed and packed in turn (:func:`fractscape.vegetation.lsystem.pack`), so only
     the packed arrays of all are held. ``max_symbols`` caps the modules of all variants together.
     """
     from .lsystem import derive_many, pack
@@ -320,7 +257,7 @@ def _batches(lengths: np.ndarray, size: int) -> list[tuple[int, int]]:
 def _interpret(variants: list[VariantParams], strings, *, copy: bool, only=None) -> list[GrownVariant]:
     """The variants of ``strings`` (plant p is ``variants[p]``; ``only`` those of these indices):
     turtle, pipe-model radii, unmeasured. With ``copy`` each has arrays of its own, else views."""
-    from .kernels.turtle import pipe_radii
+    from ..kernels.turtle import pipe_radii
     from .lsystem import UPRIGHT, interpret_many
 
     geometry = interpret_many(strings, step=1.0, angle_deg=0.0, frame=UPRIGHT)
@@ -373,8 +310,8 @@ def silhouette_dimension(v: GrownVariant, *, pixels: int = SILHOUETTE_PIXELS) ->
     The plant's larger extent spans ``pixels``; boxes of 2 … pixels/8 pixels (powers of two),
     so the fit spans the branching structure, not the pixel grid or the whole outline.
     """
-    from .analysis.dimension import box_counting_dimension
-    from .kernels.raster import draw_lines
+    from ..analysis.dimension import box_counting_dimension
+    from ..kernels.raster import draw_lines
 
     pts = np.concatenate([v.seg_start, v.seg_end])
     lo = pts[:, [0, 2]].min(axis=0)

@@ -103,8 +103,8 @@ def shoreline_dimension(polygon: np.ndarray, *, pixels: int = SHORELINE_PIXELS,
                         box_px: tuple[int, int] = BOX_RANGE_PX) -> tuple[float, float]:
     """(D, R²) of a closed polyline by box counting (eq. (13)): drawn as 1-pixel lines with its
     longer side across ``pixels``, boxes of ``box_px[0]`` … ``box_px[1]`` pixels (powers of two)."""
-    from .analysis.dimension import box_counting_dimension
-    from .kernels.raster import draw_lines
+    from ..analysis.dimension import box_counting_dimension
+    from ..kernels.raster import draw_lines
 
     closed = np.vstack([polygon, polygon[:1]])
     lo = closed.min(axis=0)
@@ -172,7 +172,7 @@ def _outer_loop(xs, ys, field_values, inside_point) -> np.ndarray | None:
     """
     from matplotlib.path import Path
 
-    from .kernels.contour import level_lines_through_row
+    from ..kernels.contour import level_lines_through_row
 
     spacing = xs[1] - xs[0]
     col = min(max(int(math.floor((inside_point[0] - xs[0]) / spacing)), 0), xs.size - 2)
@@ -266,7 +266,7 @@ def _nearest_edges(frame: _FieldFrame) -> np.ndarray:
     """s on the lattice, packed: the outline's nearest edge and the inside test per point
     (``kernels.polygon.polygon_nearest_edges``, a byte a point for outlines of up to 128 vertices),
     from which ``_signed_block`` recomputes s with the same bits on any block."""
-    from .kernels.polygon import polygon_nearest_edges
+    from ..kernels.polygon import polygon_nearest_edges
 
     n = frame.xs.size
     return polygon_nearest_edges((n, n), frame.spacing, frame.outline_local)
@@ -274,7 +274,7 @@ def _nearest_edges(frame: _FieldFrame) -> np.ndarray:
 
 def _signed_block(edges: np.ndarray, frame: _FieldFrame, rows: slice, cols: slice, out: np.ndarray) -> np.ndarray:
     """s, the distance to the outline (negative inside), on the block (rows, cols) of the lattice."""
-    from .kernels.polygon import polygon_signed_distance
+    from ..kernels.polygon import polygon_signed_distance
 
     return polygon_signed_distance(edges[rows, cols], frame.spacing, frame.outline_local, rows_total=frame.xs.size,
                                    origin=(rows.start or 0, cols.start or 0), out=out)
@@ -404,8 +404,8 @@ def fractal_shoreline(outline, *, dimension: float, roughness_m: float, seed: in
     """
     import shapely
 
-    from .kernels.diamond_square import midpoint_fbm
-    from .kernels.moments import standard_deviation
+    from ..kernels.diamond_square import midpoint_fbm
+    from ..kernels.moments import standard_deviation
 
     outline = np.asarray(outline, dtype=np.float64)
     shape_outline = shapely.Polygon(outline)
@@ -498,7 +498,7 @@ def fit_shoreline(outline, *, dimension: float, roughness_m: float | None, seed:
     realisations of the field at the widest (REALISATIONS: D scatters by about ±0.03 between them),
     keeping the closest. A given ``roughness_m`` is used as it is, once.
     """
-    from ._rng import derive_seed
+    from .._rng import derive_seed
 
     import shapely
 

@@ -1,4 +1,6 @@
-"""Zone parameter templates, the paper's "basic database" (Table 1), and how a zone resolves them.
+"""Zone presets: the paper's parameter templates, its "basic database" (Table 1), and how a zone
+resolves them. (The paper calls them templates; here they are presets, the word a user of a
+design tool expects, and `fractscape presets` lists them.)
 
 A zone starts from the template of its function (leisure, ecological, social; paper IV.A.1)
 and of its population group (children, elderly, youth; IV.A.2), stored in
@@ -16,6 +18,11 @@ import functools
 import math
 from dataclasses import dataclass
 from importlib import resources
+
+import numpy as np
+
+from ..config.fields import domain_rule
+from ..config.model import ProjectConfig, ZoneConfig
 
 #: how two templates combine a key: "min" (upper limits), "max" (lower limits), "range" (overlap),
 #: "any" (a requirement either asks for), "specific" (the group's value when both give one)
@@ -249,3 +256,44 @@ def complement(statistic: str) -> str:
 
 def within(value: float, low: float | None, high: float | None) -> bool:
     return (low is None or value >= low - 1e-9) and (high is None or value <= high + 1e-9) and math.isfinite(value)
+
+
+
+def terrain_checks(zone, height: np.ndarray, slope: np.ndarray, inside: np.ndarray) -> list[dict]:
+    """The zone's terrain limits, each {constraint, statistic, target, measured, passed}."""
+    out = []
+    if not inside.any():
+        return out
+    s = slope[inside]
+    h = height[inside]
+    if zone.slope_max_deg is not None:
+        value = percentile(s, zone.statistic)
+        out.append({"constraint": "slope_max_deg", "statistic": f"{zone.statistic} of slope (eq. (6))",
+                    "target": f"≤ {zone.slope_max_deg:g}°", "limit": zone.slope_max_deg, "measured": value,
+                    "passed": within(value, None, zone.slope_max_deg), "source": zone.sources["slope_max_deg"]})
+    if zone.slope_min_deg is not None:
+        value = percentile(s, zone.lower_statistic)
+        out.append({"constraint": "slope_min_deg", "statistic": f"{zone.lower_statistic} of slope (eq. (6))",
+                    "target": f"≥ {zone.slope_min_deg:g}°", "limit": zone.slope_min_deg, "measured": value,
+                    "passed": within(value, zone.slope_min_deg, None), "source": zone.sources["slope_min_deg"]})
+    if zone.relief_max_m is not None:
+        low = complement(zone.statistic)
+        value = percentile(h, zone.statistic) - percentile(h, low)
+        out.append({"constraint": "relief_max_m", "statistic": f"{zone.statistic} − {low} of height",
+                    "target": f"≤ {zone.relief_max_m:g} m", "limit": zone.relief_max_m, "measured": value,
+                    "passed": within(value, None, zone.relief_max_m), "source": zone.sources["relief_max_m"]})
+    return out
+
+@domain_rule("function", "group", "slope_max_deg", "slope_min_deg", "coverage", "coverage_max", "arbor_species",
+             "shrub_species", "theta_range_deg")
+def _limits_meet(v):
+    return limit_conflicts(v)
+
+
+@domain_rule("site", "zones", "buildings", "entrances", "paths")
+def _site_plan_fits(v):
+    return site_plan_problems(v)
+
+
+#: the rules this package adds to the project's validation (fractscape.project)
+DOMAIN_RULES = {ZoneConfig: [_limits_meet], ProjectConfig: [_site_plan_fits]}

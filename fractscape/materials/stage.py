@@ -15,8 +15,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..io.png import albedo_srgb_u8, encode_normals_u8, quantise_weights_u8
+from ..colour import albedo_srgb_u8, encode_normals_u8, quantise_weights_u8
 from ..kernels.surface import surface_normals
+from ..stage_spec import StageSpec
 
 MATERIALS = ("grass", "soil", "stone", "sand")          # splat channel order: R, G, B, A
 #: linear-light albedo of each material (approximate field measurements of turf, bare soil,
@@ -86,6 +87,9 @@ class MaterialsStage:
 
     name = "materials"
     channels = {"material": "index (0 grass, 1 soil, 2 stone, 3 sand)"}
+    spec = StageSpec(config=("materials", "output"), reads=("height", "slope", "water_mask"),
+                     writes=("material", "splat", "albedo", "normals", "normal_map"), writes_metrics=("materials",),
+                     kind="stencil")
 
     def enabled(self, config) -> bool:
         return True

@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import FractscapeError
+from ..errors import FractscapeError
 
 MAX_PARAMS = 4            # kernels.lsystem.MAX_PARAMS (kept here so parsing needs no Numba)
 STACK = 32
@@ -461,7 +461,7 @@ def derive_many(systems, grammar, iterations, seeds, *, max_symbols: int = DEFAU
     would exceed ``max_symbols`` modules. ``check_stop`` (optional) is called between iterations
     (a cancelled run stops there).
     """
-    from .kernels import lsystem as k
+    from ..kernels import lsystem as k
 
     g = systems if isinstance(systems, Grammars) else pack(systems)
     grammar = np.ascontiguousarray(grammar, np.int64)
@@ -545,7 +545,7 @@ PLANAR = (np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0]), np.array([0.0, 0
 def interpret_many(strings: Strings, *, step, angle_deg, width=0.0, width_factor: float = 0.7,
                    frame=UPRIGHT) -> Geometry:
     """Turtle geometry of every plant; ``step``, ``angle_deg``, ``width`` per plant or scalar."""
-    from .kernels import turtle as t
+    from ..kernels import turtle as t
 
     plants = strings.grammar.size
     per_plant = [np.broadcast_to(np.asarray(v, np.float64), (plants,)).copy() for v in (step, angle_deg, width)]

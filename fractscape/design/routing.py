@@ -1,6 +1,6 @@
 """Least-cost walkable paths over a terrain grid (entrances → zones).
 
-Grids are in the site frame (:mod:`fractscape.frame`): 2-D float arrays indexed
+Grids are in the site frame (:mod:`fractscape.site.frame`): 2-D float arrays indexed
 (row, col), row 0 the north edge, col 0 the west edge, square cells of
 ``cell_size_m`` metres, values at cell centres. A grid is a graph with one node
 per cell (node = ``row * cols + col``) and an edge from each cell to its
@@ -429,7 +429,7 @@ def _search(height, cell, blocked, offsets, max_grade, walk_grade, sources, *, p
     :func:`fractscape.kernels.grid_paths.grid_dijkstra`, which computes each edge when it needs it
     and stores none. With ``stop`` (a bool grid) the search ends at the cheapest ``stop`` cell, the
     node ``end`` (-1: none reachable), and only the paths to it and to cells as cheap are final."""
-    from .kernels.grid_paths import grid_dijkstra
+    from ..kernels.grid_paths import grid_dijkstra
 
     rows, cols = height.shape
     n = rows * cols

@@ -69,12 +69,12 @@ def tree_rows(region_mask: np.ndarray, keep_free: np.ndarray, cell_size_m: float
 
 def conventional_layout(ctx) -> dict:
     """Measures of the conventional layout of ``ctx``'s site (module docstring)."""
-    from .analysis.utilisation import utilisation
-    from .analysis.vegetation import shannon_index
-    from .kernels.placement import stamp_disks
-    from .kernels.slope import slope_deg
-    from .stages.paths import build_network
-    from .stages.vegetation import COVER_SUBSAMPLE, SOCIAL_EDGE_M
+    from ..analysis.utilisation import utilisation
+    from ..analysis.vegetation import COVER_SUBSAMPLE, shannon_index
+    from ..kernels.placement import stamp_disks
+    from ..kernels.slope import slope_deg
+    from .network import build_network
+    from ..vegetation.regions import SOCIAL_EDGE_M
 
     config, grid, layout = ctx.config, ctx.grid, ctx.objects["layout"]
     cell = grid.cell_size_m
@@ -87,7 +87,7 @@ def conventional_layout(ctx) -> dict:
     path, reach = net.path, net.reach
 
     # regular rows of the most abundant arbor
-    from .plants import resolved_species
+    from ..vegetation.species import resolved_species
     from scipy.ndimage import distance_transform_edt
 
     arbors = [s for s in resolved_species(config.vegetation) if s.kind == "arbor" and s.weight > 0]

@@ -2,7 +2,7 @@
 and the ripple field of eq. (11), verified by R/S analysis (thesis 1.3.1–1.3.2).
 
 Per body: an outline (given, or a round basin at the lowest ground), a natural shoreline
-around it of the target dimension (:mod:`fractscape.shoreline`), the water level (given, or
+around it of the target dimension (:mod:`fractscape.water.shoreline`), the water level (given, or
 the median ground on the shoreline minus the low end of ``bank_m``), then the terrain:
 
 * inside the shoreline the ground is lowered to the bed, level − depth · min(1, d/shelf)
@@ -29,6 +29,7 @@ import math
 import numpy as np
 
 from .._rng import derive_seed
+from ..stage_spec import StageSpec
 
 BANK_BLEND_M = 3.0
 #: ground moved by more than this (or water this much deeper than depth_m) warns: a far-off level
@@ -175,6 +176,9 @@ class WaterStage:
 
     name = "water"
     channels = {"water_mask": "1 on water, 0 dry", "water_depth": "m"}
+    spec = StageSpec(config=("seed", "water", "design"), reads=("height", "slope", "exclusion"),
+                     writes=("height", "slope", "water_mask", "water_depth", "exclusion"), reads_objects=("layout",),
+                     writes_objects=("water",), writes_metrics=("terrain", "water"), kind="non-local")
 
     def enabled(self, config) -> bool:
         return bool(config.water.bodies)
@@ -187,7 +191,7 @@ class WaterStage:
         from ..kernels.diamond_square import midpoint_fbm
         from ..kernels.noise import fractal_noise
         from ..kernels.slope import slope_deg
-        from ..shoreline import (DEFAULT_ROUGHNESS_SHARE, DIMENSION_TOLERANCE, MIN_OUTLINE_COVER, basin_outline,
+        from .shoreline import (DEFAULT_ROUGHNESS_SHARE, DIMENSION_TOLERANCE, MIN_OUTLINE_COVER, basin_outline,
                                  fit_shoreline)
 
         config = ctx.config.water
@@ -350,9 +354,9 @@ class WaterStage:
         ctx.grids["water_depth"] = depth_all
         from scipy.ndimage import binary_dilation
 
-        from .zones import excluded
+        from ..site.layout import excluded
 
-        ctx.grids["exclusion"] = excluded(ctx, binary_dilation(mask_all, iterations=1))
+        ctx.grids["exclusion"] = excluded(ctx.grids.get("exclusion"), binary_dilation(mask_all, iterations=1))
         ctx.objects["water"] = {"bodies": bodies}
         if "terrain" in ctx.metrics:
             ctx.metrics["terrain"]["slope_deg"] = slope_statistics(ctx.grids["slope"])

@@ -6,7 +6,7 @@ origin is the image's top-left, which is the site's north-west corner) and a bak
 texture as the base colour. ``extras`` go to the scene's extras.
 
 The file is written here, not through trimesh: :func:`terrain_mesh` describes the primitive
-(counts, bounds, index type) without building its arrays, and :func:`write_glb` lays out the
+(counts, bounds, index type) without building its arrays, and :func:`write_terrain_glb` lays out the
 buffer from those lengths, then fills each bufferView with blocks of grid rows made in their
 stored types (float32 POSITION, NORMAL and TEXCOORD_0, uint16 or uint32 indices) through
 :mod:`.glb`'s chunk writer. So the writer holds a block (about 1 MiB) and the PNG texture, not
@@ -25,7 +25,7 @@ import numpy as np
 from .glb import (_ARRAY_BUFFER, _ELEMENT_ARRAY_BUFFER, _FLOAT, _UNSIGNED_INT, _UNSIGNED_SHORT, _check_json,
                   _Layout, _write_glb)
 
-__all__ = ["MeshArrays", "TerrainMesh", "grid_faces", "read_glb", "terrain_mesh", "write_glb"]
+__all__ = ["MeshArrays", "TerrainMesh", "grid_faces", "terrain_mesh", "write_terrain_glb"]
 
 NAME = "terrain"                  # of the node, the mesh and the material
 _BLOCK_VERTICES = 1 << 16         # vertices per row block: 768 KiB of float32 VEC3
@@ -87,7 +87,7 @@ class TerrainMesh:
 
     Made by :func:`terrain_mesh`. The full grid is described, not built: :meth:`positions`,
     :meth:`normals`, :meth:`texcoords` and :meth:`indices` make it in blocks of rows, in the
-    stored types, when :func:`write_glb` asks. A decimated mesh is held as :class:`MeshArrays`
+    stored types, when :func:`write_terrain_glb` asks. A decimated mesh is held as :class:`MeshArrays`
     and yielded whole.
 
     Attributes
@@ -254,7 +254,7 @@ def terrain_mesh(height: np.ndarray, normals_enu: np.ndarray, cell_size_m: float
                                        np.ascontiguousarray(faces, dtype=np.int64)))
 
 
-def write_glb(path: str | Path, mesh: TerrainMesh, *, extras: dict, generator: str = "fractscape") -> int:
+def write_terrain_glb(path: str | Path, mesh: TerrainMesh, *, extras: dict, generator: str = "fractscape") -> int:
     """Write ``mesh`` as a .glb with ``extras`` (JSON-serialisable) on the scene; the file's size.
 
     One node and one mesh ``terrain`` of one primitive (POSITION with its bounds, NORMAL,
@@ -300,15 +300,3 @@ def write_glb(path: str | Path, mesh: TerrainMesh, *, extras: dict, generator: s
     }
     return _write_glb(Path(path), tree, layout.pieces(), layout.length)
 
-
-def read_glb(path: str | Path):
-    """(trimesh.Scene, parsed JSON chunk) of a .glb, for tests and checks."""
-    import json
-    import struct
-
-    import trimesh
-
-    data = Path(path).read_bytes()
-    length = struct.unpack_from("<I", data, 12)[0]
-    header = json.loads(data[20:20 + length])
-    return trimesh.load(str(path), force="scene"), header

@@ -1,7 +1,7 @@
 """Zones stage: the site plan on the grid, and terrain shaping per zone (paper IV.A, Table 1's
 "generation optimization – verification and adjustment").
 
-Each zone's limits come from its templates (:mod:`fractscape.templates`). Shaping, for every
+Each zone's limits come from its templates (:mod:`fractscape.design.presets`). Shaping, for every
 zone z with mean height m_z, elevation coefficient k_z and weight w_z (1 inside, fading to 0
 over ``design.blend_m`` outside, 0 inside other zones and buildings):
 
@@ -25,12 +25,13 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
 from .._rng import derive_seed
-from ..templates import complement, percentile, resolve_zone, within
+from ..site.layout import excluded
+from .presets import terrain_checks
+from ..stage_spec import StageSpec
 
 #: talus where no zone sets a slope limit: no relaxation there
 FREE_TALUS_DEG = 89.0
@@ -51,87 +52,6 @@ MOUND_MIN_CELLS = 4
 MOUND_STEP = 1.15
 #: relaxation stops once no neighbour difference exceeds its talus step by more than this (≈ 0.01° on 0.5 m cells)
 RELAX_TOLERANCE_M = 1e-4
-
-
-@dataclass
-class SiteLayout:
-    """The site plan on the grid."""
-
-    zones: list                 # ResolvedZone
-    inside: list                # bool grid per zone (cell centre inside its polygon)
-    weight: list | None         # float grid per zone: 1 inside, fading over the blend band, 0 in other zones;
-                                # None once the zones stage (its last user) has shaped the terrain
-    zone_id: np.ndarray         # unsigned int grid, the narrowest for the zone count: 0 outside every zone, i + 1 in zone i
-    buildings: np.ndarray       # bool: building footprints
-    hard: np.ndarray            # bool: hard areas (paving)
-    no_water: np.ndarray        # bool: where water may not be placed (zones that do not allow it, buildings)
-
-    def mask_of(self, name: str) -> np.ndarray:
-        return self.inside[[z.name for z in self.zones].index(name)]
-
-
-def excluded(ctx, mask: np.ndarray) -> np.ndarray:
-    """The ``exclusion`` grid (1 where nothing may be planted) with ``mask`` added, as uint8."""
-    kept = ctx.grids.get("exclusion")
-    return mask.astype(np.uint8) if kept is None else np.maximum(kept, mask.astype(np.uint8))
-
-
-def site_layout(config, grid) -> SiteLayout:
-    """Rasterise zones and buildings (cell centres inside, even-odd rule)."""
-    from ..geometry import polygon_mask
-
-    zones = [resolve_zone(z, i) for i, z in enumerate(config.zones)]
-    inside = [polygon_mask(grid, z.polygon) > 0.5 for z in zones]
-    zone_id = np.zeros(grid.shape, dtype=np.min_scalar_type(len(zones)))
-    for i, m in enumerate(inside):
-        zone_id[m & (zone_id == 0)] = i + 1
-    buildings = np.zeros(grid.shape, dtype=bool)
-    hard = np.zeros(grid.shape, dtype=bool)
-    for b in config.buildings:
-        m = polygon_mask(grid, b.polygon) > 0.5
-        if b.kind == "building":
-            buildings |= m
-        else:
-            hard |= m
-    taken = zone_id > 0
-    weight = []
-    blend = config.design.blend_m
-    for i, z in enumerate(zones):
-        w = polygon_mask(grid, z.polygon, feather_m=blend) if blend > 0 else inside[i].astype(np.float64)
-        w = np.where(taken & ~inside[i], 0.0, w)
-        weight.append(np.where(buildings | hard, 0.0, w))
-    no_water = buildings | hard
-    for z, m in zip(zones, inside):
-        if not z.allow_water:
-            no_water = no_water | m
-    return SiteLayout(zones=zones, inside=inside, weight=weight, zone_id=zone_id, buildings=buildings, hard=hard,
-                      no_water=no_water)
-
-
-def terrain_checks(zone, height: np.ndarray, slope: np.ndarray, inside: np.ndarray) -> list[dict]:
-    """The zone's terrain limits, each {constraint, statistic, target, measured, passed}."""
-    out = []
-    if not inside.any():
-        return out
-    s = slope[inside]
-    h = height[inside]
-    if zone.slope_max_deg is not None:
-        value = percentile(s, zone.statistic)
-        out.append({"constraint": "slope_max_deg", "statistic": f"{zone.statistic} of slope (eq. (6))",
-                    "target": f"≤ {zone.slope_max_deg:g}°", "limit": zone.slope_max_deg, "measured": value,
-                    "passed": within(value, None, zone.slope_max_deg), "source": zone.sources["slope_max_deg"]})
-    if zone.slope_min_deg is not None:
-        value = percentile(s, zone.lower_statistic)
-        out.append({"constraint": "slope_min_deg", "statistic": f"{zone.lower_statistic} of slope (eq. (6))",
-                    "target": f"≥ {zone.slope_min_deg:g}°", "limit": zone.slope_min_deg, "measured": value,
-                    "passed": within(value, zone.slope_min_deg, None), "source": zone.sources["slope_min_deg"]})
-    if zone.relief_max_m is not None:
-        low = complement(zone.statistic)
-        value = percentile(h, zone.statistic) - percentile(h, low)
-        out.append({"constraint": "relief_max_m", "statistic": f"{zone.statistic} − {low} of height",
-                    "target": f"≤ {zone.relief_max_m:g} m", "limit": zone.relief_max_m, "measured": value,
-                    "passed": within(value, None, zone.relief_max_m), "source": zone.sources["relief_max_m"]})
-    return out
 
 
 def mound_slope_deg(zone) -> float | None:
@@ -174,6 +94,9 @@ class ZonesStage:
 
     name = "zones"
     channels = {"zone": "zone index + 1 (0: no zone; names in the report)"}
+    spec = StageSpec(config=("seed", "design", "zones", "buildings"), reads=("height", "slope", "exclusion"),
+                     writes=("height", "slope", "zone", "exclusion"), reads_objects=("layout",),
+                     writes_objects=("layout",), writes_metrics=("terrain", "zones"), kind="non-local")
 
     def enabled(self, config) -> bool:
         return bool(config.zones or config.buildings)
@@ -188,7 +111,7 @@ class ZonesStage:
         design = config.design
         grid = ctx.grid
         cell = grid.cell_size_m
-        layout = ctx.objects.get("layout") or site_layout(config, grid)
+        layout = ctx.objects["layout"]
         base = ctx.grids["height"]
         zones = layout.zones
 
@@ -199,7 +122,7 @@ class ZonesStage:
         means = [float(base[g].mean()) if g.any() else float(base[m].mean()) if m.any() else float(base.mean())
                  for g, m in zip(ground, layout.inside)]
         pads = []
-        from ..geometry import polygon_mask
+        from ..site.rasterise import polygon_mask
 
         for b in config.buildings:
             inside = polygon_mask(grid, b.polygon) > 0.5
@@ -260,7 +183,7 @@ class ZonesStage:
         ctx.grids["height"] = height
         ctx.grids["slope"] = slope
         ctx.grids["zone"] = layout.zone_id          # class grids stay in their integer type (EXR: float32)
-        ctx.grids["exclusion"] = excluded(ctx, layout.buildings | layout.hard)
+        ctx.grids["exclusion"] = excluded(ctx.grids.get("exclusion"), layout.buildings | layout.hard)
         # the blend weights (8 bytes a cell per zone) were for shaping only: not kept for the writers
         ctx.objects["layout"] = dataclasses.replace(layout, weight=None)
         ctx.metrics["terrain"]["slope_deg"] = slope_statistics(slope)

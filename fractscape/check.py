@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from ._versions import versions
-from .config import parse_project
+from .project import parse_project
 
 #: tolerances across environments
 GRID_ATOL = {"height": 1e-4, "slope": 1e-2, "dimension": 1e-3, "material": 0.0, "Y": 1e-4}

@@ -1,6 +1,6 @@
 """Design checks stage: every zone's constraints and the element collaborative constraints
 (paper Table 1) on the finished design, accessibility and space utilisation (V.C), and the
-conventional layout beside them (:mod:`fractscape.baseline`).
+conventional layout beside them (:mod:`fractscape.design.conventional`).
 
 Each check is a record {constraint, statistic, target, measured, passed, source}; the report lists
 them per zone and for the site, and ``fractscape generate --strict`` exits 3 when one fails.
@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..templates import within
+from .presets import terrain_checks, within
+from ..stage_spec import StageSpec
 
 #: plants closer than this to a shoreline stand on its bank
 BANK_BAND_M = 2.0
@@ -47,7 +48,6 @@ def check(constraint: str, statistic: str, target: str, measured, passed: bool, 
 def zone_checks(ctx, zone, inside: np.ndarray, use: dict) -> list[dict]:
     """Every constraint of one zone on the finished design."""
     from ..analysis.utilisation import qualifying_open_space
-    from .zones import terrain_checks
 
     grid = ctx.grid
     cell_area = grid.cell_size_m ** 2
@@ -131,7 +131,7 @@ def site_checks(ctx) -> tuple[list[dict], list[dict]]:
     They are still measured, so a broken invariant (a bug) fails the design loudly, but they are
     not design constraints a project can miss.
     """
-    from ..geometry import sample_nearest
+    from ..site.rasterise import sample_nearest
 
     grid = ctx.grid
     cell = grid.cell_size_m
@@ -184,6 +184,10 @@ class DesignChecksStage:
 
     name = "design checks"
     channels: dict = {}
+    spec = StageSpec(config=("design", "vegetation", "zones", "buildings", "entrances", "paths", "site", "seed"),
+                     reads=("height", "slope", "vegetation", "water_mask", "path"),
+                     reads_objects=("layout", "paths", "plants", "water"), reads_metrics=("paths", "vegetation", "water"),
+                     writes_metrics=("design",), kind="global")
 
     def enabled(self, config) -> bool:
         return bool(config.zones)
@@ -217,7 +221,7 @@ class DesignChecksStage:
                   "utilisation": use,
                   "diversity": plants.get("diversity"), "coverage": plants.get("coverage", {}).get("union")}
         if ctx.config.design.baseline:
-            from ..baseline import conventional_layout
+            from .conventional import conventional_layout
 
             base = conventional_layout(ctx)
             design["conventional"] = base

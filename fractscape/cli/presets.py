@@ -29,7 +29,7 @@ def templates_command(name, as_json) -> None:
     NAME shows one template (e.g. leisure, children).
     """
     from ..errors import UsageError
-    from ..templates import templates_table
+    from ..design.presets import templates_table
 
     rows = templates_table()
     if name is not None:

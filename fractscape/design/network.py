@@ -1,13 +1,7 @@
-"""Paths stage: a walkable network from the entrances to every zone (paper V.C), and accessibility.
+"""The walkable network: routes from the entrances to every zone, then spurs into each zone.
 
-Routes are least-cost paths over the finished terrain (:mod:`fractscape.routing`): the cost per
-metre rises steeply with the running grade, grades above ``design.ramp_grade`` (ADA 2010 §405.2,
-1:12) are not walkable, buildings and water are blocked, and fixed paths and hard areas are
-preferred, so routes share a network. The centre lines are rasterised at the path width into the
-``path`` channel; paths are kept free of plants (``exclusion``).
-
-A cell is *accessible* when it lies within ``design.reach_m`` walking distance of a path over
-open ground no steeper than ``design.reach_grade`` (:func:`fractscape.routing.reach_distance`).
+Shared by the paths stage (on the shaped terrain) and the conventional layout (on its flat
+grading), so both are routed by the same rules (:mod:`fractscape.design.routing`).
 """
 
 from __future__ import annotations
@@ -17,12 +11,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+__all__ = ["Network", "build_network", "entrance_cell", "polyline_cells"]
+
 
 def polyline_cells(grid, points, width_m: float) -> np.ndarray:
     """Cells within width/2 of a polyline given in site metres."""
     from shapely.geometry import LineString
 
-    from ..geometry import polygon_mask
+    from ..site.rasterise import polygon_mask
 
     band = LineString(points).buffer(0.5 * width_m, cap_style="flat", join_style="round")
     if band.is_empty:
@@ -40,7 +36,7 @@ def entrance_cell(grid, point) -> tuple[int, int]:
 class Network:
     """The walkable network: routes (to each zone, then spurs into it), cells and reach."""
 
-    routes: list            # (zone, spur index or None, fractscape.routing.Route)
+    routes: list            # (zone, spur index or None, fractscape.design.routing.Route)
     unreachable: list       # zones no route reaches
     path: np.ndarray        # bool: paved path cells (routed, rasterised at the path width, and fixed paths)
     fixed: np.ndarray       # bool: the fixed paths' cells
@@ -54,7 +50,7 @@ def build_network(height, grid, config, layout, water) -> Network:
     ``design.path_coverage_min`` of it lies within reach (at most ``design.spurs`` per zone): each
     spur is the least-cost route to the zone's nearest cell out of reach, so the network grows
     into the zone a reach at a time. Fixed paths and hard areas are preferred (half cost)."""
-    from ..routing import rasterise_paths, reach_distance, route_network
+    from .routing import rasterise_paths, reach_distance, route_network
 
     design = config.design
     cell = grid.cell_size_m
@@ -108,46 +104,3 @@ def build_network(height, grid, config, layout, water) -> Network:
             reach = reach_of(path)
     return Network(routes=routes, unreachable=list(first.unreachable), path=path, fixed=fixed, reach=reach,
                    blocked=blocked, moved_entrances=moved)
-
-
-class PathsStage:
-    """Adds the grid ``path`` (1 on paths), ``ctx.objects['paths']`` and the ``paths`` metrics."""
-
-    name = "paths"
-    channels = {"path": "1 on a path, 0 off"}
-
-    def enabled(self, config) -> bool:
-        return bool(config.entrances)
-
-    def run(self, ctx) -> None:
-        from .zones import excluded
-
-        config = ctx.config
-        design = config.design
-        grid = ctx.grid
-        cell = grid.cell_size_m
-        water = ctx.grids.get("water_mask", np.zeros(grid.shape)) > 0.5
-        net = build_network(ctx.grids["height"], grid, config, ctx.objects.get("layout"), water)
-        ctx.grids["path"] = net.path.view(np.uint8)          # 0/1, sharing the mask's bytes
-        ctx.grids["exclusion"] = excluded(ctx, net.path)
-        ctx.objects["paths"] = {"network": net, "mask": net.path, "reach_m": net.reach, "blocked": net.blocked}
-        names = [e.name or f"entrance_{i + 1}" for i, e in enumerate(config.entrances)]
-        for i in net.moved_entrances:
-            ctx.warnings.append(f"entrances[{i}] ({names[i]}): its cell is under water; paths start at the nearest "
-                                "open cell")
-        for name in net.unreachable:
-            ctx.warnings.append(f"paths: no walkable route (grades ≤ {design.ramp_grade:.2%}) reaches zone {name!r} "
-                                "from any entrance")
-        ctx.metrics["paths"] = {
-            "entrances": [{"name": n, "point_m": list(e.point)} for n, e in zip(names, config.entrances)],
-            "cost_function": "cost per metre c(g) = 1 + (g/g_walk)² on walks (g ≤ g_walk); on ramps "
-                             "(g_walk < g ≤ g_ramp) c = 2 + a·t + b·t², t = (g − g_walk)/(g_ramp − g_walk), "
-                             "reaching 20 at g_ramp; not walkable above (docs/design.md)",
-            "walk_grade": design.walk_grade, "ramp_grade": design.ramp_grade, "reach_grade": design.reach_grade,
-            "width_m": design.path_width_m, "reach_m": design.reach_m,
-            "routes": [{"zone": zone, "spur": spur, "from": names[r.source], "length_m": r.length_m, "cost": r.cost,
-                        "max_grade": r.max_grade, "ramp_length_m": r.ramp_length_m} for zone, spur, r in net.routes],
-            "unreachable": list(net.unreachable),
-            "area_m2": float(net.path.sum() * cell * cell),
-            "fixed_area_m2": float(net.fixed.sum() * cell * cell),
-        }

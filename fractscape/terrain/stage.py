@@ -20,12 +20,13 @@ import numpy as np
 from ..analysis.dimension import hurst_from_variogram, local_dimension_map
 from ..analysis.slope_stats import height_statistics, slope_statistics
 from ..config.model import SCALE_PRESETS, LayerConfig
-from ..geometry import polygon_mask
+from ..site.rasterise import polygon_mask
 from ..kernels.diamond_square import diamond_square
 from ..kernels.escape_time import escape_time
 from ..kernels.noise import fractal_noise
 from ..kernels.relax import terrace, thermal_relax
 from ..kernels.slope import slope_deg
+from ..stage_spec import StageSpec
 
 MAX_AUTO_OCTAVES = 8
 
@@ -164,6 +165,8 @@ class TerrainStage:
     name = "terrain"
     #: grids this stage adds, with their units (each becomes an EXR channel)
     channels = {"height": "m", "slope": "deg", "dimension": "1"}
+    spec = StageSpec(config=("seed", "terrain", "zones"), writes=("height", "slope", "dimension"),
+                     reads_objects=("layout",), writes_metrics=("terrain",), kind="non-local")
 
     def enabled(self, config) -> bool:
         return True
@@ -177,10 +180,7 @@ class TerrainStage:
         inside_share = None
         zone_n_max = []
         if ctx.config.zones:
-            from .zones import site_layout
-
-            layout = site_layout(ctx.config, grid)
-            ctx.objects["layout"] = layout            # the zones stage shapes with the same layout
+            layout = ctx.objects["layout"]            # the site stage's: the zones stage shapes with it
             zone_n_max = [(w, z.n_max) for z, w in zip(layout.zones, layout.weight) if z.n_max is not None]
         for layer, raw in zip(layers, layers_of(t, grid)):
             field = layer_field(layer, t, grid, ctx.config.seed)

@@ -85,8 +85,8 @@ def exr_channels(config) -> int:
 
 def vegetation_bytes(config) -> int:
     """Candidates of the placement lattice and the canopy-cover raster (the grown plants are small)."""
-    from .plants import resolved_species
-    from .stages.vegetation import COVER_SUBSAMPLE, MAX_COVER_SUBCELLS, candidate_pitch_m
+    from .vegetation.species import resolved_species
+    from .vegetation.stage import COVER_SUBSAMPLE, MAX_COVER_SUBCELLS, candidate_pitch_m
 
     site = config.site
     species = [s for s in resolved_species(config.vegetation) if s.kind in ("arbor", "shrub")]
@@ -110,7 +110,7 @@ def water_bytes(config) -> int:
     bench/memory_stages.py configs/community_c.yaml [--set site.cell_size_m=0.25]``) against 72 and
     84 MiB from this formula (its widest band takes L = 11 at both)."""
     from .kernels.polygon import edge_code_dtype
-    from .shoreline import (BAND_SIGMA_SHARE, DEFAULT_ROUGHNESS_SHARE, MAX_LEVELS, MIN_LEVELS, ROUGHNESS_STEPS,
+    from .water.shoreline import (BAND_SIGMA_SHARE, DEFAULT_ROUGHNESS_SHARE, MAX_LEVELS, MIN_LEVELS, ROUGHNESS_STEPS,
                             polygon_area, shoreline_detail)
 
     site = config.site

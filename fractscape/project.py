@@ -1,0 +1,42 @@
+"""Load a project with every check: the config's own and the feature packages' domain rules.
+
+:mod:`fractscape.config` validates a project file against the typed model and imports no
+feature package; the checks that need domain knowledge, species completeness against the species
+library (:mod:`fractscape.vegetation.species`) and the zone presets' conflicts and the site
+plan's fit (:mod:`fractscape.design.presets`), live with their features and are passed in here.
+Every command loads projects through this module.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from . import config as _config
+from .config import LoadedProject
+from .design.presets import DOMAIN_RULES as _DESIGN_RULES
+from .vegetation.species import DOMAIN_RULES as _VEGETATION_RULES
+
+__all__ = ["DOMAIN_RULES", "LoadedProject", "load_project", "parse_project"]
+
+
+def _merged(*tables: dict) -> dict:
+    out: dict = {}
+    for table in tables:
+        for cls, rules in table.items():
+            out.setdefault(cls, []).extend(rules)
+    return out
+
+
+#: model class -> the feature packages' rules for its sections
+DOMAIN_RULES = _merged(_VEGETATION_RULES, _DESIGN_RULES)
+
+
+def parse_project(raw: bytes | str, file: str = "<string>", overrides=()) -> LoadedProject:
+    """Validate project-file content with every rule; raise :class:`~fractscape.errors.ConfigError`
+    listing every problem (one line each: file, line, key path, what was expected)."""
+    return _config.parse_project(raw, file=file, overrides=overrides, domain_rules=DOMAIN_RULES)
+
+
+def load_project(path: str | Path, overrides=()) -> LoadedProject:
+    """Read and validate a project file with every rule (as :func:`parse_project`)."""
+    return _config.load_project(path, overrides=overrides, domain_rules=DOMAIN_RULES)
