@@ -21,6 +21,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+import fractscape.outputs as outputs_registry  # noqa: E402
 import fractscape.pipeline as pipeline  # noqa: E402
 from fractscape.project import load_project  # noqa: E402
 
@@ -70,13 +71,13 @@ def main() -> None:
         pipeline.generate(project, Path(tmp) / "o")
     table: dict = {}
     stages = {s.name: s for s in pipeline.STAGES}
-    outputs = pipeline.OUTPUTS
+    outputs = outputs_registry.OUTPUTS
     if args.step in stages:
         stage = stages[args.step]
         original = stage.run
         stage.run = profiled(original, table)
     elif any(o.name == args.step for o in outputs):
-        pipeline.OUTPUTS = tuple(dataclasses.replace(o, write=profiled(o.write, table)) if o.name == args.step else o
+        outputs_registry.OUTPUTS = tuple(dataclasses.replace(o, write=profiled(o.write, table)) if o.name == args.step else o
                                  for o in outputs)
     else:
         parser.error(f"no stage or output named {args.step!r}: {[*stages, *(o.name for o in outputs)]}")
@@ -86,7 +87,7 @@ def main() -> None:
             pipeline.generate(project, Path(tmp) / "o")
     finally:
         tracemalloc.stop()
-        pipeline.OUTPUTS = outputs
+        outputs_registry.OUTPUTS = outputs
         if args.step in stages:
             stages[args.step].run = original
     print(f"| function (within {args.step}) | largest peak above its call (MiB) | calls |")

@@ -23,6 +23,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+import fractscape.outputs as outputs_registry  # noqa: E402
 import fractscape.pipeline as pipeline  # noqa: E402
 from fractscape.project import load_project  # noqa: E402
 
@@ -83,19 +84,19 @@ def kept_table(ctx, top: int) -> list[str]:
 
 def main(path: str, overrides=(), top: int = 25) -> None:
     project = load_project(path, overrides)
-    first = pipeline.OUTPUTS[0]
+    first = outputs_registry.OUTPUTS[0]
     lines = []
 
     def spy(ctx, out_path):
         lines.extend(kept_table(ctx, top))
         return first.write(ctx, out_path)
 
-    pipeline.OUTPUTS = (dataclasses.replace(first, write=spy),) + pipeline.OUTPUTS[1:]
+    outputs_registry.OUTPUTS = (dataclasses.replace(first, write=spy),) + outputs_registry.OUTPUTS[1:]
     try:
         with tempfile.TemporaryDirectory() as tmp:
             pipeline.generate(project, Path(tmp) / "o")
     finally:
-        pipeline.OUTPUTS = (first,) + pipeline.OUTPUTS[1:]
+        outputs_registry.OUTPUTS = (first,) + outputs_registry.OUTPUTS[1:]
     print("\n".join(lines))
 
 

@@ -19,6 +19,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+import fractscape.outputs as outputs_registry  # noqa: E402
 import fractscape.pipeline as pipeline  # noqa: E402
 from fractscape.project import load_project  # noqa: E402
 
@@ -43,8 +44,8 @@ def main(path: str, overrides=()) -> None:
 
     for stage in pipeline.STAGES:
         stage.run = traced(stage.name, stage.run)
-    outputs = pipeline.OUTPUTS
-    pipeline.OUTPUTS = tuple(dataclasses.replace(o, write=traced(o.name, o.write)) for o in outputs)
+    outputs = outputs_registry.OUTPUTS
+    outputs_registry.OUTPUTS = tuple(dataclasses.replace(o, write=traced(o.name, o.write)) for o in outputs)
     tracemalloc.start()
     base = tracemalloc.get_traced_memory()[0]
     try:
@@ -53,7 +54,7 @@ def main(path: str, overrides=()) -> None:
             whole[0] = max(whole[0], tracemalloc.get_traced_memory()[1])
     finally:
         tracemalloc.stop()
-        pipeline.OUTPUTS = outputs
+        outputs_registry.OUTPUTS = outputs
     print("| step | at its start (MiB above the run's start) | peak | at its end |")
     print("|---|---|---|---|")
     for name, start, peak, end in rows:

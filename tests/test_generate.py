@@ -16,6 +16,7 @@ import pytest
 from click.testing import CliRunner
 from PIL import Image
 
+from fractscape import outputs as outputs_registry
 from fractscape import pipeline
 from fractscape.cli import main
 from fractscape.io.exr import read_exr
@@ -172,9 +173,9 @@ def _break_preview(monkeypatch):
     def broken(ctx, path):
         path.write_bytes(b"half a png")
         raise RuntimeError("disk full")
-    outputs = tuple(o if o.name != "preview.png" else pipeline.Output(o.name, o.role, o.description, broken)
-                    for o in pipeline.OUTPUTS)
-    monkeypatch.setattr(pipeline, "OUTPUTS", outputs)
+    outputs = tuple(o if o.name != "preview.png" else outputs_registry.Output(o.name, o.role, o.description, broken)
+                    for o in outputs_registry.OUTPUTS)
+    monkeypatch.setattr(outputs_registry, "OUTPUTS", outputs)
 
 
 def test_a_failing_run_leaves_nothing_behind(tmp_path, write_project, monkeypatch):
@@ -265,8 +266,8 @@ def _interrupt_at(monkeypatch, step, exception):
     def broken(ctx, path):
         path.write_bytes(b"partial")
         raise exception
-    monkeypatch.setattr(pipeline, "OUTPUTS", tuple(
-        pipeline.Output(o.name, o.role, o.description, broken) if o.name == step else o for o in pipeline.OUTPUTS))
+    monkeypatch.setattr(outputs_registry, "OUTPUTS", tuple(
+        outputs_registry.Output(o.name, o.role, o.description, broken) if o.name == step else o for o in outputs_registry.OUTPUTS))
 
 
 @pytest.mark.parametrize("step", ["terrain", "materials", "terrain.exr", "terrain.glb", "unreal_height.png"])

@@ -11,7 +11,8 @@ from PIL import Image
 
 from fractscape.cli import main
 from fractscape.config.model import MaterialsConfig
-from fractscape.io.terrain_gltf import grid_faces, read_glb
+from fractscape.io.glb import read_glb
+from fractscape.io.terrain_gltf import grid_faces
 from fractscape.colour import encode_normals_u8, quantise_weights_u8
 from fractscape.io.raw import dequantise_u16, read_r16, resample_to_samples, unreal_scales
 from fractscape.kernels.slope import slope_deg

@@ -1,0 +1,51 @@
+"""The layer rules of pyproject.toml's import-linter contracts hold, and a wrong import breaks them."""
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import fractscape
+from tests.conftest import ROOT
+
+
+def lint_imports(package_parent: Path | None = None) -> subprocess.CompletedProcess:
+    """Run ``lint-imports`` with the repository's contracts (on ``package_parent``'s copy of fractscape)."""
+    command = shutil.which("lint-imports")
+    if command is None:
+        message = "lint-imports is not installed (pip install -c constraints.txt '.[test]')"
+        if os.environ.get("CI", "").lower() == "true":
+            pytest.fail(message)
+        pytest.skip(message)
+    env = dict(os.environ)
+    if package_parent is not None:
+        env["PYTHONPATH"] = str(package_parent) + os.pathsep + env.get("PYTHONPATH", "")
+    return subprocess.run([command, "--config", str(ROOT / "pyproject.toml"), "--no-cache"], capture_output=True,
+                          text=True, env=env, cwd=package_parent or ROOT, timeout=120)
+
+
+def test_the_package_keeps_every_layer_contract():
+    result = lint_imports()
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert "Contracts: 5 kept, 0 broken." in result.stdout
+
+
+@pytest.mark.parametrize("module, wrong_import, contract", [
+    ("kernels/slope.py", "from ..pipeline import STAGES", "kernels import nothing of the package"),
+    ("io/exr.py", "from ..terrain.stage import TerrainStage", "io imports no feature package"),
+    ("config/model.py", "from ..vegetation.species import library", "config imports no feature package"),
+    ("analysis/dimension.py", "from ..cli import main", "nothing imports the CLI"),
+    ("water/stage.py", "from ..design.shaping import ZonesStage", "no stage imports another stage"),
+], ids=["kernel", "io", "config", "cli", "stage"])
+def test_a_wrong_import_breaks_its_contract(tmp_path, module, wrong_import, contract):
+    copy = tmp_path / "fractscape"
+    shutil.copytree(Path(fractscape.__file__).parent, copy, ignore=shutil.ignore_patterns("__pycache__"))
+    target = copy / module
+    target.write_text(target.read_text() + f"\n{wrong_import}  # noqa\n")
+    result = lint_imports(tmp_path)
+    assert result.returncode != 0, result.stdout
+    broken = [line for line in result.stdout.splitlines() if "BROKEN" in line]
+    assert any(line.startswith(contract) for line in broken), result.stdout
