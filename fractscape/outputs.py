@@ -30,6 +30,26 @@ if TYPE_CHECKING:
 
 __all__ = ["OUTPUTS", "Output", "planned_outputs", "ripple_outputs"]
 
+#: writers' peaks (fractscape.memory): the preview's images (matplotlib's copy of each RGBA image,
+#: its masks and resampling: 45.6–45.8 B a cell measured), terrain.exr's float32 copy of each channel
+#: (4 B a channel; 36 B a cell on C's 9), the streamed terrain.glb (a block of rows and the
+#: texture's PNG: 1.6–1.9 MiB at both cell sizes)
+PREVIEW_BYTES_PER_CELL = 48
+EXR_BYTES_PER_CHANNEL = 4
+MESH_BYTES_PER_CELL = 8
+
+
+def _cells(config) -> int:
+    return config.site.rows * config.site.columns
+
+
+def exr_channels(config) -> int:
+    """terrain.exr's channels: height, slope, dimension and material, and zone, path, vegetation,
+    water mask and depth where the project has them."""
+    return (4 + (1 if config.zones else 0) + (1 if config.entrances else 0) + (1 if config.vegetation.enabled else 0)
+            + (2 if config.water.bodies else 0))
+
+
 SLOPE_CLASS_COLOURS = ["#2b8a3e", "#8ccf6f", "#f2e394", "#e8913a", "#b0302a"]
 
 
@@ -321,17 +341,19 @@ class Output:
     description: str
     write: Callable[[Context, Path], dict | None]     # may return facts for the report ("info")
     enabled: Callable = lambda config: True
+    peak_bytes: Callable = lambda config: 0
 
 
 OUTPUTS = (
     Output("terrain.exr", "heightmap",
            "32-bit float EXR, one named channel per grid (height m, slope deg, dimension, material)",
-           _write_terrain_exr),
+           _write_terrain_exr, peak_bytes=lambda config: _cells(config) * EXR_BYTES_PER_CHANNEL * exr_channels(config)),
     Output("height_y.exr", "heightmap_y",
            "32-bit float EXR with the height alone in channel Y, for tools that read only Y/RGBA",
            _write_height_y_exr),
     Output("preview.png", "preview", "hillshaded elevation and slope classes", _write_preview,
-           enabled=lambda config: config.output.preview),
+           enabled=lambda config: config.output.preview,
+           peak_bytes=lambda config: _cells(config) * PREVIEW_BYTES_PER_CELL),
     Output("splat.png", "splat_map", "RGBA material weights (grass, soil, stone, sand), linear",
            _write_splat, enabled=lambda config: config.output.maps),
     Output("normal.png", "normal_map", "tangent-space normal map (OpenGL/glTF convention)",
@@ -339,7 +361,8 @@ OUTPUTS = (
     Output("albedo.png", "albedo", "base colour baked from the material weights (sRGB)",
            _write_albedo, enabled=lambda config: config.output.maps),
     Output("terrain.glb", "mesh", "glTF 2.0 terrain mesh, metres, Y up, albedo texture",
-           _write_mesh, enabled=lambda config: config.output.mesh),
+           _write_mesh, enabled=lambda config: config.output.mesh,
+           peak_bytes=lambda config: _cells(config) * MESH_BYTES_PER_CELL),
     Output("water.glb", "water_mesh", "glTF 2.0 water surfaces at their levels (alpha blend), metres, Y up",
            _write_water_glb, enabled=lambda config: bool(config.water.bodies)),
     Output("vegetation.glb", "vegetation_mesh",

@@ -129,14 +129,14 @@ def generate(project: LoadedProject, out_dir: str | Path, *, threads: int | None
     """
     progress = progress or Progress()
     config = project.config
-    memory = check_memory(config, limit_bytes=max_memory_bytes)
-    threads_used = _jit.set_threads(threads)
+    stages = [s for s in STAGES if s.enabled(config)]
     outputs = planned_outputs(config)
+    memory = check_memory(config, limit_bytes=max_memory_bytes, stages=stages, outputs=outputs)
+    threads_used = _jit.set_threads(threads)
     staged = StagedOutput(out_dir, [o.name for o in outputs], report=REPORT_NAME, force=force)
     started = time.perf_counter()
     ctx = Context(project=project, grid=SiteGrid.from_site(config.site), threads=threads_used)
     ctx.run["estimated_peak_bytes"] = memory["total"]
-    stages = [s for s in STAGES if s.enabled(config)]
     total = len(stages) + len(outputs) + 1
     step = 0
     with staged, _step_garbage_freed() as free_garbage:

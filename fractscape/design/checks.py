@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .network import design_layer_bytes
 from .presets import terrain_checks, within
 from ..stage_spec import StageSpec
 
@@ -191,6 +192,9 @@ class DesignChecksStage:
 
     def enabled(self, config) -> bool:
         return bool(config.zones)
+
+    def peak_bytes(self, config) -> int:
+        return design_layer_bytes(config)
 
     def run(self, ctx) -> None:
         from ..analysis.utilisation import utilisation

@@ -11,7 +11,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Network", "build_network", "entrance_cell", "polyline_cells"]
+__all__ = ["Network", "build_network", "design_layer_bytes", "entrance_cell", "polyline_cells"]
+
+#: the design layer's peak (the zones stage and the design checks): zone masks and blend weights,
+#: the search's 21 B a cell, its inputs' copies, target masks, reach grids (measured 89–104 B a
+#: cell on A and C, 4 and 6 zones), and per zone its inside and check masks
+DESIGN_BYTES_PER_CELL = 96
+ZONE_BYTES_PER_CELL = 2
+
+
+def design_layer_bytes(config) -> int:
+    """Peak memory of the design layer's steps (shaping, routing, checks) beyond the kept grids."""
+    if not (config.zones or config.entrances):
+        return 0
+    return config.site.rows * config.site.columns * (DESIGN_BYTES_PER_CELL + ZONE_BYTES_PER_CELL * len(config.zones))
 
 
 def polyline_cells(grid, points, width_m: float) -> np.ndarray:

@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..stage_spec import StageSpec
-from .network import build_network
+from .network import build_network, design_layer_bytes
 
 
 class PathsStage:
@@ -29,6 +29,9 @@ class PathsStage:
 
     def enabled(self, config) -> bool:
         return bool(config.entrances)
+
+    def peak_bytes(self, config) -> int:
+        return design_layer_bytes(config)
 
     def run(self, ctx) -> None:
         from ..site.layout import excluded

@@ -30,6 +30,7 @@ import numpy as np
 
 from .._rng import derive_seed
 from ..site.layout import excluded
+from .network import design_layer_bytes
 from .presets import terrain_checks
 from ..stage_spec import StageSpec
 
@@ -100,6 +101,9 @@ class ZonesStage:
 
     def enabled(self, config) -> bool:
         return bool(config.zones or config.buildings)
+
+    def peak_bytes(self, config) -> int:
+        return design_layer_bytes(config)
 
     def run(self, ctx) -> None:
         from ..kernels.noise import cell_distance

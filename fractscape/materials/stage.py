@@ -94,6 +94,10 @@ class MaterialsStage:
     def enabled(self, config) -> bool:
         return True
 
+    def peak_bytes(self, config) -> int:
+        """Its float64 weights and normals are temporaries of the kept part (fractscape.memory)."""
+        return 0
+
     def run(self, ctx) -> None:
         weights = material_weights(ctx.grids["height"], ctx.grids["slope"], ctx.config.materials)
         if "water_mask" in ctx.grids:

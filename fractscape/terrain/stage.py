@@ -29,6 +29,8 @@ from ..kernels.slope import slope_deg
 from ..stage_spec import StageSpec
 
 MAX_AUTO_OCTAVES = 8
+#: peak memory of a diamond-square lattice per point (fractscape.memory)
+LATTICE_BYTES_PER_POINT = 16
 
 
 @dataclass(frozen=True)
@@ -170,6 +172,20 @@ class TerrainStage:
 
     def enabled(self, config) -> bool:
         return True
+
+    def peak_bytes(self, config) -> int:
+        """The largest diamond-square lattice (16 B a point: the lattice and its midpoint pass)."""
+        from ..kernels.diamond_square import lattice_levels
+
+        site, largest = config.site, 0
+        for layer in config.terrain.layers if config.terrain.method == "layered" else ():
+            if layer.method != "diamond_square":
+                continue
+            wavelength = layer.wavelength_m or SCALE_PRESETS[layer.scale]["wavelength_m"]
+            k_r, levels = lattice_levels(site.depth_m, wavelength, site.cell_size_m)
+            k_c, _ = lattice_levels(site.width_m, wavelength, site.cell_size_m)
+            largest = max(largest, (k_r * 2 ** levels + 1) * (k_c * 2 ** levels + 1) * LATTICE_BYTES_PER_POINT)
+        return largest
 
     def run(self, ctx) -> None:
         t = ctx.config.terrain

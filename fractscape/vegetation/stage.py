@@ -43,6 +43,12 @@ MIN_DENSITY = 1e-3
 MAX_COVER_SUBCELLS = 64_000_000
 #: lattice cells sorted out at a time in step 1, so the per-cell temporaries stay small
 CANDIDATE_BLOCK = 1 << 14
+#: peak memory (fractscape.memory): per candidate its position, slope, dimension, species, class,
+#: radius and a block's deviates; per sub-cell of the cover raster; per cell the stage's own grids
+#: beside the cover raster (38 B a cell with it)
+CANDIDATE_BYTES = 80
+COVER_BYTES_PER_SUBCELL = 1
+VEGETATION_BYTES_PER_CELL = 24
 
 
 @dataclass
@@ -394,6 +400,21 @@ class VegetationStage:
 
     def enabled(self, config) -> bool:
         return config.vegetation.enabled
+
+    def peak_bytes(self, config) -> int:
+        """Candidates of the placement lattice and the canopy-cover raster (the grown plants are small)."""
+        if not config.vegetation.enabled:
+            return 0
+        site = config.site
+        species = [s for s in resolved_species(config.vegetation) if s.kind in ("arbor", "shrub")]
+        if not species:
+            return 0
+        r_min = min(math.sqrt(s.canopy_m2[0] / math.pi) for s in species)
+        pitch = candidate_pitch_m(site.width_m, site.depth_m, r_min, 1.0 - config.vegetation.canopy_overlap)
+        candidates = math.ceil(site.width_m / pitch) * math.ceil(site.depth_m / pitch)
+        cells = site.rows * site.columns
+        subcells = min(cells * COVER_SUBSAMPLE ** 2, max(cells, MAX_COVER_SUBCELLS))
+        return candidates * CANDIDATE_BYTES + subcells * COVER_BYTES_PER_SUBCELL + cells * VEGETATION_BYTES_PER_CELL
 
     def run(self, ctx) -> None:
         from ..site.rasterise import polygon_mask

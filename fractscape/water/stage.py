@@ -183,6 +183,41 @@ class WaterStage:
     def enabled(self, config) -> bool:
         return bool(config.water.bodies)
 
+    def peak_bytes(self, config) -> int:
+        """The shoreline lattice of the largest body ((2^L + 1)² points, L from the body's square,
+        widened by its widest band, over ``shoreline_detail``): the fBm field that F is built in
+        (8 B a point), the first pass of the band w(x) over the outline's columns (at most 8 B) and the
+        outline's nearest-edge codes from which s is recomputed (1 B up to 128 vertices); then the
+        ripple field's lattice and the water grids (a height copy, the slope, the depth). Community C's
+        water stage measured +16.6 MiB at 0.5 m and +64.0 MiB at 0.25 m (``python
+        bench/memory_stages.py configs/community_c.yaml [--set site.cell_size_m=0.25]``) against 72 and
+        84 MiB from this formula (its widest band takes L = 11 at both)."""
+        from ..kernels.polygon import edge_code_dtype
+        from .shoreline import (BAND_SIGMA_SHARE, DEFAULT_ROUGHNESS_SHARE, MAX_LEVELS, MIN_LEVELS, ROUGHNESS_STEPS,
+                                polygon_area, shoreline_detail)
+
+        if not config.water.bodies:
+            return 0
+        site = config.site
+        largest = 0
+        for body in config.water.bodies:
+            if body.outline is not None:
+                xs, ys = zip(*body.outline)
+                size = max(max(xs) - min(xs), max(ys) - min(ys))
+                radius = max(0.5 * size, math.sqrt(abs(polygon_area(np.asarray(body.outline, dtype=float))) / math.pi))
+            else:
+                radius = math.sqrt(body.area_m2 / math.pi)
+                size = 2 * radius
+            band = body.roughness_m or ROUGHNESS_STEPS[-1] * DEFAULT_ROUGHNESS_SHARE * radius
+            side = size + 2 * band * (2 + 3 * BAND_SIGMA_SHARE)          # the band lies outside, 2w wide
+            detail = shoreline_detail(body.dimension, site.cell_size_m)
+            levels = min(MAX_LEVELS, max(MIN_LEVELS, math.ceil(math.log2(side / detail))))
+            vertices = len(body.outline) if body.outline is not None else 48     # basin_outline's
+            per_point = 8 + 8 + edge_code_dtype(vertices).itemsize                # F, w(x)'s first pass, s's codes
+            largest = max(largest, ((1 << levels) + 1) ** 2 * per_point)
+        ripple_side = (1 << max(1, math.ceil(math.log2(max(site.rows, site.columns))))) + 1
+        return largest + ripple_side ** 2 * 8 + site.rows * site.columns * 8 * 3
+
     def run(self, ctx) -> None:
         from ..analysis.dimension import hurst_from_variogram
         from ..analysis.hurst import rescaled_range_hurst
