@@ -1,4 +1,4 @@
-"""Reproduce the design-layer figures quoted in docs/design.md.
+"""Reproduce the design-layer figures quoted in docs/design-layer.md.
 
     python bench/design_checks.py                 # the three communities, each with --strict
     python bench/design_checks.py --previews      # also copy their preview.png to docs/design_*.png

@@ -2,6 +2,8 @@
 
 import json
 
+import pytest
+
 from click.testing import CliRunner
 
 from fractscape.benchmark import baselines
@@ -91,3 +93,17 @@ def test_written_array_bytes_counts_each_format_at_its_stored_type(tmp_path):
     chunks = struct.pack("<I4s", 4, b"JSON") + b"{}  " + struct.pack("<I4s", 12, b"BIN\0") + bytes(12)
     (tmp_path / "f.glb").write_bytes(struct.pack("<4sII", b"glTF", 2, 12 + len(chunks)) + chunks)
     assert written_array_bytes(tmp_path) == {"exr": 2 * 15 * 4, "png": 4 * 6 * 3 + 4 * 6 * 2, "r16": 10, "glb": 12}
+
+
+def test_a_threading_layer_that_cannot_load_is_one_line_and_exit_2():
+    import importlib.util
+    import subprocess
+    import sys
+
+    if importlib.util.find_spec("tbb") is not None:
+        pytest.skip("tbb is installed here")
+    # a fresh process: a layer, once loaded, stays for the life of the process
+    result = subprocess.run([sys.executable, "-m", "fractscape", "bench", "--quick", "--threading-layer", "tbb"],
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2, result.stderr
+    assert result.stderr.count("\n") == 1 and "--threading-layer tbb: No threading layer could be loaded" in result.stderr

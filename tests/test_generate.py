@@ -99,7 +99,7 @@ def test_every_shipped_config_generates(tmp_path, config):
     result = generate(config, out, "-q")
     assert result.exit_code == 0, result.output
     report = check_report(out)
-    # the paper's own inconsistencies, kept as the paper writes them (docs/design.md, docs/water.md)
+    # the paper's own inconsistencies, kept as the paper writes them (docs/design-layer.md, docs/water.md)
     expected = {"community_c": ["frequency_hz 0.8 Hz is outside the paper's dynamic range"]}
     warnings = report["warnings"]
     assert len(warnings) == len(expected.get(config.stem, [])), warnings

@@ -49,3 +49,21 @@ def test_a_wrong_import_breaks_its_contract(tmp_path, module, wrong_import, cont
     assert result.returncode != 0, result.stdout
     broken = [line for line in result.stdout.splitlines() if "BROKEN" in line]
     assert any(line.startswith(contract) for line in broken), result.stdout
+
+
+def test_the_suite_tests_the_installed_package():
+    """The tests import fractscape from where pip installed it (--import-mode=append), not from the
+    checkout, so a module the wheel leaves out fails here; an editable install is the checkout."""
+    import json
+    from importlib import metadata
+
+    direct = metadata.distribution("fractscape").read_text("direct_url.json")
+    editable = bool(direct and json.loads(direct).get("dir_info", {}).get("editable"))
+    location = Path(fractscape.__file__).resolve().parent
+    if editable:
+        assert location == ROOT / "fractscape"
+    else:
+        assert ROOT not in location.parents, f"the tests imported the checkout's fractscape ({location})"
+        packaged = {p.relative_to(location).as_posix() for p in location.rglob("*.py")}
+        checkout = {p.relative_to(ROOT / "fractscape").as_posix() for p in (ROOT / "fractscape").rglob("*.py")}
+        assert checkout <= packaged, f"missing from the installed package: {sorted(checkout - packaged)}"

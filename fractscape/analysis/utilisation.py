@@ -84,4 +84,4 @@ def utilisation(layout, *, slope, canopy, water, reach, cell_area: float) -> dic
             "path_coverage": accessible_total / zone_area_total if zone_area_total else None,
             "utilisation": effective_total / landscape if landscape else None,
             "definition": "effective = meets its zone's function and lies within reach_m walking distance of a path; "
-                          "utilisation = effective area / (site area − building footprints) (docs/design.md)"}
+                          "utilisation = effective area / (site area − building footprints) (docs/design-layer.md)"}

@@ -456,6 +456,9 @@ def run_bench(*, threads: int, size=(1920, 1080), n_max: int = 300, repeats: int
     ratios["escape time: N threads vs NumPy (no shortcut)"] = b_plain.median_s * scale / tn.median_s
     ratios["escape time: N threads vs NumPy (cardioid)"] = b_card.median_s * scale / tn.median_s
     ratios["escape time, every row iterated: N threads vs NumPy (no shortcut)"] = b_plain.median_s * scale / tf.median_s
+    # like for like: both skip the cardioid and period-2 bulb, both iterate every row
+    ratios["escape time like for like: N threads vs NumPy (same shortcut, every row)"] = \
+        b_card.median_s * scale / tf.median_s
     for label, seconds in PAPER_ROWS:
         ratios[f"escape time: N threads vs {label} (other hardware)"] = seconds / tn.median_s
 

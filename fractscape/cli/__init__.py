@@ -15,7 +15,7 @@ from .check import check_command
 from .generate import generate_command
 from .init import init_command
 from .schema import schema_command
-from .presets import templates_command
+from .presets import presets_command, templates_command
 from .validate import validate_command
 
 
@@ -46,6 +46,7 @@ main.add_command(init_command)
 main.add_command(schema_command)
 main.add_command(check_command)
 main.add_command(bench_command)
+main.add_command(presets_command)
 main.add_command(templates_command)
 
 

@@ -22,8 +22,12 @@ from .options import echo_err, handle_errors, threads_option
               help="Also time a whole `generate` of this project file (repeatable).")
 @click.option("--cold", is_flag=True, help="With --pipeline: also time a first run with an empty kernel cache "
               "and the peak memory of a run of the last project file.")
+@click.option("--threading-layer", "layer", type=click.Choice(["default", "omp", "tbb", "workqueue"]),
+              default="default", show_default=True,
+              help="Numba threading layer to run under (default: Numba's choice, tbb wherever libtbb is installed); "
+                   "the bench states the layer it ran under.")
 @handle_errors
-def bench_command(threads, size, n_max, repeats, quick, json_file, scaling, configs, cold) -> None:
+def bench_command(threads, size, n_max, repeats, quick, json_file, scaling, configs, cold, layer) -> None:
     """Time the kernels at the paper's setting (1920×1080, N_max 300) with baselines and checks.
 
     Exit 1 if a check fails (outputs differ between 1 and N threads, or the kernel and the
@@ -37,7 +41,15 @@ def bench_command(threads, size, n_max, repeats, quick, json_file, scaling, conf
         cols, rows = (int(v) for v in size.lower().split("x"))
     except ValueError:
         raise UsageError(f"--size expects COLSxROWS, got {size!r}") from None
-    n = _jit.set_threads(threads)
+    if layer != "default":
+        import numba
+
+        numba.config.THREADING_LAYER = layer       # read when the first parallel kernel starts its threads
+    try:
+        n = _jit.set_threads(threads)              # starts Numba's thread pool under that layer
+    except ValueError as exc:                      # Numba: "No threading layer could be loaded"
+        raise UsageError(f"--threading-layer {layer}: {str(exc).splitlines()[0]} "
+                         f"({' '.join(str(exc).split()[-4:])})") from None
     result = run_bench(threads=n, size=(cols, rows), n_max=n_max, repeats=1 if quick else repeats,
                        quick=quick, progress=click.echo)
     if scaling:

@@ -1,4 +1,6 @@
-"""``fractscape templates``: the zone presets (the paper's "basic database") and their sources."""
+"""``fractscape presets``: the zone presets (the paper's templates, its "basic database") and their sources.
+
+``fractscape templates`` is the same command under the name earlier releases used."""
 
 from __future__ import annotations
 
@@ -17,11 +19,11 @@ def _value(value) -> str:
     return f"{value:g}" if isinstance(value, (int, float)) else str(value)
 
 
-@click.command("templates")
+@click.command("presets")
 @click.argument("name", required=False)
 @click.option("--json", "as_json", is_flag=True, help="Print the templates as JSON.")
 @handle_errors
-def templates_command(name, as_json) -> None:
+def presets_command(name, as_json) -> None:
     """List the zone templates: each function's and population group's limits and settings,
     with where in the paper each value comes from. A zone starts from its function's and
     group's templates (the tighter limit wins) and its own keys override them.
@@ -46,3 +48,8 @@ def templates_command(name, as_json) -> None:
             current = r["template"]
             click.echo(f"{'' if current == rows[0]['template'] else chr(10)}{current} ({r['kind']}): {r['doc']}")
         click.echo(f"  {r['key']:<22} {_value(r['value']):>10}   {r['source']}")
+
+
+#: the earlier name, kept so scripts that call it still work (hidden from --help)
+templates_command = click.Command("templates", callback=presets_command.callback, params=presets_command.params,
+                                  help=presets_command.help, hidden=True)

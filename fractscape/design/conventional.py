@@ -118,7 +118,7 @@ def conventional_layout(ctx) -> dict:
     return {
         "description": "flat grading (least-squares plane), uniform lawn, regular rows of "
                        f"{species.name if species else 'no arbor'} at each zone's coverage target, the same zones, "
-                       "entrances, buildings and water; paths routed by the same rules (docs/design.md)",
+                       "entrances, buildings and water; paths routed by the same rules (docs/design-layer.md)",
         "trees": int(x.size), "tree_species": species.name if species else None, "tree_canopy_radius_m": radius,
         "utilisation": use["utilisation"], "path_coverage": use["path_coverage"],
         "effective_m2": use["effective_m2"], "zones": use["zones"],

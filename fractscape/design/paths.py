@@ -56,7 +56,7 @@ class PathsStage:
             "entrances": [{"name": n, "point_m": list(e.point)} for n, e in zip(names, config.entrances)],
             "cost_function": "cost per metre c(g) = 1 + (g/g_walk)² on walks (g ≤ g_walk); on ramps "
                              "(g_walk < g ≤ g_ramp) c = 2 + a·t + b·t², t = (g − g_walk)/(g_ramp − g_walk), "
-                             "reaching 20 at g_ramp; not walkable above (docs/design.md)",
+                             "reaching 20 at g_ramp; not walkable above (docs/design-layer.md)",
             "walk_grade": design.walk_grade, "ramp_grade": design.ramp_grade, "reach_grade": design.reach_grade,
             "width_m": design.path_width_m, "reach_m": design.reach_m,
             "routes": [{"zone": zone, "spur": spur, "from": names[r.source], "length_m": r.length_m, "cost": r.cost,

@@ -7,7 +7,7 @@ over ``design.blend_m`` outside, 0 inside other zones and buildings):
 
 1. relief scaled about the zone's mean: h ← h + w_z·(1 − k_z)·(m_z − h), i.e. h' = m_z + k_z·(h − m_z)
    inside (eq. (5)'s elevation coefficient acting on the zone's own relief, not pulling it down to
-   H_min; docs/design.md);
+   H_min; docs/design-layer.md);
 2. where the zone asks for a lower slope bound (children: 5–10°), mounds of constant slope
    (Worley F1 cones, :func:`fractscape.kernels.noise.cell_distance`) are added;
 3. buildings and hard areas become level pads at their median ground height;

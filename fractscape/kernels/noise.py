@@ -371,7 +371,7 @@ def cell_distance(shape: tuple[int, int], *, cell_size_m: float, pitch_m: float,
     jittered lattice of feature points, one per square of ``pitch_m`` (hash-keyed by the square, so
     any tile gives the same values). Its gradient has length 1 almost everywhere, so
     s · (max − F1) is a field of mounds of constant slope s: the gentle undulation of the
-    children's zones (docs/design.md)."""
+    children's zones (docs/design-layer.md)."""
     out = np.empty(shape)
     _cell_distance_kernel(out, float(cell_size_m), float(pitch_m), np.uint64(stream_key(seed, 0xC0E)),
                           shape[0] * cell_size_m)

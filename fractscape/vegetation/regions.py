@@ -16,7 +16,7 @@ SOCIAL_EDGE_M = 4.0
 
 @dataclass(frozen=True)
 class Profile:
-    """How a zone changes the plants grown in it (paper IV.A; docs/design.md): the ecological zones'
+    """How a zone changes the plants grown in it (paper IV.A; docs/design-layer.md): the ecological zones'
     branching-angle range, the children's perturbation factor, the elderly's growth length."""
 
     theta_range_deg: tuple | None = None

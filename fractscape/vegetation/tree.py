@@ -75,7 +75,7 @@ class VariantParams:
     delta_theta_deg: float       # Δθ of eq. (8-1) + (14) at the centre of its angle class
     leaf_size_m: float
     tip_radius_m: float
-    trunk_factor: float = 1.0    # the trunk's length is trunk_factor · L₀ (a zone's growth length, docs/design.md)
+    trunk_factor: float = 1.0    # the trunk's length is trunk_factor · L₀ (a zone's growth length, docs/design-layer.md)
     profile: int = 0             # the zone profile it was grown for (0: the species as listed)
 
     @property

@@ -337,7 +337,7 @@ class WaterStage:
 
         # a body's bank is clipped into its range when it is carved (carve), so it stays there unless
         # a later body's carving reaches it: the bank check is an invariant only for bodies whose
-        # carve windows meet no other body's (docs/design.md, "Invariants")
+        # carve windows meet no other body's (docs/design-layer.md, "Invariants")
         for i, (record, (block, _)) in enumerate(zip(records, depths)):
             record["bank"]["touches_other_body"] = any(
                 _blocks_meet(block, other) for j, (other, _) in enumerate(depths) if j != i)
