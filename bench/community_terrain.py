@@ -14,8 +14,7 @@ from pathlib import Path
 
 from fractscape.project import load_project
 from fractscape.site.frame import SiteGrid
-from fractscape.pipeline import Context
-from fractscape.terrain.stage import TerrainStage
+from fractscape.pipeline import Context, run_stages
 
 ROOT = Path(__file__).resolve().parent.parent
 PURE = ["terrain.method=mandelbrot", "terrain.layers=[]", "terrain.post=[]"]
@@ -23,8 +22,7 @@ PURE = ["terrain.method=mandelbrot", "terrain.layers=[]", "terrain.post=[]"]
 
 def measure(path: Path, overrides) -> dict:
     project = load_project(path, overrides)
-    ctx = Context(project=project, grid=SiteGrid.from_site(project.config.site))
-    TerrainStage().run(ctx)
+    ctx = run_stages(Context(project=project, grid=SiteGrid.from_site(project.config.site)), ["site", "terrain"])
     return ctx.metrics["terrain"]
 
 

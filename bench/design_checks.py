@@ -90,10 +90,12 @@ def main() -> None:
         for name in names:
             report, seconds, code = run(ROOT / "configs" / f"{name}.yaml", Path(tmp) / name, extra)
             d = report["metrics"]["design"]
-            n = sum(len(z["checks"]) for z in d["zones"]) + len(d["site"])
-            base = d.get("baseline", {})
-            rows.append(f"| {name[-1].upper()} | {len(d['zones'])} | {n - len(d['failed'])}/{n} "
-                        f"{'(exit 3)' if code else ''}| {d['utilisation']['utilisation']:.1%} | "
+            constraints = [c for z in d["zones"] for c in z["checks"]] + d["site"]
+            held = sum(c["passed"] for c in d["invariants"])
+            base = d.get("conventional", {})
+            rows.append(f"| {name[-1].upper()} | {len(d['zones'])} | {sum(c['passed'] for c in constraints)}/"
+                        f"{len(constraints)} {'(exit 3)' if code else ''}| {held}/{len(d['invariants'])} | "
+                        f"{d['utilisation']['utilisation']:.1%} | "
                         f"{base.get('utilisation', float('nan')):.1%} | {d['utilisation']['path_coverage']:.1%} | "
                         f"{base.get('path_coverage', float('nan')):.1%} | {d['coverage']:.3f} | "
                         f"{base.get('coverage', float('nan')):.3f} | {d['diversity']['bits']:.2f} | "
@@ -106,9 +108,10 @@ def main() -> None:
                                  f"{use['utilisation']:.1%} | {checks} |")
             if args.previews:
                 shutil.copy(Path(tmp) / name / "preview.png", ROOT / "docs" / f"design_{name}.png")
-    print("| community | zones | constraints pass | utilisation | conventional | path coverage | conventional "
-          "| canopy cover | conventional | Shannon bits | conventional | shaping rounds | run s |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print("| community | zones | constraints pass | invariants hold | utilisation | conventional | path coverage "
+          "| conventional | canopy cover | conventional | Shannon bits | conventional (0 by construction) "
+          "| shaping rounds | run s |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     print("\n".join(rows))
     print()
     print("| community | zone | function | group | utilisation | constraints (measured) |")

@@ -73,11 +73,11 @@ def yaml_parsers() -> None:
         print(f"  {path:<34} libyaml {1e3 * times['libyaml']:5.1f} ms, pure Python {1e3 * times['pure Python']:5.1f} ms")
 
 
-def collection_cost() -> None:
+def collection_cost(name: str = "community_c", overrides=()) -> None:
     from fractscape.project import load_project
     from fractscape.pipeline import generate
 
-    project = load_project(ROOT / "configs" / "community_c.yaml")
+    project = load_project(ROOT / "configs" / f"{name}.yaml", list(overrides))
     spent, collect = [], gc.collect
 
     def timed(*args):
@@ -93,20 +93,25 @@ def collection_cost() -> None:
             generate(project, Path(tmp) / "o")
         finally:
             gc.collect = collect
-    print(f"  community C: {len(spent)} collections, {1e3 * sum(spent):.1f} ms in all, "
+    print(f"  {name}{' ' + ' '.join(overrides) if overrides else ''}: {len(spent)} collections, {1e3 * sum(spent):.1f} ms in all, "
           f"the longest {1e3 * max(spent):.1f} ms")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=7)
+    parser.add_argument("--quick", action="store_true",
+                        help="one repeat, and the collections of community A at 1 m cells: a smoke run")
     args = parser.parse_args()
     print("start-up parts (fresh processes, medians):")
-    process_parts(args.repeats)
+    process_parts(1 if args.quick else args.repeats)
     print("YAML parse_document (medians of 7):")
     yaml_parsers()
     print("gc.collect in generate:")
-    collection_cost()
+    if args.quick:
+        collection_cost("community_a", ["site.cell_size_m=1.0"])
+    else:
+        collection_cost()
 
 
 if __name__ == "__main__":

@@ -23,8 +23,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from fractscape.vegetation.species import library  # noqa: E402
 from fractscape.vegetation.tree import (TARGET_DIMENSION, branches_per_level, draw_variant, grow_variants,  # noqa: E402
-                               last_level, library)
+                                        last_level)
 
 def species_table(variants: int = 6) -> None:
     lib = library()

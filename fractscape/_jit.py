@@ -93,6 +93,10 @@ if not CACHE:
 
 import numba  # noqa: E402  (must follow the cache configuration above)
 
+__all__ = ["kernel_source_hash", "cache_key", "default_cache_bases", "choose_cache_dir", "configure_cache",
+           "CACHE", "kernel", "helper", "max_threads", "set_threads", "get_threads", "kernel_cache_stats",
+           "threading_layer"]
+
 if _NUMBA_ALREADY_IMPORTED and CACHE_DIR and CACHE_ORIGIN != "NUMBA_CACHE_DIR":
     # Numba read its environment before we set it; its cache locator reads this at compile time.
     numba.config.CACHE_DIR = CACHE_DIR

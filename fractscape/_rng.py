@@ -18,6 +18,9 @@ import numpy as np
 
 from ._jit import helper
 
+__all__ = ["mix64", "stream_key", "hash_cell", "hash4", "uniform01", "gaussian", "uniform_offset", "derive_seed",
+           "uniform_py"]
+
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 _M1 = np.uint64(0xBF58476D1CE4E5B9)
 _M2 = np.uint64(0x94D049BB133111EB)

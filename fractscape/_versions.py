@@ -8,6 +8,8 @@ from importlib import metadata
 
 from ._version import __version__
 
+__all__ = ["DEPENDENCIES", "versions", "show_versions"]
+
 #: every installed distribution whose release can change an output's bytes (array maths, JIT,
 #: geometry, triangulation, contouring, layout, image and EXR encoding), and the two that parse the
 #: project; ``fractscape check`` compares byte for byte only where all of them are equal

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+__all__ = ["BLOCK_CELLS", "cell_slices", "row_slices", "by_cell"]
+
 #: cells per block: a (16384, 4) float64 temporary is 512 KiB, small enough to stay in cache
 BLOCK_CELLS = 1 << 14
 

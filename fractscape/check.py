@@ -21,6 +21,8 @@ import numpy as np
 from ._versions import versions
 from .project import parse_project
 
+__all__ = ["compare_runs", "GRID_ATOL", "METRIC_RTOL", "METRIC_ATOL", "CheckResult", "check_report"]
+
 #: tolerances across environments
 GRID_ATOL = {"height": 1e-4, "slope": 1e-2, "dimension": 1e-3, "material": 0.0, "Y": 1e-4}
 METRIC_RTOL = 1e-4
@@ -81,29 +83,50 @@ def check_report(report_path: str | Path, *, threads: int | None = None) -> Chec
     project = parse_project(json.dumps(saved["parameters"]), file=f"{report_path} (parameters)")
     # the outputs record the original file's checksum (EXR header, glTF extras): keep it
     project = dataclasses.replace(project, sha256=saved["project"]["sha256"])
-    result = CheckResult(same_environment=saved.get("versions") == versions())
     with tempfile.TemporaryDirectory(prefix="fractscape-check-") as tmp:
         run = generate(project, Path(tmp) / "out", threads=threads)
-        new = run.report
-        _compare_metrics(saved["metrics"], new["metrics"], "metrics", result.same_environment, result.differences)
-        new_outputs = {o["path"]: o for o in new["outputs"]}
-        for old in saved["outputs"]:
-            name = old["path"]
-            if name not in new_outputs:
-                result.differences.append(f"{name}: no longer written")
-                continue
-            if new_outputs[name]["sha256"] == old["sha256"]:
-                continue
-            if result.same_environment:
-                result.differences.append(f"{name}: sha256 {old['sha256'][:12]}… → {new_outputs[name]['sha256'][:12]}…")
-                continue
-            saved_file = report_path.parent / name
-            if name.endswith(".exr") and saved_file.is_file():
-                _compare_exr(saved_file, run.out_dir / name, name, result.differences)
-            else:
-                result.notes.append(f"{name}: bytes differ (another environment; compared by metrics only)")
-        for name in sorted(set(new_outputs) - {o["path"] for o in saved["outputs"]}):
-            result.notes.append(f"{name}: new output")
+        return compare_runs(saved, report_path.parent, run.report, run.out_dir)
+
+
+def compare_runs(saved: dict, saved_dir: str | Path, new: dict, new_dir: str | Path) -> CheckResult:
+    """Compare a new run (its report and folder) with a saved report (and the files beside it).
+
+    Parameters
+    ----------
+    saved, new : dict
+        The saved and the new report.json, parsed.
+    saved_dir, new_dir : path
+        Where their files lie (the saved folder may hold only some of them, such as the goldens'
+        terrain.exr; other files are then compared by checksum or, in another environment, not).
+
+    Returns
+    -------
+    CheckResult
+        Byte for byte (sha256) and exact metrics where the recorded versions equal this
+        environment's; decoded EXR grids and metrics within tolerances otherwise. Run metadata
+        (``run``, ``timings_s``, ``generated_at``) is never compared.
+    """
+    saved_dir, new_dir = Path(saved_dir), Path(new_dir)
+    result = CheckResult(same_environment=saved.get("versions") == versions())
+    _compare_metrics(saved["metrics"], new["metrics"], "metrics", result.same_environment, result.differences)
+    new_outputs = {o["path"]: o for o in new["outputs"]}
+    for old in saved["outputs"]:
+        name = old["path"]
+        if name not in new_outputs:
+            result.differences.append(f"{name}: no longer written")
+            continue
+        if new_outputs[name]["sha256"] == old["sha256"]:
+            continue
+        if result.same_environment:
+            result.differences.append(f"{name}: sha256 {old['sha256'][:12]}… → {new_outputs[name]['sha256'][:12]}…")
+            continue
+        saved_file = saved_dir / name
+        if name.endswith(".exr") and saved_file.is_file():
+            _compare_exr(saved_file, new_dir / name, name, result.differences)
+        else:
+            result.notes.append(f"{name}: bytes differ (another environment; compared by metrics only)")
+    for name in sorted(set(new_outputs) - {o["path"] for o in saved["outputs"]}):
+        result.notes.append(f"{name}: new output")
     if not result.same_environment:
         changed = sorted(k for k in set(saved.get("versions", {})) | set(versions())
                          if saved.get("versions", {}).get(k) != versions().get(k))

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+__all__ = ["FractscapeError", "Problem", "ConfigError", "UsageError", "ResourceError", "OutputError"]
+
 
 class FractscapeError(Exception):
     """Root of every error fractscape raises on purpose."""

@@ -23,6 +23,9 @@ import re
 
 from .errors import ResourceError
 
+__all__ = ["FIXED_BYTES", "GRID_BYTES_PER_CELL", "estimate_peak_bytes", "available_bytes", "parse_size",
+           "format_bytes", "check_memory"]
+
 #: the preview's figure and canvas (16.7–20.2 MiB above its grid on A and C), the grown variants
 #: (4–8.6 MiB kept) and vegetation.glb's buffers (12.3 MiB on A, 23.7 on C, whatever the cell)
 FIXED_BYTES = 40 * 2 ** 20

@@ -1,11 +1,12 @@
 """The generation pipeline: ordered stages, then writers, into a staged output folder.
 
-Data flows one way: the validated config goes through each stage in turn;
-each stage reads the grids made before it and adds its own grids and metrics
-to a shared :class:`Context`; the writers then turn the context into files, and
-the report, written last, lists every file with its checksum. Later stages
-(vegetation, water, zones) are new entries of :data:`STAGES`; a new format is
-a new entry of :data:`OUTPUTS`.
+Data flows one way: the validated config goes through each stage in turn; each
+stage reads the grids made before it and adds its own grids and metrics to a
+shared :class:`Context`, through a view that holds only what its spec declares
+(:mod:`fractscape.stage_spec`); the writers of :mod:`fractscape.outputs` then turn
+the context into files, and the report, written last, lists every file with its
+checksum. A new stage is a new entry of :data:`STAGES`; a new format is a new
+entry of :data:`fractscape.outputs.OUTPUTS`.
 """
 
 from __future__ import annotations
@@ -42,12 +43,14 @@ from .terrain.stage import TerrainStage
 from .vegetation.stage import VegetationStage
 from .water.stage import WaterStage
 
+__all__ = ["STAGES", "REPORT_NAME", "Context", "Progress", "RunResult", "generate", "run_stages",
+           "build_report"]
+
 #: the stages in run order; each declares what it reads and writes (``stage.spec``)
 STAGES = (SiteStage(), TerrainStage(), ZonesStage(), WaterStage(), PathsStage(), MaterialsStage(), VegetationStage(),
           DesignChecksStage())
 REPORT_NAME = "report.json"
 
-SLOPE_CLASS_COLOURS = ["#2b8a3e", "#8ccf6f", "#f2e394", "#e8913a", "#b0302a"]
 
 
 @dataclass
@@ -76,6 +79,17 @@ class Context:
     @property
     def config(self):
         return self.project.config
+
+
+def run_stages(ctx: Context, names=None) -> Context:
+    """Run the enabled stages of :data:`STAGES` named in ``names`` (all: None) on ``ctx``, in
+    pipeline order, each on its declared view: what :func:`generate` does before its writers, for
+    tools and tests that want the grids and metrics without the files."""
+    for stage in STAGES:
+        if (names is None or stage.name in names) and stage.enabled(ctx.config):
+            stage.run(declared_view(ctx, stage))
+            ctx.units.update(stage.channels)
+    return ctx
 
 
 @contextmanager

@@ -24,11 +24,12 @@ __all__ = ["KINDS", "StageSpec", "UndeclaredAccess", "declared_view"]
 KINDS = ("pointwise", "stencil", "global", "non-local")
 
 
-class UndeclaredAccess(FractscapeError, KeyError):
-    """A stage read or wrote something its spec does not declare (a bug in fractscape)."""
+class UndeclaredAccess(FractscapeError, LookupError):
+    """A stage read or wrote something its spec does not declare (a bug in fractscape).
 
-    def __str__(self) -> str:          # KeyError would print the repr
-        return str(self.args[0])
+    Not a KeyError, so that ``grids.get(name)`` of an undeclared name raises instead of
+    answering None as a missing grid would.
+    """
 
 
 @dataclass(frozen=True)
@@ -83,6 +84,11 @@ class _Declared(MutableMapping):
         if key not in self._readable:
             self._refuse(key, "reads")
         return self._data[key]
+
+    def get(self, key, default=None):
+        if key not in self._readable:
+            self._refuse(key, "reads")
+        return self._data.get(key, default)
 
     def __contains__(self, key) -> bool:
         if key not in self._readable:

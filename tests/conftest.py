@@ -6,6 +6,36 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 CONFIGS = sorted((ROOT / "configs").glob("*.yaml"))
 
+#: a small project that every stage runs on: site plan (zones, a building, an entrance), layered
+#: terrain (Mandelbrot, Perlin, diamond-square, thermal relaxation), water with ripple frames,
+#: paths, materials, vegetation, the design checks
+EVERY_STAGE = textwrap.dedent("""\
+    name: every stage
+    seed: 5
+    site: {width_m: 30, depth_m: 24, cell_size_m: 0.5}
+    terrain:
+      method: layered
+      h_min_m: 0.0
+      h_max_m: 3.0
+      layers:
+        - {method: mandelbrot, wavelength_m: 24, weight: 1.0}
+        - {method: perlin, wavelength_m: 8, weight: 0.5}
+        - {method: diamond_square, wavelength_m: 12, weight: 0.5}
+      post:
+        - {op: thermal, talus_deg: 30}
+    water:
+      frames: true
+      bodies:
+        - {name: pond, area_m2: 16}
+    buildings:
+      - {name: house, polygon: [[24, 18], [28, 18], [28, 22], [24, 22]]}
+    entrances:
+      - {name: gate, point: [0, 12]}
+    zones:
+      - {name: lawn, function: leisure, polygon: [[2, 2], [14, 2], [14, 10], [2, 10]]}
+      - {name: wood, function: ecological, polygon: [[16, 2], [28, 2], [28, 16], [16, 16]]}
+    """)
+
 MINIMAL = textwrap.dedent("""\
     name: test site
     seed: 7
@@ -80,3 +110,43 @@ def generate_once(tmp_path_factory, name: str, project_text: str) -> Path:
                                 catch_exceptions=False)
     assert result.exit_code == 0, result.output
     return root / "o"
+
+
+@pytest.fixture(scope="session")
+def shipped_runs(tmp_path_factory):
+    """Every shipped config generated once per session, through the CLI as a user runs it:
+    {stem: (output folder, CliRunner result)}. The golden checks and the reader checks share
+    these runs instead of generating each community twice."""
+    from click.testing import CliRunner
+
+    from fractscape.cli import main
+
+    root = tmp_path_factory.mktemp("shipped")
+    runs = {}
+    for config in CONFIGS:
+        out = root / config.stem
+        result = CliRunner().invoke(main, ["generate", str(config), "-o", str(out), "-q"], catch_exceptions=False)
+        runs[config.stem] = (out, result)
+    return runs
+
+
+@pytest.fixture(scope="session")
+def cold_generate(tmp_path_factory):
+    """The suite's one cold-compile run: ``EVERY_STAGE`` generated in a fresh process with an empty
+    kernel cache (as after installing), then again on the cache it filled. {"cold": cold_start's
+    figures, "warm": the second run's report, "cache": the cache folder}."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    from fractscape.benchmark import cold_start
+
+    root = tmp_path_factory.mktemp("cold")
+    (root / "p.yaml").write_text(EVERY_STAGE)
+    cold = cold_start(root / "p.yaml", cache_dir=root / "cache", out_dir=root / "o0")
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(root / "cache"))
+    subprocess.run([sys.executable, "-m", "fractscape", "generate", str(root / "p.yaml"), "-o", str(root / "o1"),
+                    "-q"], check=True, capture_output=True, timeout=600, env=env)
+    return {"cold": cold, "first": json.loads((root / "o0" / "report.json").read_text()),
+            "warm": json.loads((root / "o1" / "report.json").read_text()), "cache": root / "cache"}

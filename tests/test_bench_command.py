@@ -25,16 +25,17 @@ def test_bench_quick_runs_and_its_checks_hold(tmp_path):
 
 
 def test_bench_scaling_and_pipeline_figures(tmp_path):
-    from tests.conftest import ROOT
+    from tests.conftest import EVERY_STAGE, ROOT
     out = tmp_path / "bench.json"
+    (tmp_path / "every_stage.yaml").write_text(EVERY_STAGE)
     result = CliRunner().invoke(main, ["bench", "--quick", "--size", "160x90", "--scaling", "--pipeline",
-                                       str(ROOT / "configs" / "community_a.yaml"), "--json", str(out)],
+                                       str(tmp_path / "every_stage.yaml"), "--json", str(out)],
                                 catch_exceptions=False)
     assert result.exit_code == 0, result.output
     figures = json.loads(out.read_text())
     points = figures["scaling"]["points"]
     assert [p["pixels"] for p in points] == sorted(p["pixels"] for p in points) and len(points) == 4
-    assert figures["pipeline"][0]["name"] == "generate community_a.yaml" and figures["pipeline"][0]["cells"] == 32800
+    assert figures["pipeline"][0]["name"] == "generate every_stage.yaml" and figures["pipeline"][0]["cells"] == 48 * 60
     assert figures["startup"]["kernels_second_run"]["compiled"] == 0 and figures["startup"]["generate_startup_s"] > 0
     site = figures["site_scaling"]["points"]
     assert [p["area_m2"] for p in site] == [300, 1200, 4800] and all("zones" in p["stages_s"] for p in site)
@@ -59,13 +60,15 @@ def test_bad_size_is_a_usage_error():
     assert result.exit_code == 2 and "--size expects COLSxROWS" in result.output
 
 
-def test_cold_start_and_peak_memory_are_measured_in_fresh_processes(write_project):
+def test_cold_start_and_peak_memory_are_measured_in_fresh_processes(write_project, cold_generate, tmp_path):
     from fractscape.benchmark import cold_start, peak_memory
 
-    project = write_project()
-    cold = cold_start(project)
+    cold = cold_generate["cold"]            # the suite's one cold-compile run (conftest.cold_generate)
     assert cold["kernels"]["compiled"] > 0 and cold["kernels"]["loaded_from_cache"] == 0   # an empty cache
     assert cold["wall_s"] > cold["pipeline_s"] > 0
+    with pytest.raises(ValueError, match="not empty"):
+        cold_start(write_project(), cache_dir=cold_generate["cache"])
+    project = write_project()
     memory = peak_memory(project)
     assert memory["cells"] == 40 * 30 and memory["output_grid_bytes"] % (8 * 1200) == 0
     assert memory["output_grid_bytes"] >= 8 * 1200 * 4            # height, slope, dimension, material at least

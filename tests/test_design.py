@@ -134,15 +134,12 @@ def test_zone_rasterisation_keeps_the_polygon_area_within_a_cell(polygon):
 # --- shaping -------------------------------------------------------------------------------------
 
 def _shaped(text=SITE):
-    from fractscape.pipeline import Context
-    from fractscape.terrain.stage import TerrainStage
-    from fractscape.design.shaping import ZonesStage
+    from fractscape.pipeline import Context, run_stages
 
     p = project(text)
-    ctx = Context(project=p, grid=SiteGrid.from_site(p.config.site))
-    TerrainStage().run(ctx)
+    ctx = run_stages(Context(project=p, grid=SiteGrid.from_site(p.config.site)), ["site", "terrain"])
     before = {k: v.copy() for k, v in ctx.grids.items()}
-    ZonesStage().run(ctx)
+    run_stages(ctx, ["zones"])
     return ctx, before
 
 
@@ -196,7 +193,7 @@ def test_shaping_reports_what_it_could_not_meet():
 
 def test_utilisation_on_a_hand_made_site():
     from fractscape.analysis.utilisation import utilisation
-    from fractscape.design.shaping import SiteLayout
+    from fractscape.site.layout import SiteLayout
     from fractscape.design.presets import ResolvedZone
 
     rows, cols = 10, 20                         # 1 m cells, 200 m²
@@ -369,15 +366,12 @@ def test_a_youth_zone_without_dynamic_water_fails_its_check_without_crashing(tmp
 
 
 def test_zone_caps_hold_against_the_neighbours_canopies():
-    from fractscape.pipeline import STAGES, Context
+    from fractscape.pipeline import Context, run_stages
 
     text = SITE.replace("{name: rest, function: leisure, group: elderly,",
                         "{name: rest, function: leisure, group: elderly, coverage: 0, coverage_max: 0.02,")
     p = project(text)
-    ctx = Context(project=p, grid=SiteGrid.from_site(p.config.site))
-    for stage in STAGES:
-        if stage.enabled(p.config):
-            stage.run(ctx)
+    ctx = run_stages(Context(project=p, grid=SiteGrid.from_site(p.config.site)))
     rest = ctx.objects["layout"].inside[0]
     assert ctx.grids["vegetation"][rest].mean() <= 0.02 + 1e-9
     assert "rest" not in ctx.objects["plants"].zone

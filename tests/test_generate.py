@@ -47,9 +47,8 @@ def check_report(out):
 
 
 @pytest.mark.slow
-def test_community_a_end_to_end(tmp_path):
-    out = tmp_path / "a"
-    result = generate(ROOT / "configs" / "community_a.yaml", out, "-q")
+def test_community_a_end_to_end(shipped_runs):
+    out, result = shipped_runs["community_a"]          # the session's run, shared with the golden check
     assert result.exit_code == 0, result.output
     assert sorted(p.name for p in out.iterdir()) == sorted(
         ["terrain.exr", "height_y.exr", "preview.png", "splat.png", "normal.png", "albedo.png", "terrain.glb",
@@ -94,9 +93,8 @@ def test_community_a_end_to_end(tmp_path):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("config", CONFIGS, ids=lambda p: p.stem)
-def test_every_shipped_config_generates(tmp_path, config):
-    out = tmp_path / config.stem
-    result = generate(config, out, "-q")
+def test_every_shipped_config_generates(shipped_runs, config):
+    out, result = shipped_runs[config.stem]
     assert result.exit_code == 0, result.output
     report = check_report(out)
     # the paper's own inconsistencies, kept as the paper writes them (docs/design-layer.md, docs/water.md)

@@ -3,13 +3,16 @@
 Regenerate them after an intended change with `python tests/golden/update.py`.
 """
 
+import hashlib
 import json
+import os
 
 import pytest
 from click.testing import CliRunner
 
 from fractscape.cli import main
 from fractscape.project import load_project
+from fractscape.check import compare_runs
 from fractscape.config.export import config_to_dict
 from tests.conftest import ROOT
 
@@ -22,10 +25,20 @@ def test_every_shipped_community_has_a_golden_report():
 
 @pytest.mark.slow
 @pytest.mark.parametrize("report", GOLDEN, ids=lambda p: p.parent.name)
-def test_golden_report_still_holds(report):
+def test_golden_report_still_holds(report, shipped_runs):
+    """The session's run of the shipped config gives the golden report's outputs and metrics: byte
+    for byte where the versions equal the pinned ones (constraints.txt), within tolerances elsewhere."""
     saved = json.loads(report.read_text())
-    config = load_project(ROOT / "configs" / f"{report.parent.name}.yaml").config
+    config_file = ROOT / "configs" / f"{report.parent.name}.yaml"
+    config = load_project(config_file).config
     assert saved["parameters"] == json.loads(json.dumps(config_to_dict(config))), \
         "the shipped config changed: run python tests/golden/update.py"
-    result = CliRunner().invoke(main, ["check", str(report)], catch_exceptions=False)
-    assert result.exit_code == 0, result.output
+    assert saved["project"]["sha256"] == hashlib.sha256(config_file.read_bytes()).hexdigest()
+    out, run = shipped_runs[report.parent.name]
+    assert run.exit_code == 0, run.output
+    result = compare_runs(saved, report.parent, json.loads((out / "report.json").read_text()), out)
+    assert result.ok, "\n".join(result.differences)
+    if os.environ.get("CI", "").lower() == "true":
+        # CI installs the pinned versions: there the goldens must hold byte for byte
+        assert result.same_environment, result.notes
+

@@ -73,18 +73,10 @@ def test_cache_key_changes_when_any_kernel_source_changes(tmp_path, monkeypatch)
     assert _jit.kernel_source_hash() != before
 
 
-def test_a_second_generate_compiles_nothing(tmp_path):
-    import json
-    from tests.conftest import ROOT
-    env = {"XDG_CACHE_HOME": str(tmp_path / "cache")}
-    runs = []
-    for i in range(2):
-        result = subprocess.run(
-            [sys.executable, "-m", "fractscape", "generate", str(ROOT / "configs" / "community_a.yaml"),
-             "-o", str(tmp_path / f"o{i}"), "-q"],
-            env={**{k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}, **env},
-            capture_output=True, text=True, timeout=600)
-        assert result.returncode == 0, result.stderr
-        runs.append(json.loads((tmp_path / f"o{i}" / "report.json").read_text())["run"]["kernels"])
-    assert runs[0]["compiled"] > 0
-    assert runs[1]["compiled"] == 0 and runs[1]["loaded_from_cache"] > 0
+def test_a_second_generate_compiles_nothing(cold_generate):
+    """A first run on an empty cache compiles every kernel it needs; a second run of the same project
+    (every stage) loads them all."""
+    first, warm = cold_generate["first"]["run"]["kernels"], cold_generate["warm"]["run"]["kernels"]
+    assert first["compiled"] > 0 and first["loaded_from_cache"] == 0
+    assert warm["compiled"] == 0 and warm["loaded_from_cache"] > 0
+    assert cold_generate["first"]["outputs"] == cold_generate["warm"]["outputs"]       # same bytes, warm or cold

@@ -40,7 +40,7 @@ def test_a_run_over_the_limit_is_refused_before_anything_is_written(tmp_path):
 
 
 def test_a_huge_site_is_refused_against_available_memory(monkeypatch):
-    from fractscape import resources
+    from fractscape import memory as resources
     from fractscape.errors import ResourceError
     project = parse_project("name: big\nsite: {width_m: 4000, depth_m: 4000, cell_size_m: 0.5}\n")
     monkeypatch.setattr(resources, "available_bytes", lambda: 8 * 2 ** 30)

@@ -378,7 +378,7 @@ def test_implicit_search_agrees_with_scipy_dijkstra_on_the_listed_graph(offsets,
     """The edges are never stored: each settled cell's moves are computed on the spot. Distances
     equal scipy's on the explicit graph, every predecessor is a least-cost one, and every cell
     names the source its path starts from."""
-    from fractscape import routing
+    from fractscape.design import routing
 
     rng = np.random.default_rng(5)
     shape, cell = (13, 17), 0.5
@@ -405,7 +405,7 @@ def test_implicit_search_agrees_with_scipy_dijkstra_on_the_listed_graph(offsets,
 def test_ties_go_to_the_smaller_node():
     """Equal distances are settled in node order and a predecessor changes only on a strictly
     smaller distance, so among equally cheap routes the one through smaller nodes wins."""
-    from fractscape import routing
+    from fractscape.design import routing
 
     rook = [(-1, 0), (0, -1), (0, 1), (1, 0)]
     height, _, blocked = routing._check_grid(np.zeros((4, 4)), 1.0, None)
@@ -422,7 +422,7 @@ def test_a_search_stopped_at_the_first_target_cell_finds_the_cheapest_one(seed, 
     """A route's search ends when it settles a target cell: that cell is the target's cheapest (the
     first in row-major order among equal costs: flat ground makes many), and its path is the one the
     whole search gives."""
-    from fractscape import routing
+    from fractscape.design import routing
 
     rng = np.random.default_rng(seed)
     shape = (15, 18)

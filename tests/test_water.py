@@ -93,7 +93,7 @@ def test_the_field_composed_by_blocks_of_rows_is_the_formula_on_the_whole_lattic
     point gets the bits of the formula evaluated on the whole lattice at once."""
     from scipy.ndimage import maximum_filter
 
-    from fractscape import shoreline
+    from fractscape.water import shoreline
     from fractscape.kernels.polygon import polygon_inside_and_distance
 
     n, spacing, (x0, y0) = 129, 0.25, (4.0, 0.5)

@@ -106,7 +106,7 @@ def test_level_lines_traced_one_at_a_time_are_contourpys_point_for_point():
 
 
 def test_the_outer_loop_is_the_contour_of_the_wet_window_and_falls_back_when_the_pole_is_not_wet(monkeypatch):
-    from fractscape import shoreline
+    from fractscape.water import shoreline
 
     contoured = []
     whole_contour = shoreline._outer_contour

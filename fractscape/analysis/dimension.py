@@ -17,6 +17,9 @@ import numpy as np
 from ..kernels.box_counting import box_counts
 from ..kernels.variogram import local_variograms, variogram
 
+__all__ = ["PAPER_DIMENSION_RANGE", "BoxCountingResult", "HurstEstimate", "porespy_sizes", "power_of_two_sizes",
+           "box_counting_dimension", "segments_box_dimension", "hurst_from_variogram", "local_dimension_map"]
+
 #: the paper's range of terrain dimensions (III.B.1, eq. (8-1))
 PAPER_DIMENSION_RANGE = (1.2, 1.8)
 
@@ -106,6 +109,45 @@ def box_counting_dimension(mask: np.ndarray, *, mode: str = "occupied", sizes=No
         raise ValueError("some box size counts no box: the set is empty (or has no boundary)")
     slope, r2 = _fit(np.log(1.0 / sizes), np.log(counts))
     return BoxCountingResult(dimension=round(slope, 12), r2=r2, sizes=sizes, counts=counts, mode=mode)
+
+
+def segments_box_dimension(x0, y0, x1, y1, *, pixels: int, sizes, min_extent: float = 1e-12
+                           ) -> BoxCountingResult:
+    """Box-counting dimension (eq. (13)) of line segments drawn as 1-pixel lines.
+
+    Parameters
+    ----------
+    x0, y0, x1, y1 : (n,) float arrays
+        Segment ends in any unit, y up (a shoreline's vertices in site metres, a plant's side view).
+    pixels : int
+        Side of the square image; the segments' larger extent spans it.
+    sizes : sequence of int
+        Box edges in pixels.
+    min_extent : float
+        Smallest extent taken, so a degenerate drawing does not divide by zero.
+
+    Returns
+    -------
+    BoxCountingResult
+        As :func:`box_counting_dimension` on the drawn image.
+
+    Notes
+    -----
+    The image is north-up: row 0 holds the largest y. Shorelines (:mod:`fractscape.water.shoreline`)
+    and plant silhouettes (:mod:`fractscape.vegetation.tree`) are both measured here.
+    """
+    from ..kernels.raster import draw_lines
+
+    x0, y0, x1, y1 = (np.asarray(a, dtype=np.float64) for a in (x0, y0, x1, y1))
+    lo_x = min(float(x0.min()), float(x1.min()))
+    lo_y = min(float(y0.min()), float(y1.min()))
+    extent = max(max(float(x0.max()), float(x1.max())) - lo_x, max(float(y0.max()), float(y1.max())) - lo_y,
+                 min_extent)
+    scale = (pixels - 1) / extent
+    mask = np.zeros((pixels, pixels), dtype=bool)
+    draw_lines(mask, (x0 - lo_x) * scale, (pixels - 1) - (y0 - lo_y) * scale,
+               (x1 - lo_x) * scale, (pixels - 1) - (y1 - lo_y) * scale)
+    return box_counting_dimension(mask, sizes=np.asarray(sizes))
 
 
 def hurst_from_variogram(height: np.ndarray, lags=None) -> HurstEstimate:

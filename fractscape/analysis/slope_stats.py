@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+__all__ = ["UNDER_THRESHOLDS_DEG", "OVER_THRESHOLDS_DEG", "SLOPE_CLASSES", "slope_statistics",
+           "slope_class_index", "height_statistics"]
+
 #: Slope limits the paper designs with (degrees): elderly < 5°, leisure < 8°,
 #: children 5–10° and lawns/arbors < 10°, drought-tolerant shrubs > 25° (IV.A, III.B.2).
 UNDER_THRESHOLDS_DEG = (5.0, 8.0, 10.0)

@@ -22,6 +22,8 @@ from __future__ import annotations
 
 import numpy as np
 
+__all__ = ["qualifying_open_space", "meets_function", "utilisation"]
+
 
 def qualifying_open_space(zone, inside, slope, canopy, dry, cell_area: float) -> tuple[np.ndarray, float]:
     """Cells of the open spaces at least open_space_m2 big, and the largest open space's area in m²."""

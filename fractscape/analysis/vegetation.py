@@ -6,6 +6,8 @@ import math
 
 import numpy as np
 
+__all__ = ["COVER_SUBSAMPLE", "coverage_sum", "coverage_union", "shannon_index"]
+
 #: sub-cells per cell edge of the canopy-cover raster (so cover per cell has 1/16 steps)
 COVER_SUBSAMPLE = 4
 

@@ -19,6 +19,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+__all__ = ["PAPER_ROWS", "Timing", "SLOW_BASELINE_REPEATS", "time_call", "digest", "machine", "vector_width",
+           "scaling", "site_project", "site_scaling", "pipeline_timings", "startup", "cold_start",
+           "written_array_bytes", "peak_memory", "lsystem_forest", "lsystem_scaling", "box_against_porespy",
+           "run_bench", "baselines"]
+
 #: the paper's own figures (Table 3, III.A), on its hardware: i7-12700K, 12 cores / 20 threads
 PAPER_ROWS = (("paper: single-threaded 1920×1080", 1.2), ("paper: OpenMP, 12 cores / 20 threads", 0.72))
 
@@ -240,9 +245,12 @@ def startup(config, *, repeats: int = 3, progress=lambda line: None) -> dict:
     return out
 
 
-def cold_start(config, *, progress=lambda line: None) -> dict:
+def cold_start(config, *, cache_dir=None, out_dir=None, progress=lambda line: None) -> dict:
     """A first `generate` of ``config`` with an empty kernel cache (a fresh NUMBA_CACHE_DIR), as after
-    installing: the process wall time, the kernels it compiled and its pipeline's own time."""
+    installing: the process wall time, the kernels it compiled and its pipeline's own time.
+
+    ``cache_dir`` and ``out_dir`` (both empty or absent; default: temporary folders) keep the
+    compiled kernels and the outputs, so a caller can run again on the warm cache."""
     import json
     import os
     import subprocess
@@ -251,12 +259,16 @@ def cold_start(config, *, progress=lambda line: None) -> dict:
     from pathlib import Path
 
     with tempfile.TemporaryDirectory(prefix="fractscape-cold-") as tmp:
-        env = dict(os.environ, NUMBA_CACHE_DIR=str(Path(tmp) / "cache"))
-        command = [sys.executable, "-m", "fractscape", "generate", str(config), "-o", str(Path(tmp) / "o"), "-q"]
+        cache = Path(cache_dir) if cache_dir is not None else Path(tmp) / "cache"
+        out = Path(out_dir) if out_dir is not None else Path(tmp) / "o"
+        if cache.exists() and any(cache.iterdir()):
+            raise ValueError(f"cache_dir {cache} is not empty: a cold start needs an empty kernel cache")
+        env = dict(os.environ, NUMBA_CACHE_DIR=str(cache))
+        command = [sys.executable, "-m", "fractscape", "generate", str(config), "-o", str(out), "-q"]
         t0 = time.perf_counter()
         subprocess.run(command, check=True, capture_output=True, timeout=1200, env=env)
         wall = time.perf_counter() - t0
-        report = json.loads((Path(tmp) / "o" / "report.json").read_text())
+        report = json.loads((out / "report.json").read_text())
     out = {"config": str(config), "wall_s": wall, "pipeline_s": report["timings_s"]["total"],
            "kernels": report["run"]["kernels"], "target_s": 60.0, "within_target": wall <= 60.0}
     progress(f"  cold first run of {Path(config).name}: {wall:.1f} s (target ≤ 60 s), kernels {out['kernels']}")

@@ -11,6 +11,8 @@ import numpy as np
 
 from ..kernels.escape_time import pixel_to_complex
 
+__all__ = ["complex_grid", "numpy_escape_counts", "python_diamond_square", "python_lsystem_plant"]
+
 
 def complex_grid(shape, centre, width):
     """The cell-centre complex coordinates of the site grid (same mapping as the kernel)."""

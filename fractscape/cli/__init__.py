@@ -18,6 +18,8 @@ from .schema import schema_command
 from .presets import presets_command, templates_command
 from .validate import validate_command
 
+__all__ = ["main", "entry", "bench", "check", "generate", "init", "options", "presets", "schema", "validate"]
+
 
 def _show_versions(ctx, _param, value):
     if not value or ctx.resilient_parsing:

@@ -9,6 +9,8 @@ import click
 
 from .options import echo_err, handle_errors, threads_option
 
+__all__ = ["bench_command"]
+
 
 @click.command("bench")
 @threads_option

@@ -8,6 +8,8 @@ import click
 
 from .options import handle_errors, threads_option
 
+__all__ = ["check_command"]
+
 
 @click.command("check")
 @click.argument("report", type=click.Path(exists=True, dir_okay=False))

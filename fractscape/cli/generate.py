@@ -12,6 +12,8 @@ from ..errors import UsageError
 from .options import (check_terminated, echo_err, force_option, handle_errors, print_warnings, quiet_option,
                       set_option, strict_warnings_option, threads_option)
 
+__all__ = ["generate_command", "failed_checks"]
+
 
 class _ClickProgress:
     """Stage progress on stderr: a bar on a terminal, one line per step otherwise."""

@@ -12,6 +12,8 @@ import click
 from ..errors import UsageError
 from .options import force_option, handle_errors
 
+__all__ = ["STARTER", "init_command"]
+
 STARTER = Path(__file__).resolve().parent.parent / "data" / "starter.yaml"
 
 

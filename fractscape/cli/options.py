@@ -11,6 +11,9 @@ import click
 
 from ..errors import ConfigError, FractscapeError
 
+__all__ = ["threads_option", "quiet_option", "force_option", "strict_warnings_option", "set_option", "echo_err",
+           "print_warnings", "check_terminated", "handle_errors"]
+
 threads_option = click.option(
     "--threads", "-j", type=click.IntRange(min=1), default=None, metavar="N",
     help="Threads for parallel kernels (default: all cores). Results are identical for any N.")

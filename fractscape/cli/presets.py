@@ -10,6 +10,8 @@ import click
 
 from .options import handle_errors
 
+__all__ = ["presets_command", "templates_command"]
+
 
 def _value(value) -> str:
     if isinstance(value, list):

@@ -6,6 +6,8 @@ from pathlib import Path
 
 import click
 
+__all__ = ["schema_command"]
+
 _DATA = Path(__file__).resolve().parent.parent / "data"
 
 

@@ -10,6 +10,8 @@ from ..project import load_project
 from ..errors import ConfigError
 from .options import echo_err, handle_errors, print_warnings, set_option, strict_warnings_option
 
+__all__ = ["validate_command"]
+
 
 @click.command("validate")
 @click.argument("files", nargs=-1, required=True, type=click.Path(dir_okay=False))

@@ -15,8 +15,13 @@ from pathlib import Path
 from .fields import Spec, specs
 from .model import ProjectConfig
 
+__all__ = ["PACKAGE", "SCHEMA_FILE", "REFERENCE_FILE", "config_to_dict", "project_json_schema",
+           "config_reference_markdown", "schema_text", "main"]
+
 PACKAGE = Path(__file__).resolve().parent.parent
 SCHEMA_FILE = PACKAGE / "data" / "project.schema.json"
+#: docs/config-reference.md of the checkout this package runs from (an editable install); the
+#: tests compare the repository's own file, wherever the package is installed
 REFERENCE_FILE = PACKAGE.parent / "docs" / "config-reference.md"
 
 
@@ -155,8 +160,11 @@ def schema_text() -> str:
 
 
 def main() -> None:
+    """Rewrite the shipped schema and docs/config-reference.md; run from a checkout with an
+    editable install (``pip install -e .``), so that both land in the repository."""
+    if not (PACKAGE.parent / "pyproject.toml").is_file():
+        raise SystemExit(f"{PACKAGE} is not a checkout: run this with an editable install (pip install -e .)")
     SCHEMA_FILE.write_text(schema_text(), encoding="utf-8")
-    REFERENCE_FILE.parent.mkdir(exist_ok=True)
     REFERENCE_FILE.write_text(config_reference_markdown(), encoding="utf-8")
     print(f"wrote {SCHEMA_FILE} and {REFERENCE_FILE}")
 

@@ -13,6 +13,9 @@ import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
+__all__ = ["REQUIRED", "Spec", "format_number", "option", "section", "rule", "domain_rule", "rules",
+           "optional_section", "section_list", "specs"]
+
 
 class _Required:
     """Sentinel default of a field that the project file must give."""

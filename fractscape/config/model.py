@@ -17,6 +17,13 @@ from types import SimpleNamespace
 
 from .fields import option, optional_section, rule, section, section_list
 
+__all__ = ["MAX_GRID_CELLS", "MIN_GRID_SIDE", "MAX_DS_WAVELENGTH_FACTOR", "SiteConfig", "WindowConfig",
+           "SCALE_PRESETS", "MaskConfig", "LayerConfig", "PostConfig", "TerrainConfig", "MaterialsConfig",
+           "SPECIES_KINDS", "PAPER_RANGES", "PLANT_KINDS", "SpeciesConfig", "VegetationConfig", "RIPPLE_RANGES",
+           "WaterBodyConfig", "WaterConfig", "ZONE_FUNCTIONS", "POPULATION_GROUPS", "PERCENTILES",
+           "LOWER_PERCENTILES", "ZoneConfig", "BuildingConfig", "EntranceConfig", "PathConfig", "DesignConfig",
+           "UNITY_SIZES", "UNREAL_SIZES", "OutputConfig", "ProjectConfig"]
+
 MAX_GRID_CELLS = 64_000_000  # 8000 x 8000; the resources issue replaces this with a memory estimate
 MIN_GRID_SIDE = 4            # cells per side: the smallest grid slope and dimension estimates work on
 MAX_DS_WAVELENGTH_FACTOR = 2.0  # diamond-square λ ≤ 2 × the longer site side (its lattice grows as λ²)

@@ -5,6 +5,8 @@ from __future__ import annotations
 from ..errors import ConfigError, Problem
 from .yaml_loader import Document, parse_scalar_text
 
+__all__ = ["apply_overrides", "parse_key"]
+
 
 def apply_overrides(doc: Document, assignments: list[str]) -> list[dict]:
     """Apply ``key.path=value`` strings to ``doc`` in place.

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+__all__ = ["self_intersection", "polygon_problems"]
+
 _CHUNK = 512
 
 

@@ -17,6 +17,8 @@ from ..errors import ConfigError, Problem
 from .fields import Spec, format_number, rules, specs
 from .yaml_loader import Document, Path, format_path
 
+__all__ = ["INVALID", "build"]
+
 
 def _describe(value: Any) -> str:
     if value is None:

@@ -24,6 +24,8 @@ import yaml
 
 from ..errors import ConfigError, Problem
 
+__all__ = ["Path", "MAX_ALIASES", "MAX_NODES", "format_path", "Document", "parse_document", "parse_scalar_text"]
+
 Path = tuple  # tuple[str | int, ...]
 
 MAX_ALIASES = 100

@@ -14,6 +14,9 @@ from .network import design_layer_bytes
 from .presets import terrain_checks, within
 from ..stage_spec import StageSpec
 
+__all__ = ["BANK_BAND_M", "BANK_EXCLUDE_M", "BANK_SHARE_MIN", "PAPER_REFERENCE", "water_distance_m", "check",
+           "zone_checks", "site_checks", "DesignChecksStage"]
+
 #: plants closer than this to a shoreline stand on its bank
 BANK_BAND_M = 2.0
 #: zone terrain limits skip water and the ground this close to it (the bank, checked as bank_height)

@@ -22,6 +22,8 @@ import math
 
 import numpy as np
 
+__all__ = ["flat_grading", "tree_rows", "conventional_layout"]
+
 
 def flat_grading(height: np.ndarray, dry: np.ndarray) -> np.ndarray:
     """The least-squares plane h = a + b·col + c·row through the dry cells.

@@ -17,6 +17,8 @@ import numpy as np
 from ..stage_spec import StageSpec
 from .network import build_network, design_layer_bytes
 
+__all__ = ["PathsStage"]
+
 
 class PathsStage:
     """Adds the grid ``path`` (1 on paths), ``ctx.objects['paths']`` and the ``paths`` metrics."""

@@ -24,6 +24,10 @@ import numpy as np
 from ..config.fields import domain_rule
 from ..config.model import ProjectConfig, ZoneConfig
 
+__all__ = ["COMBINE", "TEMPLATE_KEYS", "FALLBACK", "ENTRANCE_EDGE_M", "database", "ResolvedZone", "resolve_zone",
+           "limit_conflicts", "site_plan_problems", "templates_table", "percentile", "complement", "within",
+           "terrain_checks", "DOMAIN_RULES"]
+
 #: how two templates combine a key: "min" (upper limits), "max" (lower limits), "range" (overlap),
 #: "any" (a requirement either asks for), "specific" (the group's value when both give one)
 COMBINE = {

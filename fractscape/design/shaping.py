@@ -34,6 +34,10 @@ from .network import design_layer_bytes
 from .presets import terrain_checks
 from ..stage_spec import StageSpec
 
+__all__ = ["FREE_TALUS_DEG", "TALUS_MARGIN_DEG", "TALUS_RAMP_DEG_PER_M", "PAD_BLEND_M", "MOUND_MARGIN_DEG",
+           "MOUND_RELIEF_SHARE", "MOUND_PITCH_MAX_M", "MOUND_MIN_CELLS", "MOUND_STEP", "RELAX_TOLERANCE_M",
+           "mound_slope_deg", "mound_pitch_m", "shaping_talus", "ZonesStage"]
+
 #: talus where no zone sets a slope limit: no relaxation there
 FREE_TALUS_DEG = 89.0
 #: the relaxation aims this far under a zone's upper slope limit, so that its stopping tolerance

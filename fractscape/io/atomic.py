@@ -29,6 +29,8 @@ from pathlib import Path, PurePosixPath
 
 from ..errors import OutputError, UsageError
 
+__all__ = ["fractscape_outputs", "StagedOutput"]
+
 
 def _pid_alive(pid: int) -> bool:
     try:

@@ -19,6 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
+__all__ = ["COMPRESSIONS", "write_exr", "read_exr"]
+
 COMPRESSIONS = ("zip", "piz", "none")
 
 

@@ -14,6 +14,8 @@ import struct
 from pathlib import Path
 from typing import BinaryIO, Iterable, NamedTuple
 
+__all__ = ["FRAME", "read_glb"]
+
 FRAME = "X east, Y up, Z south (glTF); metres"
 
 _MAGIC = 0x46546C67          # "glTF"
@@ -107,6 +109,31 @@ class _Layout:
                 raise RuntimeError(f"bufferView {index}: {written} bytes made, "
                                    f"{view['byteLength']} announced")
             position = view["byteOffset"] + written
+
+
+class _SharedViews:
+    """The bufferViews and accessors of a GLB's one buffer, each stored once per key: the buffer
+    de-duplication that the water and vegetation writers share (each keys its views and accessors
+    by what must be equal for them to be shared)."""
+
+    def __init__(self) -> None:
+        self.layout = _Layout()
+        self.accessors: list[dict] = []
+        self._views: dict = {}
+        self._accessors: dict = {}
+
+    def view(self, key, byte_length: int, pieces: Iterable, target: int | None = None) -> int:
+        """The view stored under ``key``; a new one of ``pieces`` (never iterated if ``key`` is known)."""
+        if key not in self._views:
+            self._views[key] = self.layout.add(byte_length, pieces, target)
+        return self._views[key]
+
+    def accessor(self, key, make) -> int:
+        """The index of the accessor stored under ``key``; ``make()`` builds a new one."""
+        if key not in self._accessors:
+            self.accessors.append(make())
+            self._accessors[key] = len(self.accessors) - 1
+        return self._accessors[key]
 
 
 # --- reading ----------------------------------------------------------------------------------

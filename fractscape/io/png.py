@@ -10,6 +10,9 @@ import numpy as np
 
 from ..blocks import BLOCK_CELLS, row_slices
 
+__all__ = ["ZONE_COLOURS", "GROUP_HATCHES", "PREVIEW_DETAIL", "PATH_COLOUR", "ZONE_FILL_ALPHA", "write_preview",
+           "write_png16", "write_png8"]
+
 # Zone fills by function: Okabe–Ito orange, bluish green and reddish purple, told apart with
 # every common colour-vision deficiency and away from the water blue.
 ZONE_COLOURS = {"leisure": "#e69f00", "ecological": "#009e73", "social": "#cc79a7"}

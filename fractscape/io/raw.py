@@ -12,6 +12,9 @@ import numpy as np
 
 from ..blocks import BLOCK_CELLS, cell_slices, row_slices
 
+__all__ = ["FLAT_TOLERANCE_M", "quantise_u16", "dequantise_u16", "write_r16", "read_r16", "resampled_blocks",
+           "resample_to_samples", "quantised_samples", "smallest_covering", "unreal_scales"]
+
 FLAT_TOLERANCE_M = 1e-9
 
 

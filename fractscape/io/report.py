@@ -10,6 +10,8 @@ import hashlib
 import json
 from pathlib import Path
 
+__all__ = ["REPORT_FORMAT_VERSION", "file_digest", "write_report", "schema_path"]
+
 REPORT_FORMAT_VERSION = 2
 
 

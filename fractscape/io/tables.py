@@ -5,6 +5,8 @@ from __future__ import annotations
 import csv
 from pathlib import Path
 
+__all__ = ["write_csv"]
+
 
 def write_csv(path: str | Path, rows: list[dict], columns: list[str]) -> None:
     """Write ``rows`` (dicts) with the given ``columns`` in order; missing values are blank."""

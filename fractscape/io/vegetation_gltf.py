@@ -22,7 +22,7 @@ import numpy as np
 
 from ..site.frame import SiteGrid
 from .glb import (FRAME, _ARRAY_BUFFER, _ELEMENT_ARRAY_BUFFER, _FLOAT, _UNSIGNED_BYTE, _UNSIGNED_INT, _check_json,
-                  _Layout, _write_glb)
+                  _SharedViews, _write_glb)
 
 __all__ = ["MeshBuffers", "plant_buffers", "plant_mesh", "write_vegetation_glb"]
 
@@ -279,7 +279,7 @@ def _accessor(attribute: str, view: int, array: np.ndarray) -> dict:
             "max": hi, "min": lo}
 
 
-class _Buffers:
+class _Buffers(_SharedViews):
     """The distinct arrays of a GLB's one buffer, in order, with their accessors.
 
     Arrays with the same bytes and target share one bufferView, and the same attribute over the
@@ -287,26 +287,14 @@ class _Buffers:
     meshes store 5 index arrays and 17 colour arrays). Bytes are told apart by BLAKE2b digests.
     """
 
-    def __init__(self) -> None:
-        self.layout = _Layout()
-        self.accessors: list[dict] = []
-        self._view_of: dict[tuple[str, bytes], int] = {}
-        self._accessor_of: dict[tuple[str, int], int] = {}
-
     def add(self, attribute: str, array: np.ndarray) -> int:
         """The accessor of ``array`` (C-contiguous, little-endian), stored where its bytes are new."""
         target = _ELEMENT_ARRAY_BUFFER if attribute == "indices" else _ARRAY_BUFFER
         # one view per attribute: two attributes of a primitive may not share a view without a
         # byteStride (the validator's MESH_PRIMITIVE_ACCESSOR_WITHOUT_BYTESTRIDE), even with equal bytes
         key = (attribute, hashlib.blake2b(memoryview(array).cast("B")).digest())
-        view = self._view_of.get(key)
-        if view is None:
-            view = self._view_of[key] = self.layout.add(array.nbytes, (array,), target)
-        accessor = self._accessor_of.get((attribute, view))
-        if accessor is None:
-            accessor = self._accessor_of[(attribute, view)] = len(self.accessors)
-            self.accessors.append(_accessor(attribute, view, array))
-        return accessor
+        view = self.view(key, array.nbytes, (array,), target)
+        return self.accessor((attribute, view), lambda: _accessor(attribute, view, array))
 
 
 def _stored(name: str, mesh) -> MeshBuffers:

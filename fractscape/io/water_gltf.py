@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from ..site.frame import SiteGrid
-from .glb import FRAME, _ARRAY_BUFFER, _ELEMENT_ARRAY_BUFFER, _FLOAT, _UNSIGNED_INT, _check_json, _Layout, _write_glb
+from .glb import FRAME, _ARRAY_BUFFER, _ELEMENT_ARRAY_BUFFER, _FLOAT, _UNSIGNED_INT, _check_json, _SharedViews, _write_glb
 from .vegetation_gltf import _rows
 
 __all__ = ["water_mesh", "write_water_glb"]
@@ -226,26 +226,16 @@ def _material(body: dict) -> dict:
     }
 
 
-class _Views:
+class _Views(_SharedViews):
     """The BIN chunk's bufferViews and the accessors on them, shared as trimesh's exporter shared
     them: a view per distinct run of bytes, an accessor per distinct (kind, bytes)."""
-
-    def __init__(self) -> None:
-        self.layout = _Layout()
-        self.accessors: list[dict] = []
-        self._views: dict[bytes, int] = {}
-        self._accessors: dict[tuple, int] = {}
 
     def add(self, key: tuple, digest: bytes, nbytes: int, pieces, target: int, accessor) -> int:
         """The index of the accessor ``accessor(view)`` over the ``nbytes`` bytes (of digest
         ``digest``) that ``pieces`` make; an equal view or an equal (``key``, bytes) accessor is
         reused, and ``pieces`` then never iterated."""
-        if (key, digest) not in self._accessors:
-            if digest not in self._views:
-                self._views[digest] = self.layout.add(nbytes, pieces, target)
-            self.accessors.append(accessor(self._views[digest]))
-            self._accessors[key, digest] = len(self.accessors) - 1
-        return self._accessors[key, digest]
+        view = self.view(digest, nbytes, pieces, target)
+        return self.accessor((key, view), lambda: accessor(view))
 
 
 def _blocks(array: np.ndarray, dtype, convert=None):

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+__all__ = ["resolve_tile"]
+
 
 def resolve_tile(shape, tile) -> tuple[int, int, int, int]:
     """(row0, col0, rows, cols) of ``tile`` in a grid of ``shape``; the whole grid for None.

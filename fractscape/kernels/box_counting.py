@@ -19,6 +19,8 @@ from numba import prange
 
 from .._jit import kernel
 
+__all__ = ["MODES", "box_counts"]
+
 MODES = ("occupied", "boundary")
 
 

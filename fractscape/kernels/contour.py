@@ -23,6 +23,8 @@ import numpy as np
 
 from .._jit import helper, kernel
 
+__all__ = ["level_lines_through_row"]
+
 
 @helper()
 def _edge_point(z, xs, ys, kind, i, j):

@@ -20,6 +20,8 @@ from .._jit import helper, kernel
 from .._rng import gaussian, uniform_offset
 from ._tile import resolve_tile
 
+__all__ = ["SQRT_HALF", "lattice_levels", "diamond_square_lattice", "midpoint_fbm", "diamond_square"]
+
 
 @helper()
 def _deviate(seed, stream, i, j, normal):

@@ -14,6 +14,9 @@ from numba import prange
 from .._jit import helper, kernel
 from ._tile import resolve_tile
 
+__all__ = ["pixel_to_complex", "in_cardioid_or_bulb", "escape_count", "BLOCK", "TAIL", "STEPS", "ROWS_PER_TASK",
+           "interleaved_row_order", "conjugate_rows", "escape_time", "elevation_from_counts"]
+
 
 @helper()
 def pixel_to_complex(row, col, rows, cols, centre_re, centre_im, width):

@@ -24,6 +24,8 @@ import numpy as np
 
 from .._jit import helper, kernel
 
+__all__ = ["grid_dijkstra"]
+
 
 @helper()
 def _before(dist, a, b):

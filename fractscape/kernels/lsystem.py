@@ -40,6 +40,8 @@ from numba import prange
 from .._jit import helper, kernel
 from .._rng import hash4, uniform01
 
+__all__ = ["MAX_PARAMS", "STACK", "OP_RAND", "evaluate", "applies", "choose_production", "count_step", "write_step"]
+
 MAX_PARAMS = 4
 STACK = 32          # deepest expression stack the compiler admits
 

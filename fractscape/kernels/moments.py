@@ -6,6 +6,8 @@ import numpy as np
 
 from .._jit import kernel
 
+__all__ = ["standard_deviation"]
+
 #: NumPy's pairwise summation: runs of at most this many values are summed by 8 accumulators
 _PAIRWISE_BLOCK = 128
 

@@ -18,6 +18,9 @@ from .._jit import helper, kernel
 from .._rng import derive_seed, hash_cell, stream_key
 from ._tile import resolve_tile
 
+__all__ = ["BASES", "FRACTALS", "perlin", "simplex", "fractal_value", "ROWS_PER_CHUNK", "octave_seeds",
+           "fractal_noise", "cell_distance"]
+
 BASES = ("perlin", "simplex")
 FRACTALS = ("fbm", "ridged", "billow", "none")
 

@@ -19,6 +19,8 @@ from numba import prange
 from .._jit import helper, kernel
 from .._rng import hash4, uniform01
 
+__all__ = ["N_DEVIATES", "candidate_deviates", "stamp_disk", "accept_plants", "stamp_disks"]
+
 N_DEVIATES = 8       # x jitter, y jitter, keep, category, species, variant, priority, yaw
 
 

@@ -9,6 +9,8 @@ from numba import prange
 
 from .._jit import helper, kernel
 
+__all__ = ["polygon_inside_and_distance", "edge_code_dtype", "polygon_nearest_edges", "polygon_signed_distance"]
+
 
 @helper()
 def _edge_distance2(px, py, ax, ay, bx, by):

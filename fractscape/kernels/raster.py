@@ -6,6 +6,8 @@ import math
 
 from .._jit import kernel
 
+__all__ = ["draw_lines"]
+
 
 @kernel()
 def draw_lines(mask, x0, y0, x1, y1):

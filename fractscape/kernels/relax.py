@@ -17,6 +17,8 @@ from numba import prange
 
 from .._jit import helper, kernel
 
+__all__ = ["thermal_relax", "terrace"]
+
 
 @helper()
 def _exchange(d, step):

@@ -26,6 +26,8 @@ from numba import prange
 
 from .._jit import kernel
 
+__all__ = ["rescaled_range_partials", "merge_partials", "rescaled_range"]
+
 
 @kernel(parallel=True)
 def _rs_partials_kernel(series, windows, sums, counts):

@@ -8,6 +8,8 @@ from numba import prange
 
 from .._jit import helper, kernel
 
+__all__ = ["ripple_frame", "ripple_body_frame"]
+
 
 @helper()
 def _ripple_height(a, f, t, phase, b):

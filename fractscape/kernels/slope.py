@@ -9,6 +9,8 @@ from numba import prange
 
 from .._jit import helper, kernel
 
+__all__ = ["height_gradient", "slope_deg"]
+
 
 @helper()
 def height_gradient(height, i, j, cell_x, cell_y):

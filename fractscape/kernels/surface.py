@@ -10,6 +10,8 @@ from numba import prange
 from .._jit import kernel
 from .slope import height_gradient
 
+__all__ = ["surface_normals"]
+
 
 @kernel(parallel=True)
 def _normals_kernel(height, cell, out):

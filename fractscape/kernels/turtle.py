@@ -36,6 +36,8 @@ from numba import prange
 
 from .._jit import helper, kernel
 
+__all__ = ["count_geometry", "interpret", "pipe_radii"]
+
 (A_NONE, A_DRAW, A_MOVE, A_YAW_LEFT, A_YAW_RIGHT, A_PITCH_DOWN, A_PITCH_UP, A_ROLL_LEFT,
  A_ROLL_RIGHT, A_TURN_AROUND, A_PUSH, A_POP, A_WIDTH, A_LEAF, A_VERTICAL) = range(15)
 

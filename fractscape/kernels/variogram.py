@@ -13,6 +13,8 @@ from numba import prange
 
 from .._jit import kernel
 
+__all__ = ["variogram", "local_variograms"]
+
 
 @kernel(parallel=True)
 def _variogram_kernel(height, lags, out):

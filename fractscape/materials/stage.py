@@ -19,6 +19,9 @@ from ..colour import albedo_srgb_u8, encode_normals_u8, quantise_weights_u8
 from ..kernels.surface import surface_normals
 from ..stage_spec import StageSpec
 
+__all__ = ["MATERIALS", "ALBEDO_LINEAR", "smooth_step", "MIN_RELIEF_M", "material_weights", "SHORE_SAND_M",
+           "add_shore_sand", "MaterialsStage"]
+
 MATERIALS = ("grass", "soil", "stone", "sand")          # splat channel order: R, G, B, A
 #: linear-light albedo of each material (approximate field measurements of turf, bare soil,
 #: weathered concrete/stone and dry sand)

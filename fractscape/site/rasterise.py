@@ -7,6 +7,8 @@ import numpy as np
 from .frame import SiteGrid
 from ..kernels.polygon import polygon_inside_and_distance
 
+__all__ = ["polygon_mask", "sample_nearest", "sample_bilinear"]
+
 
 def polygon_mask(grid: SiteGrid, polygon, *, feather_m: float = 0.0, invert: bool = False) -> np.ndarray:
     """Weights in [0, 1] per cell: 1 for cell centres inside ``polygon`` (even-odd rule),

@@ -28,6 +28,9 @@ from ..kernels.relax import terrace, thermal_relax
 from ..kernels.slope import slope_deg
 from ..stage_spec import StageSpec
 
+__all__ = ["MAX_AUTO_OCTAVES", "LATTICE_BYTES_PER_POINT", "ResolvedLayer", "auto_octaves", "layers_of",
+           "resolve_layers", "layer_field", "apply_post", "TerrainStage"]
+
 MAX_AUTO_OCTAVES = 8
 #: peak memory of a diamond-square lattice per point (fractscape.memory)
 LATTICE_BYTES_PER_POINT = 16

@@ -35,6 +35,10 @@ import numpy as np
 
 from ..errors import FractscapeError
 
+__all__ = ["MAX_PARAMS", "STACK", "N_SYMBOLS", "DEFAULT_MAX_SYMBOLS", "TURTLE_ACTIONS", "ACTION_NAMES",
+           "LSystemError", "Production", "parse_production", "LSystem", "Strings", "Grammars", "pack",
+           "derive_many", "Geometry", "UPRIGHT", "PLANAR", "interpret_many"]
+
 MAX_PARAMS = 4            # kernels.lsystem.MAX_PARAMS (kept here so parsing needs no Numba)
 STACK = 32
 N_SYMBOLS = 128

@@ -36,6 +36,11 @@ from .species import PLANT_KINDS, resolved_species
 from .tree import TARGET_DIMENSION, angle_offset_deg, derive_variants, draw_variant
 from ..stage_spec import StageSpec
 
+__all__ = ["MAX_CANDIDATES", "MIN_DENSITY", "MAX_COVER_SUBCELLS", "CANDIDATE_BLOCK", "CANDIDATE_BYTES",
+           "COVER_BYTES_PER_SUBCELL", "VEGETATION_BYTES_PER_CELL", "Plants", "Candidates", "variant_keys",
+           "find_candidates", "candidate_pitch_m", "variant_name", "shrub_share", "choose_species",
+           "shortfall_reason", "canopy_warnings", "range_warnings", "Placement", "place_plants", "VegetationStage"]
+
 #: most candidates of one run: a huge site gets a coarser lattice (spacing still holds, packing is looser)
 MAX_CANDIDATES = 4_000_000
 #: cells of lower density weight get no plants

@@ -29,6 +29,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+__all__ = ["GOLDEN_ANGLE_DEG", "TARGET_DIMENSION", "angle_offset_deg", "branches_per_level", "last_level",
+           "VariantParams", "draw_whole", "draw_variant", "GrownVariant", "TURTLE_BATCH_MODULES", "grow_variants",
+           "derive_variants", "VariantMeasures", "DerivedVariants", "SILHOUETTE_PIXELS", "silhouette_dimension"]
+
 
 GOLDEN_ANGLE_DEG = 137.50776405003785
 #: the paper's silhouette dimensions (III.B.2)
@@ -310,21 +314,11 @@ def silhouette_dimension(v: GrownVariant, *, pixels: int = SILHOUETTE_PIXELS) ->
     The plant's larger extent spans ``pixels``; boxes of 2 … pixels/8 pixels (powers of two),
     so the fit spans the branching structure, not the pixel grid or the whole outline.
     """
-    from ..analysis.dimension import box_counting_dimension
-    from ..kernels.raster import draw_lines
+    from ..analysis.dimension import segments_box_dimension
 
-    pts = np.concatenate([v.seg_start, v.seg_end])
-    lo = pts[:, [0, 2]].min(axis=0)
-    extent = float(max(np.ptp(pts[:, 0]), np.ptp(pts[:, 2]), 1e-9))
-    scale = (pixels - 1) / extent
-    mask = np.zeros((pixels, pixels), dtype=bool)
-    x0 = (v.seg_start[:, 0] - lo[0]) * scale
-    x1 = (v.seg_end[:, 0] - lo[0]) * scale
-    z0 = (pixels - 1) - (v.seg_start[:, 2] - lo[1]) * scale
-    z1 = (pixels - 1) - (v.seg_end[:, 2] - lo[1]) * scale
-    draw_lines(mask, x0, z0, x1, z1)
     sizes = np.array([2 ** k for k in range(1, int(math.log2(pixels // 8)) + 1)])
-    result = box_counting_dimension(mask, sizes=sizes)
+    result = segments_box_dimension(v.seg_start[:, 0], v.seg_start[:, 2], v.seg_end[:, 0], v.seg_end[:, 2],
+                                    pixels=pixels, sizes=sizes, min_extent=1e-9)
     return {"dimension": float(result.dimension), "r_squared": float(result.r2),
             "box_px": [int(sizes[0]), int(sizes[-1])], "image_px": pixels,
             "target": TARGET_DIMENSION.get(v.params.kind)}

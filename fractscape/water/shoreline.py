@@ -25,6 +25,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+__all__ = ["BOX_MIN_PX", "SHORELINE_PIXELS", "BOX_RANGE_PX", "DIMENSION_TOLERANCE", "MAX_BAND_SHARE",
+           "MIN_OUTLINE_COVER", "CORE_SHARE", "BAND_SIGMA_SHARE", "DEFAULT_ROUGHNESS_SHARE", "ROUGHNESS_STEPS",
+           "REALISATIONS", "FINE_DETAIL_ABOVE", "HURST_BRACKET", "FIELD_BLOCK_POINTS", "Shoreline",
+           "polygon_area", "shoreline_dimension", "simple_part", "shoreline_detail", "band_profile",
+           "fractal_shoreline", "fit_shoreline", "outline_cover", "basin_outline"]
+
 #: lattice levels of the shoreline field: (2^L + 1)² points over the body's square, L chosen so
 #: that the spacing is about the detail asked for (``shoreline_detail``), within these
 MIN_LEVELS, MAX_LEVELS = 8, 11        # at least 257² points: box sizes 4, 8, 16, 32 px at the least
@@ -103,19 +109,12 @@ def shoreline_dimension(polygon: np.ndarray, *, pixels: int = SHORELINE_PIXELS,
                         box_px: tuple[int, int] = BOX_RANGE_PX) -> tuple[float, float]:
     """(D, R²) of a closed polyline by box counting (eq. (13)): drawn as 1-pixel lines with its
     longer side across ``pixels``, boxes of ``box_px[0]`` … ``box_px[1]`` pixels (powers of two)."""
-    from ..analysis.dimension import box_counting_dimension
-    from ..kernels.raster import draw_lines
+    from ..analysis.dimension import segments_box_dimension
 
     closed = np.vstack([polygon, polygon[:1]])
-    lo = closed.min(axis=0)
-    extent = float(max(np.ptp(closed[:, 0]), np.ptp(closed[:, 1]), 1e-12))
-    scale = (pixels - 1) / extent
-    px = (closed - lo) * scale
-    mask = np.zeros((pixels, pixels), dtype=bool)
-    draw_lines(mask, px[:-1, 0].copy(), (pixels - 1 - px[:-1, 1]).copy(), px[1:, 0].copy(),
-               (pixels - 1 - px[1:, 1]).copy())
     sizes = [2 ** k for k in range(int(math.log2(box_px[0])), int(math.log2(box_px[1])) + 1)]
-    result = box_counting_dimension(mask, sizes=sizes)
+    result = segments_box_dimension(closed[:-1, 0], closed[:-1, 1], closed[1:, 0], closed[1:, 1], pixels=pixels,
+                                    sizes=sizes)
     return float(result.dimension), float(result.r2)
 
 

@@ -31,6 +31,11 @@ import numpy as np
 from .._rng import derive_seed
 from ..stage_spec import StageSpec
 
+__all__ = ["BANK_BLEND_M", "LEVEE_WARN_M", "RS_LINES", "RS_LENGTH", "PHASE_WAVELENGTH_M", "water_level", "carve",
+           "bounding_box", "carve_window", "shore_ring", "cells_inside", "ripple_warnings",
+           "zone_template_frequency", "WaterStage", "ripple_field", "rs_increments", "NOMINAL_GRID",
+           "NOMINAL_SEEDS", "nominal_hurst", "frame_count"]
+
 BANK_BLEND_M = 3.0
 #: ground moved by more than this (or water this much deeper than depth_m) warns: a far-off level
 LEVEE_WARN_M = 1.5
