@@ -1,6 +1,6 @@
 """The escape-time block loop's BLOCK and STEPS, measured (the figures behind their values).
 
-    python bench/block_size.py            # the table in docs/performance.md
+    python bench/block_size.py            # the table in docs/performance-history.md
     python bench/block_size.py --quick    # two variants on a 270 × 480 grid (the test's smoke run)
 
 Each variant is the kernel module's own source with BLOCK / STEPS replaced, compiled fresh (no

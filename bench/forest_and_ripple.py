@@ -1,4 +1,4 @@
-"""Reproduce the L-system and ripple figures of docs/performance.md ("Vegetation and water cases").
+"""Reproduce the L-system and ripple figures of docs/performance-history.md ("Vegetation and water cases").
 
     python bench/forest_and_ripple.py [--repeats 7]
 

@@ -4,7 +4,7 @@
 
 One warm run first (kernels loaded), then a traced run: per stage and per output file, the memory
 above the run's start when the step starts, its peak, and when it ends (before the pipeline frees
-the step's reference cycles); then the whole run's peak. docs/performance.md quotes it beside
+the step's reference cycles); then the whole run's peak. docs/performance-history.md quotes it beside
 issue 8's target.
 """
 

@@ -10,7 +10,7 @@ to see what compiling sources costs a checkout run with PYTHONDONTWRITEBYTECODE.
 Part 2, in this process: ``parse_document`` of the project, species library and templates with
 libyaml and with the pure-Python loader (median of 7).
 Part 3: the time of every ``gc.collect`` in a warm `generate` of community C.
-docs/performance.md quotes it.
+docs/performance-history.md quotes it.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Blocks of cells for the raster writers' encoders (docs/performance.md, "Raster writers").
+"""Blocks of cells for the raster writers' encoders (docs/performance-history.md, "Raster writers").
 
 An encoder that turns a float64 grid into 8- or 16-bit values works on one block at a time, so it
 holds its result and a block's temporaries instead of whole-grid float64 ones. Each value depends

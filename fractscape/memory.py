@@ -11,7 +11,7 @@ design layer (zones and routing), and the largest writer. Stages and writers run
 another and free what they do not keep, so the peak is the kept part plus the largest
 transient part, not their sum. Each stage and each output estimates its own transient part
 beside its declaration (``peak_bytes(config)``); this module holds the kept part, adds the
-largest step to it and refuses a run that cannot fit. docs/performance.md ("The resource estimate, refitted") gives
+largest step to it and refuses a run that cannot fit. docs/performance-history.md ("The resource estimate, refitted") gives
 the measurements (``python bench/memory_stages.py CONFIG [--set site.cell_size_m=0.25]``).
 """
 

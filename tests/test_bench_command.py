@@ -99,12 +99,12 @@ def test_written_array_bytes_counts_each_format_at_its_stored_type(tmp_path):
 
 
 def test_a_threading_layer_that_cannot_load_is_one_line_and_exit_2():
-    import importlib.util
     import subprocess
     import sys
 
-    if importlib.util.find_spec("tbb") is not None:
-        pytest.skip("tbb is installed here")
+    loads = subprocess.run([sys.executable, "-c", "import numba.np.ufunc.tbbpool"], capture_output=True, timeout=60)
+    if loads.returncode == 0:
+        pytest.skip("libtbb is installed here: the tbb layer loads")
     # a fresh process: a layer, once loaded, stays for the life of the process
     result = subprocess.run([sys.executable, "-m", "fractscape", "bench", "--quick", "--threading-layer", "tbb"],
                             capture_output=True, text=True, timeout=120)

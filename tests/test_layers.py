@@ -57,8 +57,9 @@ def test_the_suite_tests_the_installed_package():
     import json
     from importlib import metadata
 
-    direct = metadata.distribution("fractscape").read_text("direct_url.json")
-    editable = bool(direct and json.loads(direct).get("dir_info", {}).get("editable"))
+    # every fractscape distribution on the path (a build leaves fractscape.egg-info in the checkout)
+    editable = any(json.loads(d.read_text("direct_url.json") or "{}").get("dir_info", {}).get("editable")
+                   for d in metadata.distributions(name="fractscape"))
     location = Path(fractscape.__file__).resolve().parent
     if editable:
         assert location == ROOT / "fractscape"

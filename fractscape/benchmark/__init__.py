@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["PAPER_ROWS", "Timing", "SLOW_BASELINE_REPEATS", "time_call", "digest", "machine", "vector_width",
+__all__ = ["time_pair", "PAPER_ROWS", "Timing", "SLOW_BASELINE_REPEATS", "time_call", "digest", "machine", "vector_width",
            "scaling", "site_project", "site_scaling", "pipeline_timings", "startup", "cold_start",
            "written_array_bytes", "peak_memory", "lsystem_forest", "lsystem_scaling", "box_against_porespy",
            "run_bench", "baselines"]
@@ -47,6 +47,43 @@ class Timing:
 
 #: timed calls of each slow baseline in a full run (at most ``repeats``): a median of three
 SLOW_BASELINE_REPEATS = 3
+
+
+def time_pair(name: str, fn, *, threads: int, repeats: int) -> tuple[Timing, Timing, float, object, object]:
+    """Time ``fn`` on 1 thread and on ``threads``, alternating call by call.
+
+    Returns
+    -------
+    (Timing, Timing, float, object, object)
+        The 1-thread and N-thread timings, the median over the pairs of t₁/t_N (the scaling ratio:
+        a burst of load from elsewhere on the machine slows both calls of a pair, not one side of
+        the comparison, as timing all 1-thread calls before the N-thread ones would), and the two
+        first calls' results (to check they are equal).
+    """
+    from .. import _jit
+
+    used = _jit.get_threads()
+    counts = (1,) if threads == 1 else (1, threads)
+    samples: dict[int, list[float]] = {n: [] for n in counts}
+    first, results = {}, {}
+    try:
+        for n in counts:
+            _jit.set_threads(n)
+            t0 = time.perf_counter()
+            results[n] = fn()
+            first[n] = time.perf_counter() - t0
+        for _ in range(repeats):
+            for n in counts:
+                _jit.set_threads(n)
+                t0 = time.perf_counter()
+                fn()
+                samples[n].append(time.perf_counter() - t0)
+    finally:
+        _jit.set_threads(used)
+    one, many = (Timing(name, n, first[n], statistics.median(samples[n]), min(samples[n]), max(samples[n]), repeats)
+                 for n in (1, threads))
+    ratio = statistics.median(a / b for a, b in zip(samples[1], samples[threads]))
+    return one, many, ratio, results[1], results[threads]
 
 
 def time_call(name: str, fn, *, repeats: int, threads: int) -> tuple[Timing, object]:
@@ -438,6 +475,16 @@ def run_bench(*, threads: int, size=(1920, 1080), n_max: int = 300, repeats: int
 
     slow = 1 if quick else min(repeats, SLOW_BASELINE_REPEATS)       # timed calls of a slow baseline
 
+    def pair(name, fn, reps=repeats):
+        """1 thread and N, timed in alternation so that the machine's load falls on both alike;
+        the ratio is the median of each pair's 1-thread / N-thread time."""
+        one, many, ratio, r1, rn = time_pair(name, fn, threads=threads, repeats=reps)
+        timings.extend([one, many])
+        for t in (one, many):
+            progress(f"  {name:<44} {t.threads} thr  median {t.median_s * 1e3:9.1f} ms "
+                     f"(min {t.min_s * 1e3:.1f}, max {t.max_s * 1e3:.1f}; first call {t.first_s * 1e3:.0f} ms)")
+        return one, many, ratio, r1, rn
+
     def at(n, name, fn, reps=repeats):
         _jit.set_threads(n)
         timing, result = time_call(name, fn, repeats=reps, threads=n)
@@ -448,10 +495,9 @@ def run_bench(*, threads: int, size=(1920, 1080), n_max: int = 300, repeats: int
 
     # Mandelbrot terrain at the paper's setting, 1 thread and N, and the NumPy baselines
     terrain = lambda: escape_time(shape, n_max=n_max, smooth=False, **whole)  # noqa: E731
-    t1, c1 = at(1, "escape time (integer N)", terrain)
-    tn, cn = at(threads, "escape time (integer N)", terrain)
+    t1, tn, ratio, c1, cn = pair("escape time (integer N)", terrain)
     checks["escape time identical for 1 and N threads"] = digest(c1) == digest(cn)
-    ratios["escape time: N threads vs 1"] = t1.median_s / tn.median_s
+    ratios["escape time: N threads vs 1"] = ratio
     # the default window is symmetric about the real axis: the kernel iterates one row of each
     # conjugate pair and copies it; the same kernel iterating every row, for comparison
     tf, cf = at(threads, "escape time (integer N), every row iterated",
@@ -489,17 +535,14 @@ def run_bench(*, threads: int, size=(1920, 1080), n_max: int = 300, repeats: int
 
     # load balance on an asymmetric window
     skew = lambda: escape_time(shape, n_max=n_max, smooth=True, **asymmetric)  # noqa: E731
-    s1, _ = at(1, "escape time, asymmetric window", skew)
-    sn, _ = at(threads, "escape time, asymmetric window", skew)
-    ratios["asymmetric window: N threads vs 1"] = s1.median_s / sn.median_s
+    _, _, ratios["asymmetric window: N threads vs 1"], _, _ = pair("escape time, asymmetric window", skew)
 
     height = terrain() / n_max * 3.0
     at(threads, "slope eq. (6)", lambda: slope_deg(height, 0.5))
     noise = lambda: fractal_noise(shape, cell_size_m=1.0, wavelength_m=100.0, seed=1, octaves=6)  # noqa: E731
-    n1, f1 = at(1, "Perlin fBm, 6 octaves", noise)
-    nn, fn_ = at(threads, "Perlin fBm, 6 octaves", noise)
+    n1, nn, ratio, f1, fn_ = pair("Perlin fBm, 6 octaves", noise)
     checks["fBm identical for 1 and N threads"] = digest(f1) == digest(fn_)
-    ratios["fBm: N threads vs 1"] = n1.median_s / nn.median_s
+    ratios["fBm: N threads vs 1"] = ratio
     try:
         from pyfastnoiselite.pyfastnoiselite import FastNoiseLite, FractalType, NoiseType
     except ImportError:
@@ -528,11 +571,11 @@ def run_bench(*, threads: int, size=(1920, 1080), n_max: int = 300, repeats: int
 
     # L-system rewriting + turtle for a forest, 1 and N threads, against Python strings
     plants, iterations = (16, 5) if quick else (64, 6)
-    l1, g1 = at(1, f"L-system forest: {plants} plants × {iterations} it", lambda: lsystem_forest(plants, iterations))
-    ln, gn = at(threads, f"L-system forest: {plants} plants × {iterations} it", lambda: lsystem_forest(plants, iterations))
+    l1, ln, ratio, g1, gn = pair(f"L-system forest: {plants} plants × {iterations} it",
+                                 lambda: lsystem_forest(plants, iterations))
     checks["L-system forest identical for 1 and N threads"] = (digest(g1.seg_start) == digest(gn.seg_start)
                                                               and digest(g1.seg_end) == digest(gn.seg_end))
-    ratios["L-system forest: N threads vs 1"] = l1.median_s / ln.median_s
+    ratios["L-system forest: N threads vs 1"] = ratio
     ln.extra["segments"] = int(gn.seg_start.shape[0])
     py, segments = at(1, f"pure-Python L-system plant × {iterations} it (one plant)",
                       lambda: baselines.python_lsystem_plant(iterations), reps=slow)
@@ -549,14 +592,13 @@ def run_bench(*, threads: int, size=(1920, 1080), n_max: int = 300, repeats: int
         ripple_frame(b_h, phase, amp, freq, 0.4, frame)
         return frame.copy()
 
-    r1, w1 = at(1, "ripple frame eq. (11)", ripple)
-    rn, wn = at(threads, "ripple frame eq. (11)", ripple)
+    r1, rn, ripple_ratio, w1, wn = pair("ripple frame eq. (11)", ripple)
     checks["ripple frame identical for 1 and N threads"] = digest(w1) == digest(wn)
     rnp, wnp = at(1, "NumPy ripple frame (A·sin(2πft + φ)·B)",
                   lambda: amp * np.sin(2 * np.pi * freq * 0.4 + phase) * b_h)
     checks["ripple frame equals the NumPy expression"] = bool(np.allclose(wn, wnp, rtol=0, atol=1e-15))
     ratios["ripple frame: N threads vs NumPy"] = rnp.median_s / rn.median_s
-    ratios["ripple frame: N threads vs 1"] = r1.median_s / rn.median_s
+    ratios["ripple frame: N threads vs 1"] = ripple_ratio
     one = lsystem_forest(1, iterations)
     checks["L-system segment count equals the closed form 3/2 (4^n − 2^n)"] = (
         one.seg_start.shape[0] == len(segments) == 3 * (4 ** iterations - 2 ** iterations) // 2)

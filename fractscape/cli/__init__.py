@@ -58,7 +58,7 @@ def entry() -> None:
 
     After a ``generate`` every output is written, closed and committed, and what is left is
     freeing modules: Numba's and llvmlite's compiled libraries, the thread pool, SciPy's
-    extension modules. That teardown took 0.5–0.6 s of wall time per process (docs/performance.md),
+    extension modules. That teardown took 0.5–0.6 s of wall time per process (docs/performance-history.md),
     paid by every run of a batch. So the exit status is taken from click, the standard streams are
     flushed, ``atexit`` handlers are run, and ``os._exit`` ends the process. Under coverage or a
     tracer (which write their data in their own teardown) the normal exit is kept. Tests call

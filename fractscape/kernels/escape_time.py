@@ -84,7 +84,7 @@ def escape_count(x, y, n_max, bailout_sq, smooth):
 
 
 #: pixels iterated together (16, 24, 32, 64 with 8 or 16 steps between checks measured by
-#: bench/block_size.py, docs/performance.md)
+#: bench/block_size.py, docs/performance-history.md)
 BLOCK = 32
 #: when at most this many pixels of a block are still iterating, finish them one by one
 TAIL = 4.0

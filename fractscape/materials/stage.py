@@ -85,7 +85,7 @@ class MaterialsStage:
 
     Each is computed here from the float64 weights and normals, exactly as the writers computed
     it, and only when an enabled output needs it; the float64 grids (32 and 24 B a cell) are not
-    kept to the end of the run (docs/performance.md, "Memory per cell").
+    kept to the end of the run (docs/performance-history.md, "Memory per cell").
     """
 
     name = "materials"
