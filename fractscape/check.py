@@ -75,7 +75,22 @@ def _compare_exr(old_path: Path, new_path: Path, name: str, out: list[str]) -> N
 
 
 def check_report(report_path: str | Path, *, threads: int | None = None) -> CheckResult:
-    """Regenerate the project of ``report_path`` and compare it with the saved report (and files)."""
+    """Regenerate the project of a saved report and compare (``fractscape check``).
+
+    Parameters
+    ----------
+    report_path : str or Path
+        A report.json; files beside it (such as terrain.exr) are compared when bytes differ in
+        another environment.
+    threads : int, optional
+        Threads for the regeneration (the outputs do not depend on it).
+
+    Returns
+    -------
+    CheckResult
+        As :func:`compare_runs`; the project is rebuilt from the report's ``parameters`` and keeps
+        the original file's sha256, which the outputs record.
+    """
     from .pipeline import generate
 
     report_path = Path(report_path)

@@ -34,9 +34,16 @@ GRID_BYTES_PER_CELL = 112
 
 
 def estimate_peak_bytes(config, stages=None, outputs=None) -> dict:
-    """{"total": bytes, and the parts}: the peak memory a run of ``config`` should need,
-    ``fixed + grids + max(each stage's peak, each writer's peak)``.
+    """The peak memory a run of ``config`` should need.
 
+    Returns
+    -------
+    dict
+        ``{"total": bytes, "fixed": …, "grids": …, <step name>: …}``, with
+        total = fixed + grids + max over the steps.
+
+    Notes
+    -----
     Each stage and each output estimates its own transient peak beside its declaration
     (``stage.peak_bytes(config)``, ``Output.peak_bytes(config)``); stages and writers run one after
     another and free what they do not keep, so the guard adds the largest of them to what is kept.
@@ -89,8 +96,28 @@ def format_bytes(n: float) -> str:
 
 
 def check_memory(config, *, limit_bytes: int | None = None, stages=None, outputs=None) -> dict:
-    """Raise :class:`ResourceError` (exit 2) when the estimate exceeds ``limit_bytes`` or the
-    memory available; return the estimate otherwise."""
+    """Refuse a run that cannot fit, before it allocates.
+
+    Parameters
+    ----------
+    config : ProjectConfig
+        The run's project.
+    limit_bytes : int, optional
+        The most the run may use (``--max-memory``); default: the memory available now.
+    stages, outputs : sequences, optional
+        The enabled stages and planned outputs (default: the pipeline's for ``config``).
+
+    Returns
+    -------
+    dict
+        The estimate (:func:`estimate_peak_bytes`).
+
+    Raises
+    ------
+    ResourceError
+        When the estimate exceeds the limit: one line with the grid, the largest part and the
+        cell size that would fit (memory falls with its square); exit code 2 on the command line.
+    """
     estimate = estimate_peak_bytes(config, stages, outputs)
     available = available_bytes()
     limit, source = (limit_bytes, "--max-memory") if limit_bytes is not None else (available, "available")

@@ -138,8 +138,39 @@ def generate(project: LoadedProject, out_dir: str | Path, *, threads: int | None
              max_memory_bytes: int | None = None) -> RunResult:
     """Run every enabled stage on ``project`` and write its outputs into ``out_dir``.
 
-    Nothing in ``out_dir`` changes unless the whole run succeeds. A run whose estimated
-    memory exceeds ``max_memory_bytes`` (default: the memory available) is refused first.
+    Parameters
+    ----------
+    project : LoadedProject
+        A validated project (:func:`fractscape.project.load_project`).
+    out_dir : str or Path
+        The output folder; created if needed.
+    threads : int, optional
+        Threads for the parallel kernels (default: all Numba may use). Outputs are byte-identical
+        for any count.
+    force : bool
+        Write into a folder that holds files fractscape did not write (it deletes none of them).
+    progress : Progress, optional
+        Receives the start and end of every stage and writer.
+    max_memory_bytes : int, optional
+        Refuse the run when its estimated peak exceeds this (default: the memory available).
+
+    Returns
+    -------
+    RunResult
+        The folder, the report (as written to report.json), the output records and the warnings
+        found while generating.
+
+    Raises
+    ------
+    ResourceError
+        Before anything is allocated, when the estimate does not fit.
+    OutputError
+        When a file cannot be written; no output is changed then.
+
+    Notes
+    -----
+    Nothing in ``out_dir`` changes unless the whole run succeeds: the files are staged beside it
+    and moved in together (:class:`fractscape.io.atomic.StagedOutput`).
     """
     progress = progress or Progress()
     config = project.config

@@ -111,7 +111,22 @@ def _combine(key: str, a, b):
 
 
 def resolve_zone(zone, index: int = 0) -> ResolvedZone:
-    """The zone's values: its own keys, else its function and group templates combined."""
+    """A zone's limits and settings, each with its source.
+
+    Parameters
+    ----------
+    zone : ZoneConfig
+        The zone as the project gives it.
+    index : int
+        Its position in ``zones`` (for the report).
+
+    Returns
+    -------
+    ResolvedZone
+        Every key from the zone itself where it gives it, else from its function's and its
+        group's presets combined (``COMBINE``: the tighter limit wins, ranges intersect, the
+        group's setting is the more specific), else the fallback; ``sources`` says which.
+    """
     db = database()
     function = db["functions"][zone.function]
     group = db["groups"][zone.group] if zone.group else {}
@@ -264,7 +279,24 @@ def within(value: float, low: float | None, high: float | None) -> bool:
 
 
 def terrain_checks(zone, height: np.ndarray, slope: np.ndarray, inside: np.ndarray) -> list[dict]:
-    """The zone's terrain limits, each {constraint, statistic, target, measured, passed}."""
+    """A zone's terrain limits measured on its cells.
+
+    Parameters
+    ----------
+    zone : ResolvedZone
+        Its limits (``slope_max_deg``, ``slope_min_deg``, ``relief_max_m``) and the statistics
+        they are checked at (``statistic``, ``lower_statistic``: a percentile or the maximum).
+    height, slope : (rows, cols) float arrays
+        The ground (m) and its slope (degrees, eq. (6)).
+    inside : (rows, cols) bool array
+        The zone's cells to measure (its ground, without buildings and banks).
+
+    Returns
+    -------
+    list of dict
+        One check per limit the zone has: ``constraint``, ``statistic``, ``target``, ``limit``,
+        ``measured``, ``passed``, ``source``; none where ``inside`` holds no cell.
+    """
     out = []
     if not inside.any():
         return out

@@ -42,7 +42,24 @@ def excluded(kept: np.ndarray | None, mask: np.ndarray) -> np.ndarray:
 
 
 def site_layout(config, grid) -> SiteLayout:
-    """Rasterise zones and buildings (cell centres inside, even-odd rule)."""
+    """Rasterise the site plan's zones, buildings and hard areas on the grid.
+
+    Parameters
+    ----------
+    config : ProjectConfig
+        The project; its ``zones``, ``buildings`` and ``design.blend_m`` are read.
+    grid : SiteGrid
+        The site frame.
+
+    Returns
+    -------
+    SiteLayout
+        Per zone its resolved limits (:func:`fractscape.design.presets.resolve_zone`), its cells
+        (a cell belongs to a polygon when its centre lies inside, even-odd rule) and its blend
+        weight (1 inside, fading to 0 over ``design.blend_m``, 0 in other zones, buildings and
+        hard areas); the zone id grid (the first zone wins an overlap), the building and hard-area
+        masks, and where water may not be placed.
+    """
 
     zones = [resolve_zone(z, i) for i, z in enumerate(config.zones)]
     inside = [polygon_mask(grid, z.polygon) > 0.5 for z in zones]
