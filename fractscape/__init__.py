@@ -19,7 +19,32 @@ __all__ = ["__version__", "load_project", "parse_project", "LoadedProject", "gen
 
 
 def generate(project, out_dir, **kwargs):
-    """Run the pipeline (see :func:`fractscape.pipeline.generate`)."""
+    """Run the pipeline (see :func:`fractscape.pipeline.generate`).
+
+    Parameters
+    ----------
+    project : LoadedProject
+        A validated project (:func:`load_project`).
+    out_dir : str or Path
+        The output folder.
+    **kwargs
+        Passed on to :func:`fractscape.pipeline.generate`: ``threads``, ``force``, ``progress``,
+        ``max_memory_bytes``.
+
+    Returns
+    -------
+    RunResult
+        As :func:`fractscape.pipeline.generate` returns it.
+
+    Raises
+    ------
+    ResourceError, OutputError
+        As :func:`fractscape.pipeline.generate` raises them.
+
+    Notes
+    -----
+    :mod:`fractscape.pipeline` (and with it Numba) is imported only when this is called.
+    """
     from .pipeline import generate as _generate
 
     return _generate(project, out_dir, **kwargs)

@@ -32,11 +32,48 @@ DOMAIN_RULES = _merged(_VEGETATION_RULES, _DESIGN_RULES)
 
 
 def parse_project(raw: bytes | str, file: str = "<string>", overrides=()) -> LoadedProject:
-    """Validate project-file content with every rule; raise :class:`~fractscape.errors.ConfigError`
-    listing every problem (one line each: file, line, key path, what was expected)."""
+    """Validate project-file content with every rule: the config's own and the feature packages'.
+
+    Parameters
+    ----------
+    raw : bytes or str
+        The project file's content (UTF-8 bytes, or text).
+    file : str, optional
+        The name the problems and the result give the content (default ``"<string>"``).
+    overrides : sequence of str, optional
+        ``key.path=value`` assignments (``--set``), applied before validation.
+
+    Returns
+    -------
+    LoadedProject
+        As :func:`fractscape.config.parse_project` returns it, validated with ``DOMAIN_RULES``.
+
+    Raises
+    ------
+    ~fractscape.errors.ConfigError
+        Listing every problem (one line each: file, line, key path, what was expected).
+    """
     return _config.parse_project(raw, file=file, overrides=overrides, domain_rules=DOMAIN_RULES)
 
 
 def load_project(path: str | Path, overrides=()) -> LoadedProject:
-    """Read and validate a project file with every rule (as :func:`parse_project`)."""
+    """Read and validate a project file with every rule (as :func:`parse_project`).
+
+    Parameters
+    ----------
+    path : str or Path
+        The project file.
+    overrides : sequence of str, optional
+        ``key.path=value`` assignments (``--set``), applied before validation.
+
+    Returns
+    -------
+    LoadedProject
+        As :func:`fractscape.config.load_project` returns it, validated with ``DOMAIN_RULES``.
+
+    Raises
+    ------
+    ~fractscape.errors.ConfigError
+        When the file cannot be read, or listing every problem (as :func:`parse_project`).
+    """
     return _config.load_project(path, overrides=overrides, domain_rules=DOMAIN_RULES)

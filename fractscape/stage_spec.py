@@ -156,5 +156,26 @@ class _StageView:
 
 
 def declared_view(ctx, stage) -> _StageView:
-    """``ctx`` seen through ``stage.spec``: undeclared reads and writes raise :class:`UndeclaredAccess`."""
+    """``ctx`` seen through ``stage.spec``: undeclared reads and writes raise :class:`UndeclaredAccess`.
+
+    Parameters
+    ----------
+    ctx : Context
+        The run's context (:class:`fractscape.pipeline.Context`).
+    stage : stage object
+        A stage with a ``spec`` (:class:`StageSpec`) and a ``name`` (used in the messages).
+
+    Returns
+    -------
+    _StageView
+        A view sharing ``ctx``'s ``grid``, ``threads``, ``project``, ``warnings`` and ``units``, its
+        derived-value cache and, where ``ctx`` has one, ``check_stop``; its ``config`` holds only the
+        declared sections (and ``name``), read-only; its ``grids``, ``objects`` and ``metrics`` only
+        the declared names, writable only where declared as written.
+
+    Notes
+    -----
+    Creating the view checks nothing; an access to an undeclared config section, grid, object or
+    metrics section through it raises :class:`UndeclaredAccess`.
+    """
     return _StageView(ctx, stage.spec, stage.name)

@@ -68,12 +68,41 @@ def _fit(x: np.ndarray, y: np.ndarray) -> tuple[float, float]:
 
 
 def porespy_sizes(shape, bins: int = 10) -> np.ndarray:
-    """Box edges porespy's ``metrics.boxcount`` uses: unique ints of logspace(1, log10(min(shape)), bins)."""
+    """Box edges porespy's ``metrics.boxcount`` uses: unique ints of logspace(1, log10(min(shape)), bins).
+
+    Parameters
+    ----------
+    shape : tuple of int
+        Shape of the grid to be box-counted.
+    bins : int, optional
+        Points of the logarithmic sequence, before duplicates are dropped.
+
+    Returns
+    -------
+    1-D int array
+        Box edges in cells, ascending and distinct, from 10 to the shorter side.
+    """
     return np.unique(np.logspace(1, np.log10(min(shape)), bins).astype(int))
 
 
 def power_of_two_sizes(shape, smallest: int = 1, largest_fraction: float = 0.25) -> np.ndarray:
-    """1, 2, 4 … up to ``largest_fraction`` of the shorter side."""
+    """1, 2, 4 … up to ``largest_fraction`` of the shorter side.
+
+    Parameters
+    ----------
+    shape : tuple of int
+        Shape of the grid.
+    smallest : int, optional
+        The first size; each next one doubles it.
+    largest_fraction : float, optional
+        Largest size as a share of the shorter side (rounded down).
+
+    Returns
+    -------
+    1-D int array
+        ``smallest``, 2 · ``smallest``, 4 · ``smallest`` … up to
+        ``max(smallest, int(min(shape) * largest_fraction))``; at least ``smallest`` itself.
+    """
     top = max(smallest, int(min(shape) * largest_fraction))
     sizes = [smallest]
     while sizes[-1] * 2 <= top:
@@ -153,8 +182,32 @@ def segments_box_dimension(x0, y0, x1, y1, *, pixels: int, sizes, min_extent: fl
 def hurst_from_variogram(height: np.ndarray, lags=None) -> HurstEstimate:
     """Hurst exponent H from γ(r) ∝ r^(2H): half the slope of ln γ on ln r.
 
-    Default lags: 1, 2, 4 … up to an eighth of the shorter side (at least 2 lags).
-    A flat grid (γ = 0) has no roughness to measure and gets H = 1 (the smooth limit).
+    Parameters
+    ----------
+    height : (rows, cols) float array
+        Heights (any unit), row 0 north.
+    lags : sequence of int, optional
+        Lags r in cells, each in 1 … max(rows, cols) − 1. Default lags: 1, 2, 4 … up to an
+        eighth of the shorter side (at least 2 lags).
+
+    Returns
+    -------
+    HurstEstimate
+        ``hurst`` clipped to [0, 1], the fit's ``r2``, the ``lags`` (cells) and ``gamma``
+        (γ(r), height units²). A flat grid (γ = 0) has no roughness to measure and gets H = 1
+        (the smooth limit), with R² = 1.
+
+    Raises
+    ------
+    ValueError
+        If a lag lies outside 1 … max(rows, cols) − 1.
+
+    Notes
+    -----
+    γ(r) = ½ · mean[(h(p + r) − h(p))²] over all pairs of cells r apart along rows and along
+    columns (:func:`fractscape.kernels.variogram.variogram`); for a fractional Brownian
+    surface γ(r) ∝ r^(2H) (Mandelbrot & Van Ness 1968), so H is half the least-squares slope
+    of ln γ on ln r.
     """
     if lags is None:
         lags = power_of_two_sizes(height.shape, 1, 0.125)
@@ -172,11 +225,35 @@ def local_dimension_map(height: np.ndarray, *, window: int = 32, stride: int = 8
                         clamp=PAPER_DIMENSION_RANGE) -> np.ndarray:
     """Local profile dimension D = 2 − H per cell, for the vegetation stage's eq. (8-1).
 
-    H is fitted to the variogram at lags 1, 2, 4 … window/4 on windows of
-    ``window`` cells (≥ 32: box counting on a few metres is noise) every
-    ``stride`` cells, bilinearly interpolated between window centres, then
-    clamped to the paper's range (1.2–1.8). Flat windows read as the smooth limit
-    H = 1, i.e. the lower clamp.
+    Parameters
+    ----------
+    height : (rows, cols) float array
+        Heights (any unit), row 0 north.
+    window : int, optional
+        Side of the square windows in cells, ≥ 32 (box counting on a few metres is noise);
+        cut to the grid's shorter side, and a grid shorter than 32 cells may use less.
+    stride : int, optional
+        Cells between window starts; the last windows are flush with the far edges.
+    clamp : (float, float), optional
+        Range the dimensions are clamped to; the paper's (1.2–1.8) by default.
+
+    Returns
+    -------
+    (rows, cols) float64 array
+        Local profile dimension of each cell, within ``clamp``.
+
+    Raises
+    ------
+    ValueError
+        If ``window`` < 32 on a grid whose shorter side is at least 32 cells.
+
+    Notes
+    -----
+    H is fitted to the variogram at lags 1, 2, 4 … window/4 on windows of ``window`` cells
+    every ``stride`` cells (half the least-squares slope of ln γ on ln r, clipped to [0, 1]),
+    D = 2 − H is bilinearly interpolated between window centres, then clamped to the paper's
+    range (1.2–1.8, III.B.1, eq. (8-1)). Flat windows read as the smooth limit H = 1, i.e.
+    the lower clamp.
     """
     if window < 32 and min(height.shape) >= 32:
         raise ValueError("window must be at least 32 cells")

@@ -187,9 +187,27 @@ def _fgn_from_normals(root: np.ndarray, normals: np.ndarray, n: int, count: int)
 def default_windows(n: int) -> np.ndarray:
     """Window lengths for series of n samples: 16 log-spaced sizes from 10 to n // 4, unique integers.
 
+    Parameters
+    ----------
+    n : int
+        Samples per series, ≥ 36.
+
+    Returns
+    -------
+    1-D int64 array
+        Window lengths in samples, ascending and distinct (up to 16, rounded to the nearest
+        integer).
+
+    Raises
+    ------
+    ValueError
+        If n < 36: too short for two distinct sizes.
+
+    Notes
+    -----
     Below n = 320 the smallest window drops towards 8 samples (n // 32, at least 8), so short
     series keep a usable range; the largest is a quarter of the series, so every size
-    has at least 4 windows per series. Needs n ≥ 36 (two distinct sizes).
+    has at least 4 windows per series.
 
     Examples
     --------
@@ -229,6 +247,31 @@ def _checked_windows(windows, n: int) -> np.ndarray:
 def rs_calibration(series: int, n: int, windows=None) -> RSCalibration:
     """The calibration table for ``series`` (m) series of n samples and these windows (cached).
 
+    Parameters
+    ----------
+    series : int
+        Number of series m, ≥ 1.
+    n : int
+        Samples per series.
+    windows : sequence of int, optional
+        Window lengths w in samples, at least two distinct ones, each in 2 … n; default
+        :func:`default_windows`.
+
+    Returns
+    -------
+    RSCalibration
+        For each true H of :data:`CALIBRATION_GRID`: ``raw_mean`` (made non-decreasing) and
+        ``raw_sd`` of the raw estimates, with ``replicates``, ``series``, ``n`` and
+        ``windows``; its arrays are read-only.
+
+    Raises
+    ------
+    ValueError
+        If ``series`` is not an integer ≥ 1, or the windows are fewer than two distinct sizes
+        or leave 2 … n (n < 36 without ``windows``).
+
+    Notes
+    -----
     For each true H on :data:`CALIBRATION_GRID` (0.05 … 0.95), ``replicates`` stacks of
     shape (m, n) of exact fGn (:func:`fgn_davies_harte`) are analysed exactly as
     :func:`rescaled_range_hurst` analyses data; the table holds the mean and spread of
@@ -236,7 +279,8 @@ def rs_calibration(series: int, n: int, windows=None) -> RSCalibration:
     ``CALIBRATION_REPLICATES``. The same random numbers serve every grid point (common
     random numbers), which makes the map smooth in H, so its errors are mostly a shared
     offset of about ``raw_se`` rather than wiggles that could break monotonicity.
-    Deterministic: the seed is fixed.
+    Deterministic: the seed is fixed. Tables are cached in memory and, where the Numba cache
+    folder is set, on disk.
     """
     if not isinstance(series, (int, np.integer)) or series < 1:
         raise ValueError(f"series must be an integer ≥ 1, got {series!r}")

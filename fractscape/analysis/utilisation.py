@@ -26,7 +26,37 @@ __all__ = ["qualifying_open_space", "meets_function", "utilisation"]
 
 
 def qualifying_open_space(zone, inside, slope, canopy, dry, cell_area: float) -> tuple[np.ndarray, float]:
-    """Cells of the open spaces at least open_space_m2 big, and the largest open space's area in m²."""
+    """Cells of the open spaces at least open_space_m2 big, and the largest open space's area in m².
+
+    Parameters
+    ----------
+    zone : ResolvedZone
+        The zone; its ``slope_max_deg`` and ``open_space_m2`` are read (None: no limit).
+    inside : (rows, cols) bool array
+        The zone's cells.
+    slope : (rows, cols) float array
+        Slope of each cell in degrees.
+    canopy : (rows, cols) float array
+        Share of each cell under canopy, 0–1.
+    dry : (rows, cols) bool array
+        Cells with neither water nor a building.
+    cell_area : float
+        Area of one cell in m².
+
+    Returns
+    -------
+    cells : (rows, cols) bool array
+        The cells of every open space of at least ``open_space_m2`` (every open space when
+        that is unset).
+    largest_m2 : float
+        Area of the largest open space in m², 0 when there is none.
+
+    Notes
+    -----
+    An open cell is inside the zone, dry, less than half under canopy and, where the zone
+    has ``slope_max_deg``, no steeper than that; an open space is a 4-connected group of
+    open cells (``scipy.ndimage.label``).
+    """
     from scipy.ndimage import label
 
     open_cells = inside & dry & (canopy < 0.5)
@@ -43,7 +73,33 @@ def qualifying_open_space(zone, inside, slope, canopy, dry, cell_area: float) ->
 
 
 def meets_function(zone, inside, slope, canopy, dry, plantable, cell_area: float) -> np.ndarray:
-    """Cells of the zone that meet its functional requirement (module docstring)."""
+    """Cells of the zone that meet its functional requirement (module docstring).
+
+    Parameters
+    ----------
+    zone : ResolvedZone
+        The zone; its ``function`` and slope limits (``slope_min_deg``, ``slope_max_deg``;
+        None: no limit) and ``open_space_m2`` are read.
+    inside : (rows, cols) bool array
+        The zone's cells.
+    slope : (rows, cols) float array
+        Slope of each cell in degrees.
+    canopy : (rows, cols) float array
+        Share of each cell under canopy, 0–1.
+    dry : (rows, cols) bool array
+        Cells with neither water nor a building.
+    plantable : (rows, cols) bool array
+        Cells that can be planted (dry, no building or hard area).
+    cell_area : float
+        Area of one cell in m².
+
+    Returns
+    -------
+    (rows, cols) bool array
+        The cells that meet the function: ecological, ``inside & plantable``; social, the cells
+        of :func:`qualifying_open_space`; any other function (leisure), dry cells inside whose
+        slope lies within the zone's limits (with a 1e-9° tolerance).
+    """
     if zone.function == "ecological":
         return inside & plantable
     if zone.function == "social":
@@ -58,7 +114,41 @@ def meets_function(zone, inside, slope, canopy, dry, plantable, cell_area: float
 
 
 def utilisation(layout, *, slope, canopy, water, reach, cell_area: float) -> dict:
-    """Effective area, path coverage and utilisation, per zone and overall (module docstring)."""
+    """Effective area, path coverage and utilisation, per zone and overall (module docstring).
+
+    Parameters
+    ----------
+    layout : SiteLayout
+        The site plan on the grid: its ``zones``, their ``inside`` masks, and the
+        ``buildings`` and ``hard`` masks are read.
+    slope : (rows, cols) float array
+        Slope of each cell in degrees.
+    canopy : (rows, cols) float array
+        Share of each cell under canopy, 0–1.
+    water : (rows, cols) bool array
+        Water cells.
+    reach : (rows, cols) float array
+        Walking distance in metres to the nearest path, ``np.inf`` beyond ``design.reach_m``
+        (:func:`fractscape.design.routing.reach_distance`); a finite value is accessible.
+    cell_area : float
+        Area of one cell in m².
+
+    Returns
+    -------
+    dict
+        ``zones``: per zone, a dict of ``zone`` (name), ``area_m2`` (its dry area),
+        ``meets_function_m2``, ``accessible_m2``, ``effective_m2`` (m²) and the shares
+        ``path_coverage`` and ``utilisation`` of its dry area (0 for a zone with none).
+        Overall: ``effective_m2``, ``landscape_area_m2`` (site less building footprints),
+        ``activity_area_m2`` (the zones' dry area), ``path_coverage`` and ``utilisation``
+        (None where their denominator is 0), and ``definition``, the rule in words.
+
+    Notes
+    -----
+    Paper V.C, Table 4: effective cells meet their zone's function (:func:`meets_function`)
+    and are accessible; utilisation = effective area / (site area − building footprints),
+    path coverage = accessible zone area / zone area, both over dry ground.
+    """
     dry = ~water & ~layout.buildings
     plantable = dry & ~layout.hard
     accessible = np.isfinite(reach) & ~layout.buildings & ~water

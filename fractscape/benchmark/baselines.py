@@ -15,7 +15,28 @@ __all__ = ["complex_grid", "numpy_escape_counts", "python_diamond_square", "pyth
 
 
 def complex_grid(shape, centre, width):
-    """The cell-centre complex coordinates of the site grid (same mapping as the kernel)."""
+    """The cell-centre complex coordinates of the site grid (same mapping as the kernel).
+
+    Parameters
+    ----------
+    shape : (int, int)
+        The grid (rows, cols).
+    centre : (float, float)
+        The window's centre (real, imaginary).
+    width : float
+        The window's span along the real axis.
+
+    Returns
+    -------
+    x, y : (rows, cols) float64 arrays
+        The real and imaginary parts at each cell centre.
+
+    Notes
+    -----
+    :func:`fractscape.kernels.escape_time.pixel_to_complex`: with step = width / cols,
+    x = centre_re + (col + 0.5 − cols / 2)·step and y = centre_im + (rows / 2 − row − 0.5)·step
+    (row 0 the north edge).
+    """
     rows, cols = shape
     r, c = np.mgrid[0:rows, 0:cols].astype(np.float64)
     x, y = pixel_to_complex(r, c, rows, cols, float(centre[0]), float(centre[1]), float(width))
@@ -23,7 +44,32 @@ def complex_grid(shape, centre, width):
 
 
 def numpy_escape_counts(shape, *, centre, width, n_max, cardioid=False):
-    """Integer escape counts (|z|² > 4) with NumPy, compacting the active set every iteration."""
+    """Integer escape counts (|z|² > 4) with NumPy, compacting the active set every iteration.
+
+    Parameters
+    ----------
+    shape : (int, int)
+        The grid (rows, cols).
+    centre : (float, float)
+        The window's centre (real, imaginary), as for :func:`complex_grid`.
+    width : float
+        The window's span along the real axis.
+    n_max : int
+        The most iterations.
+    cardioid : bool, optional
+        Skip the points in the main cardioid or the period-2 bulb (they count ``n_max``).
+
+    Returns
+    -------
+    (rows, cols) float64 array
+        The first n at which |z_n|² > 4, integer-valued; ``n_max`` where that did not happen
+        within ``n_max`` iterations.
+
+    Notes
+    -----
+    z₀ = 0, z_n = z_(n−1)² + c with c = x + iy from :func:`complex_grid`. With ``cardioid``, c is
+    skipped where q·(q + x − 1/4) ≤ y²/4, q = (x − 1/4)² + y², or (x + 1)² + y² ≤ 1/16.
+    """
     x, y = complex_grid(shape, centre, width)
     counts = np.full(x.size, float(n_max))
     cx, cy = x.ravel(), y.ravel()
@@ -49,7 +95,30 @@ def numpy_escape_counts(shape, *, centre, width, n_max, cardioid=False):
 
 
 def python_diamond_square(size, roughness, seed=0):
-    """The thesis appendix's `midpoint_displacement(size, roughness)`, pure Python loops."""
+    """The thesis appendix's `midpoint_displacement(size, roughness)`, pure Python loops.
+
+    Parameters
+    ----------
+    size : int
+        The square grid's side in cells; the steps (size − 1, halved down to 1) reach every cell
+        when it is 2**k + 1.
+    roughness : float
+        The first level's displacement amplitude, and the factor on it from each level to the next.
+    seed : int, optional
+        Seed of ``np.random.default_rng``.
+
+    Returns
+    -------
+    (size, size) float64 array
+        The heights.
+
+    Notes
+    -----
+    The four corners are uniform in [0, 1). Per level, with displacement d and U uniform in
+    [0, 1): each square's centre becomes the mean of its four corners + (U − 0.5)·d; then each
+    edge midpoint the mean of its two to four neighbours half a step away that lie in the grid
+    + (U − 0.5)·d; then the step halves and d ← d·roughness.
+    """
     rng = np.random.default_rng(seed)
     grid = np.zeros((size, size))
     for i, j in ((0, 0), (0, -1), (-1, 0), (-1, -1)):
@@ -84,8 +153,26 @@ def python_diamond_square(size, roughness, seed=0):
 
 
 def python_lsystem_plant(iterations: int, angle_deg: float = 25.0) -> list:
-    """The fractal plant (X → F+[[X]−X]−F[−FX]+X, F → FF) rewritten on Python strings and walked
-    with a plane turtle: the thesis appendix's approach. Returns the segments."""
+    """The fractal plant (X → F+[[X]−X]−F[−FX]+X, F → FF) on Python strings and a plane turtle.
+
+    Parameters
+    ----------
+    iterations : int
+        Rewriting steps from the axiom ``X``.
+    angle_deg : float, optional
+        The turn of ``+`` (anticlockwise) and ``−`` (clockwise), in degrees (25 by default).
+
+    Returns
+    -------
+    list of (float, float, float, float)
+        The segments (x0, y0, x1, y1), one of length 1 per ``F``, from the origin heading 90°
+        (+y).
+
+    Notes
+    -----
+    The string is rewritten with the rules above, then walked: ``F`` draws a step forward,
+    ``[`` pushes and ``]`` pops the turtle's position and heading; the thesis appendix's approach.
+    """
     import math
 
     rules = {"X": "F+[[X]-X]-F[-FX]+X", "F": "FF"}

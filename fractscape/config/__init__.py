@@ -38,6 +38,35 @@ class LoadedProject:
 def parse_project(raw: bytes | str, file: str = "<string>", overrides=(), *, domain_rules=None) -> LoadedProject:
     """Validate project-file content; raise :class:`ConfigError` listing every problem.
 
+    Parameters
+    ----------
+    raw : bytes or str
+        The project file's content: UTF-8 bytes, or a str (encoded as UTF-8).
+    file : str, optional
+        The name the problems and the result give the content (default ``"<string>"``).
+    overrides : sequence of str, optional
+        ``key.path=value`` assignments (``--set``), applied to the parsed document before
+        validation (:func:`fractscape.config.overrides.apply_overrides`).
+    domain_rules : dict, optional
+        Model class → list of more cross-field rules (functions marked with
+        :func:`fractscape.config.fields.domain_rule`) that the feature packages own; they run
+        like the model's own rules (:func:`fractscape.config.validate.build`).
+
+    Returns
+    -------
+    LoadedProject
+        The validated config, ``file``, the SHA-256 (hex) of the content's bytes as given (before
+        the overrides), the overrides applied (``[{"key": ..., "value": ...}, ...]``) and the
+        warnings (values outside their recommended range).
+
+    Raises
+    ------
+    ConfigError
+        Listing every problem: the YAML (:func:`fractscape.config.yaml_loader.parse_document`),
+        the overrides, and the types, ranges and rules of the model.
+
+    Notes
+    -----
     Without ``domain_rules`` only the model's own rules run (types, ranges, cross-field rules
     of the config itself); :func:`fractscape.project.parse_project` adds the feature packages'.
     """
@@ -50,7 +79,28 @@ def parse_project(raw: bytes | str, file: str = "<string>", overrides=(), *, dom
 
 
 def load_project(path: str | Path, overrides=(), *, domain_rules=None) -> LoadedProject:
-    """Read and validate a project file (``domain_rules`` as for :func:`parse_project`)."""
+    """Read and validate a project file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The project file; its path is the ``file`` of the result and of every problem.
+    overrides : sequence of str, optional
+        ``key.path=value`` assignments, as for :func:`parse_project`.
+    domain_rules : dict, optional
+        As for :func:`parse_project`.
+
+    Returns
+    -------
+    LoadedProject
+        As :func:`parse_project` returns it.
+
+    Raises
+    ------
+    ConfigError
+        When the file cannot be read (one problem naming the OS error), or as
+        :func:`parse_project` raises it.
+    """
     path = Path(path)
     try:
         raw = path.read_bytes()

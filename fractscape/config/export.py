@@ -26,7 +26,19 @@ REFERENCE_FILE = PACKAGE.parent / "docs" / "config-reference.md"
 
 
 def config_to_dict(config):
-    """Every resolved value of a model object, defaults filled in, as plain data."""
+    """Every resolved value of a model object, defaults filled in, as plain data.
+
+    Parameters
+    ----------
+    config : dataclass instance, tuple, list or plain value
+        A model object (e.g. a :class:`ProjectConfig`), or any value inside one.
+
+    Returns
+    -------
+    dict, list or plain value
+        A dataclass as a dict of field name → converted value (in field order), a tuple or list
+        as a list of converted items, recursively; any other value as it is.
+    """
     if dataclasses.is_dataclass(config):
         return {f.name: config_to_dict(getattr(config, f.name)) for f in dataclasses.fields(config)}
     if isinstance(config, (tuple, list)):

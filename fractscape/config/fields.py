@@ -77,12 +77,44 @@ class Spec:
 
 
 def format_number(value) -> str:
-    """Integers as written (seed limits), other numbers in short ``g`` form."""
+    """A number as the messages and the config reference write it.
+
+    Parameters
+    ----------
+    value : int or float
+        The number (a limit, a value found).
+
+    Returns
+    -------
+    str
+        Integers as written (seed limits), other numbers in short ``g`` form (``f"{value:g}"``).
+    """
     return str(value) if isinstance(value, int) else f"{value:g}"
 
 
 def option(kind: str, doc: str, default: Any = REQUIRED, **kw) -> Any:
-    """A leaf field of the model (see :class:`Spec` for the keywords)."""
+    """A leaf field of the model (see :class:`Spec` for the keywords).
+
+    Parameters
+    ----------
+    kind : str
+        The value's kind, a :attr:`Spec.kind`: ``"int"``, ``"float"``, ``"bool"``, ``"str"``,
+        ``"choice"``, ``"vec2"`` or ``"points"``.
+    doc : str
+        Its documentation, shown in the config reference and the JSON Schema.
+    default : optional
+        The value when the file leaves the key out; ``REQUIRED`` (the default): the file must give it.
+    **kw
+        Further :class:`Spec` fields: ``unit``, ``minimum``, ``maximum``, ``exclusive_minimum``,
+        ``exclusive_maximum``, ``recommended``, ``source``, ``choices``, ``nullable``, ``max_items``,
+        ``min_items``.
+
+    Returns
+    -------
+    dataclasses.Field
+        A field with the :class:`Spec` in its ``metadata["spec"]`` and ``default`` as its default;
+        no default when ``default`` is ``REQUIRED``.
+    """
     spec = Spec(kind=kind, doc=doc, default=default, **kw)
     if default is REQUIRED:
         return dataclasses.field(metadata={"spec": spec})  # no default: the file must give it
@@ -90,7 +122,21 @@ def option(kind: str, doc: str, default: Any = REQUIRED, **kw) -> Any:
 
 
 def section(cls: type, doc: str) -> Any:
-    """A nested section; omitted in the file means all its defaults."""
+    """A nested section; omitted in the file means all its defaults.
+
+    Parameters
+    ----------
+    cls : type
+        The model dataclass of the section.
+    doc : str
+        Its documentation.
+
+    Returns
+    -------
+    dataclasses.Field
+        A field of default ``cls()`` (``default_factory=cls``) with a :class:`Spec` of kind
+        ``"section"`` in its ``metadata["spec"]``.
+    """
     spec = Spec(kind="section", doc=doc, section=cls)
     return dataclasses.field(default_factory=cls, metadata={"spec": spec})
 
@@ -98,9 +144,23 @@ def section(cls: type, doc: str) -> Any:
 def rule(*fields: str):
     """Mark a function of a model class as a cross-field rule over ``fields``.
 
+    Parameters
+    ----------
+    *fields : str
+        The names of the section's fields the rule reads.
+
+    Returns
+    -------
+    callable
+        A decorator: it sets the function's ``rule_fields`` to ``fields`` and returns it as a
+        ``staticmethod``, so that :func:`rules` finds it in the class body.
+
+    Notes
+    -----
     The validator calls it with a namespace of the section's values once all of
     ``fields`` are valid (so a rule still runs when an unrelated key is wrong);
-    it returns ``[(sub_path, message), ...]``.
+    it returns ``[(sub_path, message), ...]``, ``sub_path`` a sequence of keys and list
+    indices below the section.
     """
     def mark(func):
         func.rule_fields = fields
@@ -109,8 +169,24 @@ def rule(*fields: str):
 
 
 def domain_rule(*fields: str):
-    """Mark a plain function (of a feature package) as a cross-field rule over ``fields`` of the
-    section it is given for (``build(..., domain_rules={Section: [func]})``); as :func:`rule`."""
+    """Mark a plain function (of a feature package) as a cross-field rule over ``fields``.
+
+    Parameters
+    ----------
+    *fields : str
+        The names of the fields it reads, of the section it is given for
+        (``build(..., domain_rules={Section: [func]})``).
+
+    Returns
+    -------
+    callable
+        A decorator: it sets the function's ``rule_fields`` to ``fields`` and returns the
+        function itself (not a ``staticmethod``).
+
+    Notes
+    -----
+    The validator calls and treats it as a :func:`rule`.
+    """
     def mark(func):
         func.rule_fields = fields
         return func
@@ -118,23 +194,75 @@ def domain_rule(*fields: str):
 
 
 def rules(cls: type):
-    """The cross-field rules of a model class, in declaration order."""
+    """The cross-field rules of a model class, in declaration order.
+
+    Parameters
+    ----------
+    cls : type
+        A model dataclass.
+
+    Returns
+    -------
+    list of callable
+        The functions of its ``staticmethod`` members that carry ``rule_fields`` (those marked
+        with :func:`rule`).
+    """
     return [member.__func__ for member in vars(cls).values()
             if isinstance(member, staticmethod) and hasattr(member.__func__, "rule_fields")]
 
 
 def optional_section(cls: type, doc: str) -> Any:
-    """A nested section that is absent (null) unless the file gives it."""
+    """A nested section that is absent (null) unless the file gives it.
+
+    Parameters
+    ----------
+    cls : type
+        The model dataclass of the section.
+    doc : str
+        Its documentation.
+
+    Returns
+    -------
+    dataclasses.Field
+        A field of default None with a nullable :class:`Spec` of kind ``"section"`` in its
+        ``metadata["spec"]``.
+    """
     spec = Spec(kind="section", doc=doc, section=cls, default=None, nullable=True)
     return dataclasses.field(default=None, metadata={"spec": spec})
 
 
 def section_list(cls: type, doc: str, *, max_items: int = 64) -> Any:
-    """A list of sections of class ``cls`` (default: empty)."""
+    """A list of sections of class ``cls`` (default: empty).
+
+    Parameters
+    ----------
+    cls : type
+        The model dataclass of each item.
+    doc : str
+        The list's documentation.
+    max_items : int, optional
+        The most items the file may give (64 by default).
+
+    Returns
+    -------
+    dataclasses.Field
+        A field of default ``()`` with a :class:`Spec` of kind ``"list"`` in its ``metadata["spec"]``.
+    """
     spec = Spec(kind="list", doc=doc, section=cls, default=(), max_items=max_items)
     return dataclasses.field(default=(), metadata={"spec": spec})
 
 
 def specs(cls: type) -> dict[str, Spec]:
-    """The fields of a model dataclass, in declaration order."""
+    """The fields of a model dataclass, in declaration order.
+
+    Parameters
+    ----------
+    cls : type
+        A model dataclass whose every field carries a :class:`Spec` (``metadata["spec"]``).
+
+    Returns
+    -------
+    dict of str → Spec
+        Field name → its :class:`Spec`.
+    """
     return {f.name: f.metadata["spec"] for f in dataclasses.fields(cls)}

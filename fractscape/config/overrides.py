@@ -11,9 +11,32 @@ __all__ = ["apply_overrides", "parse_key"]
 def apply_overrides(doc: Document, assignments: list[str]) -> list[dict]:
     """Apply ``key.path=value`` strings to ``doc`` in place.
 
+    Parameters
+    ----------
+    doc : Document
+        The parsed project document. Its ``data`` is changed in place (an empty document becomes
+        a mapping when there are assignments; a missing or null section on the way is created
+        as an empty mapping), and each path set is recorded in ``doc.sources`` as ``"--set"``.
+    assignments : list of str
+        ``key.path=value`` strings, list items as ``key[0]`` (:func:`parse_key`).
+
+    Returns
+    -------
+    list of dict
+        The list recorded in the report, in the order applied:
+        ``[{"key": "terrain.n_max", "value": 250}, ...]``.
+
+    Raises
+    ------
+    ConfigError
+        Listing every assignment that is malformed, whose value cannot be read, or that cannot be
+        set (no such list entry, a path through a value that is not a section); each problem has
+        source ``"--set"``.
+
+    Notes
+    -----
     Values are read with the project file's YAML rules (``250`` is an int,
-    ``[-0.7, 0.2]`` a list, ``true`` a bool). Returns the list recorded in the
-    report: ``[{"key": "terrain.n_max", "value": 250}, ...]``.
+    ``[-0.7, 0.2]`` a list, ``true`` a bool; :func:`fractscape.config.yaml_loader.parse_scalar_text`).
     """
     problems: list[Problem] = []
     applied: list[dict] = []
@@ -76,7 +99,19 @@ def apply_overrides(doc: Document, assignments: list[str]) -> list[dict]:
 
 
 def parse_key(key: str) -> tuple | None:
-    """'water.bodies[0].dimension' → ('water', 'bodies', 0, 'dimension'); None if malformed."""
+    """Split a key path into its parts: 'water.bodies[0].dimension' → ('water', 'bodies', 0, 'dimension').
+
+    Parameters
+    ----------
+    key : str
+        Dot-separated names (``[A-Za-z_][A-Za-z0-9_]*``), each followed by any list indices
+        in brackets (``[0]``); whitespace around the key and its pieces is ignored.
+
+    Returns
+    -------
+    tuple of str and int, or None
+        The names (str) and indices (int) in order; None if malformed.
+    """
     import re
 
     parts: list = []

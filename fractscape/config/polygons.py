@@ -14,8 +14,27 @@ def _orientation(ax, ay, bx, by, cx, cy):
 
 
 def self_intersection(points) -> tuple[int, int] | None:
-    """Indices (i, j) of two non-adjacent edges of the closed polygon that cross or touch,
-    or None when the polygon is simple. Edge k runs from vertex k to vertex k + 1."""
+    """Two non-adjacent edges of the closed polygon that cross or touch, or None when it is simple.
+
+    Parameters
+    ----------
+    points : (n, 2) array_like of float
+        The vertices (x, y); the polygon closes from the last vertex to the first.
+
+    Returns
+    -------
+    (int, int) or None
+        Indices (i, j), i < j, of two non-adjacent edges of the closed polygon that cross or
+        touch (the first pair in order of i, then j), or None when the polygon is simple. Edge k
+        runs from vertex k to vertex k + 1. A triangle gives (0, 1) when its vertices are
+        collinear, None otherwise; fewer than 3 vertices give None.
+
+    Notes
+    -----
+    Two edges meet when each one's end points lie on both sides of, or on, the other's line
+    (signs of the cross products); collinear edges only when their extents overlap. All
+    pairs are tested, in chunks of 512 edges: O(n²) time.
+    """
     p = np.asarray(points, dtype=np.float64)
     n = len(p)
     if n < 4:
@@ -51,7 +70,27 @@ def _degenerate(p) -> bool:
 
 
 def polygon_problems(points, width_m: float, depth_m: float) -> list[str]:
-    """Messages for a polygon that leaves the site, has zero area or crosses itself."""
+    """Messages for a polygon that leaves the site, has zero area or crosses itself.
+
+    Parameters
+    ----------
+    points : (n, 2) array_like of float
+        The vertices (x, y) in site metres.
+    width_m, depth_m : float
+        The site's extent east (x) and north (y) in metres; the site is
+        [0, width_m] × [0, depth_m].
+
+    Returns
+    -------
+    list of str
+        One message for the first vertex outside the site (with the count when several are), one
+        when the polygon crosses itself (:func:`self_intersection`, tested for more than 3
+        vertices), else one when its area is zero; empty for a valid polygon.
+
+    Notes
+    -----
+    The area is the shoelace formula, A = ½ |Σ_k (x_k y_(k+1) − y_k x_(k+1))|, indices mod n.
+    """
     p = np.asarray(points, dtype=np.float64)
     out = []
     outside = np.flatnonzero((p[:, 0] < 0) | (p[:, 0] > width_m) | (p[:, 1] < 0) | (p[:, 1] > depth_m))

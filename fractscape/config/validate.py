@@ -182,11 +182,32 @@ class _Validator:
 def build(cls: type, doc: Document, domain_rules=None):
     """Validate ``doc`` against model class ``cls``.
 
-    ``domain_rules`` maps a model class to more cross-field rules (functions marked with
-    :func:`fractscape.config.fields.rule`'s ``rule_fields``) that the feature packages own, such
-    as species completeness and preset conflicts; they run like the class's own rules, so their
-    problems carry the same file, line and key path. Returns ``(config, warnings)``; raises
-    :class:`ConfigError` with every problem found.
+    Parameters
+    ----------
+    cls : type
+        The model dataclass of the document's top level (e.g. ``ProjectConfig``).
+    doc : Document
+        The parsed document (:func:`fractscape.config.yaml_loader.parse_document`), with the
+        places of its values.
+    domain_rules : dict, optional
+        Maps a model class to more cross-field rules (functions marked with
+        :func:`fractscape.config.fields.rule`'s ``rule_fields``) that the feature packages own, such
+        as species completeness and preset conflicts; they run like the class's own rules, so their
+        problems carry the same file, line and key path.
+
+    Returns
+    -------
+    config : cls
+        The model object, defaults filled in.
+    warnings : list of Problem
+        Values that are valid but outside their recommended range.
+
+    Raises
+    ------
+    ConfigError
+        With every problem found, sorted by line and column: an empty document, a top level that
+        is not a mapping, wrong types, values out of limits, unknown or missing keys, broken
+        cross-field rules.
     """
     validator = _Validator(doc, domain_rules)
     if doc.data is None:

@@ -43,7 +43,18 @@ _CORE_TAGS = {
 
 
 def format_path(path: Path) -> str:
-    """``("terrain", "window", "centre", 0)`` -> ``"terrain.window.centre[0]"``."""
+    """A key path as messages show it: ``("terrain", "window", "centre", 0)`` -> ``"terrain.window.centre[0]"``.
+
+    Parameters
+    ----------
+    path : tuple of str and int
+        Mapping keys (str) and sequence indices (int), from the top level down.
+
+    Returns
+    -------
+    str
+        The keys joined by dots, each index as ``[i]``; ``""`` for the empty path.
+    """
     out = ""
     for part in path:
         if isinstance(part, int):
@@ -241,9 +252,25 @@ def _reader_problem(exc, text: str, file: str) -> Problem:
 def parse_document(raw: bytes | str, file: str = "<string>") -> Document:
     """Parse one YAML document into a :class:`Document`.
 
-    Raises :class:`ConfigError` for non-UTF-8 bytes, syntax errors, several
-    documents in one file, duplicate keys, forbidden tags and alias bombs.
-    An empty document gives ``data=None``.
+    Parameters
+    ----------
+    raw : bytes or str
+        The document: UTF-8 bytes, or text.
+    file : str, optional
+        The name its problems give (default ``"<string>"``).
+
+    Returns
+    -------
+    Document
+        Its plain data (mappings, lists and scalars) and the 1-based (line, column) of every value
+        and key. An empty document gives ``data=None``.
+
+    Raises
+    ------
+    ConfigError
+        For non-UTF-8 bytes, characters YAML does not allow, syntax errors, several documents
+        in one file, duplicate keys, forbidden tags and alias bombs (more than ``MAX_ALIASES``
+        aliases, or more than ``MAX_NODES`` nodes once expanded).
     """
     text = _decode(raw, file) if isinstance(raw, bytes) else raw
     doc = Document(data=None, file=file)
@@ -293,6 +320,22 @@ def parse_document(raw: bytes | str, file: str = "<string>") -> Document:
 
 
 def parse_scalar_text(text: str) -> Any:
-    """Parse the value part of ``--set key=value`` with the same YAML rules."""
+    """Parse the value part of ``--set key=value`` with the same YAML rules.
+
+    Parameters
+    ----------
+    text : str
+        The value as given on the command line.
+
+    Returns
+    -------
+    object
+        Its plain data (int, float, bool, str, list, dict), None for an empty value.
+
+    Raises
+    ------
+    ConfigError
+        As :func:`parse_document` raises it (its file is ``"--set"``).
+    """
     doc = parse_document(text, file="--set")
     return doc.data

@@ -35,7 +35,25 @@ PAPER_REFERENCE = {
 
 
 def water_distance_m(ctx) -> np.ndarray:
-    """Distance of every cell to the nearest water cell in metres (inf without water), computed once a run."""
+    """Distance of every cell to the nearest water cell in metres (inf without water), computed once a run.
+
+    Parameters
+    ----------
+    ctx : Context
+        The run's context (or a stage's view of it): its ``grid``, the ``water_mask`` grid
+        (water where > 0.5; no grid: no water) and its cache of derived values.
+
+    Returns
+    -------
+    (rows, cols) float64 array
+        Euclidean distance in metres from each cell centre to the nearest water cell centre
+        (``scipy.ndimage.distance_transform_edt`` × ``cell_size_m``), 0 on water; ``np.inf``
+        everywhere when there is no water.
+
+    Notes
+    -----
+    Kept in ``ctx.derived("water_distance_m", ...)``, so later calls of the run return the same array.
+    """
     def make():
         from scipy.ndimage import distance_transform_edt
 
@@ -45,12 +63,63 @@ def water_distance_m(ctx) -> np.ndarray:
 
 
 def check(constraint: str, statistic: str, target: str, measured, passed: bool, source: str | None) -> dict:
+    """One check record, as the report lists it.
+
+    Parameters
+    ----------
+    constraint : str
+        The constraint's key (e.g. ``"coverage"``, ``"bank_height[pond]"``).
+    statistic : str
+        What is measured, in words.
+    target : str
+        The target, in words (e.g. ``"≤ 8°"``).
+    measured
+        The measured value (a number, a list, or None where there is nothing to measure).
+    passed : bool
+        Whether the constraint holds.
+    source : str or None
+        Where the target comes from; None or empty: ``"fractscape"``.
+
+    Returns
+    -------
+    dict
+        ``{constraint, statistic, target, measured, passed, source}``, ``passed`` as a bool.
+    """
     return {"constraint": constraint, "statistic": statistic, "target": target, "measured": measured,
             "passed": bool(passed), "source": source or "fractscape"}
 
 
 def zone_checks(ctx, zone, inside: np.ndarray, use: dict) -> list[dict]:
-    """Every constraint of one zone on the finished design."""
+    """Every constraint of one zone on the finished design.
+
+    Parameters
+    ----------
+    ctx : Context
+        The run's context: its ``grid``, ``config`` (``design``, ``vegetation``), the grids
+        ``height``, ``slope``, ``vegetation`` (canopy share) and ``water_mask``, and the objects
+        ``layout``, ``plants`` and ``water``.
+    zone : ResolvedZone
+        The zone, its limits and their sources.
+    inside : (rows, cols) bool array
+        The zone's cells.
+    use : dict or None
+        The zone's entry of :func:`fractscape.analysis.utilisation.utilisation` (its
+        ``path_coverage``); None when there are no paths (no path-coverage check).
+
+    Returns
+    -------
+    list of dict
+        Check records (:func:`check`): the terrain limits (:func:`fractscape.design.presets.terrain_checks`
+        on the zone's ground, without buildings, water and the cells within ``BANK_EXCLUDE_M`` of
+        it), ``coverage`` (with vegetation enabled, within ``design.coverage_tolerance``) and
+        ``coverage_max`` (the union of canopies over the zone's dry ground, eq. (10)), the arbor
+        and shrub species counts (when plants are placed), ``theta_range_deg`` (the branching angles
+        θ₀ + Δθ ± δ of eq. (8), (14) of the zone's plants), ``open_space_m2`` (largest contiguous
+        open space), ``no_water``, ``dynamic_water`` (distance to the nearest dynamic water body
+        ≤ ``design.water_reach_m``), each where the zone sets it, and ``path_coverage``
+        (≥ ``design.path_coverage_min``, paper V.C) where ``use`` is given. A zone with no dry
+        ground outside buildings gets the one failing check ``open_ground`` instead.
+    """
     from ..analysis.utilisation import qualifying_open_space
 
     grid = ctx.grid
@@ -126,9 +195,28 @@ def zone_checks(ctx, zone, inside: np.ndarray, use: dict) -> list[dict]:
 
 
 def site_checks(ctx) -> tuple[list[dict], list[dict]]:
-    """The element collaborative constraints between terrain, vegetation and water (paper Table 1),
-    as ``(constraints, invariants)``.
+    """The element collaborative constraints between terrain, vegetation and water (paper Table 1).
 
+    Parameters
+    ----------
+    ctx : Context
+        The run's context: its ``grid``, ``config.vegetation``, the grids ``water_mask`` and
+        ``path``, the objects ``plants`` and ``layout``, and the ``water`` and ``paths`` metrics.
+
+    Returns
+    -------
+    constraints : list of dict
+        Check records (:func:`check`): ``bank_planting`` (plants within ``BANK_BAND_M`` of a shore
+        on slopes above ``vegetation.steep_slope_deg`` that are not drought-tolerant shrubs: none,
+        paper III.B.2), ``bank_height[name]`` of water bodies whose bank touches another body
+        (≥ ``BANK_SHARE_MIN`` of shoreline cells within the bank range, paper III.B.2: banks
+        0.3–0.8 m) and ``zones_reached`` (no zone unreachable, paper V.C), where they apply.
+    invariants : list of dict
+        Check records of what holds by construction: no plants on water, on buildings or hard
+        areas, on paths, and ``bank_height[name]`` of the other water bodies.
+
+    Notes
+    -----
     An invariant holds by construction: water, buildings, hard areas and paths are in the
     ``exclusion`` grid before placement, so no plant can stand on them; a bank is clipped into its
     range when its body is carved, so it stays there unless another body's carving reaches it.

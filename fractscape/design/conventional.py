@@ -28,10 +28,36 @@ __all__ = ["flat_grading", "tree_rows", "conventional_layout"]
 def flat_grading(height: np.ndarray, dry: np.ndarray) -> np.ndarray:
     """The least-squares plane h = a + b·col + c·row through the dry cells.
 
+    Parameters
+    ----------
+    height : (rows, cols) float array
+        The generated terrain's height in metres.
+    dry : (rows, cols) bool array
+        The cells the plane is fitted to.
+
+    Returns
+    -------
+    (rows, cols) float64 array
+        The plane's height in metres at every cell (col and row are cell indices); zeros when no
+        cell is dry. When the dry cells lie on one line the plane is fitted along it and level
+        across.
+
+    Notes
+    -----
     Solved from its centred normal equations (two unknowns once the means are taken out) by
     Cramer's rule, with element-wise NumPy and its pairwise sums: ``np.linalg.lstsq`` goes through
     LAPACK and BLAS, whose kernels OpenBLAS picks by processor, and the plane's last bits decide
-    where the tree rows fall (one tree more or less on community B on another CPU).
+    where the tree rows fall (one tree more or less on community B on another CPU). With dc, dr, dh
+    the deviations of col, row and h from their means over the dry cells, and S_cc, S_rr, S_cr,
+    S_ch, S_rh the sums of dc·dc, dr·dr, dc·dr, dc·dh, dr·dh over them::
+
+        D = S_cc·S_rr − S_cr²
+        b = (S_ch·S_rr − S_rh·S_cr) / D
+        c = (S_rh·S_cc − S_ch·S_cr) / D
+        a = mean(h) − b·mean(col) − c·mean(row)
+
+    D ≤ 10⁻¹²·max(S_cc·S_rr, 1) counts as dry cells on one line: then b = S_ch / S_cc (0 when
+    S_cc = 0) and c = S_rh / S_rr only when S_cc = 0 (else 0).
     """
     rows, cols = height.shape
     rr, cc = np.mgrid[0:rows, 0:cols]
@@ -54,7 +80,35 @@ def flat_grading(height: np.ndarray, dry: np.ndarray) -> np.ndarray:
 
 def tree_rows(region_mask: np.ndarray, keep_free: np.ndarray, cell_size_m: float, radius_m: float,
               coverage: float, depth_m: float) -> tuple[np.ndarray, np.ndarray]:
-    """Positions (x, y) of a square planting grid of spacing a = r·√(π/C) over the region's cells."""
+    """Positions (x, y) of a square planting grid of spacing a = r·√(π/C) over the region's cells.
+
+    Parameters
+    ----------
+    region_mask : (rows, cols) bool array
+        The cells to plant.
+    keep_free : (rows, cols) bool array
+        Cells no tree may stand on (paths, water, buildings, hard areas, open interiors).
+    cell_size_m : float
+        Cell edge in metres.
+    radius_m : float
+        Canopy radius r in metres.
+    coverage : float
+        Canopy cover target C, a share of the ground (0–1).
+    depth_m : float
+        The site's north–south extent in metres (to find a point's row).
+
+    Returns
+    -------
+    x, y : 1-D float64 arrays
+        Site metres (x east, y north) of the trees; empty when ``coverage`` ≤ 0, ``radius_m`` ≤ 0
+        or the region has no cell.
+
+    Notes
+    -----
+    One canopy πr² per a² of ground: :math:`a = r \\sqrt{\\pi / C}`. The grid's points lie at
+    a/2, 3a/2, … from the site's south-west corner, east and north; a point is kept where the cell
+    holding it is in ``region_mask`` and not in ``keep_free``.
+    """
     if coverage <= 0 or radius_m <= 0 or not region_mask.any():
         return np.zeros(0), np.zeros(0)
     spacing = radius_m * math.sqrt(math.pi / coverage)      # one canopy πr² per a² of ground
@@ -70,7 +124,25 @@ def tree_rows(region_mask: np.ndarray, keep_free: np.ndarray, cell_size_m: float
 
 
 def conventional_layout(ctx) -> dict:
-    """Measures of the conventional layout of ``ctx``'s site (module docstring)."""
+    """Measures of the conventional layout of ``ctx``'s site (module docstring).
+
+    Parameters
+    ----------
+    ctx : Context
+        The run's context after the design stages: its ``config`` (``vegetation``, ``design``,
+        ``paths``, ``entrances``), ``grid``, the ``layout`` object and the ``height`` and
+        ``water_mask`` grids.
+
+    Returns
+    -------
+    dict
+        ``description``; ``trees`` (count), ``tree_species`` (the most abundant arbor by weight, or
+        None) and ``tree_canopy_radius_m`` (r = √(mean of its canopy area range / π)); the
+        utilisation measures ``utilisation``, ``path_coverage``, ``effective_m2`` and ``zones``
+        (:func:`fractscape.analysis.utilisation.utilisation`); ``coverage`` (mean canopy share of
+        the site) and ``zone_coverage`` (per zone); ``diversity`` (Shannon index of one species,
+        0 by construction, with a note); ``slope_deg_p95`` of the flat grading.
+    """
     from ..analysis.utilisation import utilisation
     from ..analysis.vegetation import COVER_SUBSAMPLE, shannon_index
     from ..kernels.placement import stamp_disks

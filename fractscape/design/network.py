@@ -21,14 +21,47 @@ ZONE_BYTES_PER_CELL = 2
 
 
 def design_layer_bytes(config) -> int:
-    """Peak memory of the design layer's steps (shaping, routing, checks) beyond the kept grids."""
+    """Peak memory of the design layer's steps (shaping, routing, checks) beyond the kept grids.
+
+    Parameters
+    ----------
+    config : ProjectConfig
+        The project; its ``site`` grid size, ``zones`` and ``entrances`` are read.
+
+    Returns
+    -------
+    int
+        Bytes: rows × columns × (``DESIGN_BYTES_PER_CELL`` + ``ZONE_BYTES_PER_CELL`` × zones);
+        0 when the project has neither zones nor entrances.
+    """
     if not (config.zones or config.entrances):
         return 0
     return config.site.rows * config.site.columns * (DESIGN_BYTES_PER_CELL + ZONE_BYTES_PER_CELL * len(config.zones))
 
 
 def polyline_cells(grid, points, width_m: float) -> np.ndarray:
-    """Cells within width/2 of a polyline given in site metres."""
+    """Cells within width/2 of a polyline given in site metres.
+
+    Parameters
+    ----------
+    grid : SiteGrid
+        The site frame.
+    points : sequence of (float, float)
+        The polyline's vertices (x, y) in site metres.
+    width_m : float
+        The band's full width in metres.
+
+    Returns
+    -------
+    (rows, cols) bool array
+        Cells whose centre lies in the band (:func:`fractscape.site.rasterise.polygon_mask` of its
+        outline > 0.5); all False when the band is empty.
+
+    Notes
+    -----
+    The band is the polyline buffered by ``width_m / 2`` (shapely) with flat caps, so it ends at
+    the end points, and round joins; only its exterior outline is rasterised.
+    """
     from shapely.geometry import LineString
 
     from ..site.rasterise import polygon_mask
@@ -40,7 +73,25 @@ def polyline_cells(grid, points, width_m: float) -> np.ndarray:
 
 
 def entrance_cell(grid, point) -> tuple[int, int]:
-    """The grid cell of an entrance (points on the far edges belong to the last row or column)."""
+    """The grid cell of an entrance (points on the far edges belong to the last row or column).
+
+    Parameters
+    ----------
+    grid : SiteGrid
+        The site frame.
+    point : (float, float)
+        The entrance (x, y) in site metres.
+
+    Returns
+    -------
+    (int, int)
+        Its cell (row, col), row 0 the north edge.
+
+    Raises
+    ------
+    ValueError
+        When the point lies outside the site (:meth:`SiteGrid.cell_of`).
+    """
     row, col = grid.cell_of(*point)
     return int(row), int(col)
 
@@ -59,10 +110,45 @@ class Network:
 
 
 def build_network(height, grid, config, layout, water) -> Network:
-    """Routes from the entrances to every zone, then spurs into each zone while less than
+    """Routes from the entrances to every zone, then spurs into each zone, as a walkable network.
+
+    Parameters
+    ----------
+    height : (rows, cols) float array
+        Terrain height in metres at cell centres (the shaped terrain, or the conventional
+        layout's flat grading).
+    grid : SiteGrid
+        The site frame.
+    config : ProjectConfig
+        The project: its ``design`` (grades, ``path_width_m``, ``reach_m``, ``path_coverage_min``,
+        ``spurs``), ``paths`` (fixed paths) and ``entrances``.
+    layout : SiteLayout or None
+        The zones, buildings and hard areas on the grid; None: no zones, buildings or hard areas.
+    water : (rows, cols) bool array
+        Water cells.
+
+    Returns
+    -------
+    Network
+        The routes (zone, spur index or None, route), the zones no route reaches, the paved path
+        cells (centre lines rasterised at ``design.path_width_m``, less the blocked cells, plus the
+        fixed paths), the fixed paths' cells, the reach (walking distance to the nearest path cell,
+        inf beyond ``design.reach_m``), the blocked cells (buildings and water) and the entrances
+        moved off a blocked cell.
+
+    Notes
+    -----
+    Routes from the entrances to every zone, then spurs into each zone while less than
     ``design.path_coverage_min`` of it lies within reach (at most ``design.spurs`` per zone): each
     spur is the least-cost route to the zone's nearest cell out of reach, so the network grows
-    into the zone a reach at a time. Fixed paths and hard areas are preferred (half cost)."""
+    into the zone a reach at a time. Fixed paths and hard areas are preferred (half cost), and a
+    spur also prefers the routes before it. Routes follow :func:`fractscape.design.routing.route_network`
+    with ``design.walk_grade`` and ``design.ramp_grade``; the reach is
+    :func:`fractscape.design.routing.reach_distance` over ground no steeper than ``design.reach_grade``.
+    An entrance whose cell is blocked (e.g. water carved over it) starts at the nearest open cell.
+    A zone no route reaches, or with no open cell, gets no spurs; a zone stops growing at the
+    first spur that finds no route.
+    """
     from .routing import rasterise_paths, reach_distance, route_network
 
     design = config.design

@@ -154,7 +154,21 @@ def resolve_zone(zone, index: int = 0) -> ResolvedZone:
 
 
 def limit_conflicts(zone) -> list:
-    """Limits of a zone that cannot hold together, one (sub_path, message) each."""
+    """Limits of a zone that cannot hold together, one (sub_path, message) each.
+
+    Parameters
+    ----------
+    zone : ZoneConfig or types.SimpleNamespace
+        The zone as the project gives it (as a rule, a namespace of its values); its limits are
+        resolved with its presets (:func:`resolve_zone`).
+
+    Returns
+    -------
+    list of (tuple of str, str)
+        The key below the zone and the message, for ``slope_min_deg`` above ``slope_max_deg``,
+        ``coverage`` above ``coverage_max``, and an empty ``arbor_species``, ``shrub_species`` or
+        ``theta_range_deg`` range; each message names the values' sources. Empty when they hold.
+    """
     r = resolve_zone(zone)
     out = []
 
@@ -174,7 +188,23 @@ def limit_conflicts(zone) -> list:
 
 
 def site_plan_problems(v) -> list:
-    """Zones that overlap, entrances off the site's edge, fixed paths off the site, repeated names."""
+    """Zones that overlap, entrances off the site's edge, fixed paths off the site, repeated names.
+
+    Parameters
+    ----------
+    v : ProjectConfig or types.SimpleNamespace
+        The project's values (as a rule, a namespace of them): ``site``, ``zones``, ``buildings``,
+        ``entrances`` and ``paths``.
+
+    Returns
+    -------
+    list of (tuple, str)
+        The key path below the project (e.g. ``("zones", 1, "polygon")``) and the message, for:
+        zones overlapping by more than 0.5 m² (zones may touch); a zone that covers no cell centre;
+        a repeated zone name; an entrance outside the site, more than ``ENTRANCE_EDGE_M`` (1 m)
+        from its edge, or on a building of kind ``"building"`` (its point or its cell's centre); a
+        fixed path that leaves the site; zones without any entrance. Empty when the plan fits.
+    """
     from shapely.geometry import LineString, Point, Polygon, box
 
     out = []
@@ -258,7 +288,21 @@ def templates_table() -> list[dict]:
 
 
 def percentile(values, statistic: str) -> float:
-    """The named statistic (p5 … p99, min, max) of ``values``."""
+    """The named statistic (p5 … p99, min, max) of ``values``.
+
+    Parameters
+    ----------
+    values : array_like of float
+        The sample (e.g. a zone's slopes).
+    statistic : str
+        ``"min"``, ``"max"`` or ``"p"`` and a percentile (``"p95"``).
+
+    Returns
+    -------
+    float
+        The minimum, maximum, or ``np.percentile`` at that percentile (NumPy's default linear
+        interpolation).
+    """
     import numpy as np
 
     if statistic == "max":
@@ -269,11 +313,36 @@ def percentile(values, statistic: str) -> float:
 
 
 def complement(statistic: str) -> str:
-    """The lower percentile that pairs with an upper one for a spread (p95 → p5, max → min)."""
+    """The lower percentile that pairs with an upper one for a spread (p95 → p5, max → min).
+
+    Parameters
+    ----------
+    statistic : str
+        ``"max"`` or ``"p"`` and an integer percentile (``"p95"``).
+
+    Returns
+    -------
+    str
+        ``"min"`` for ``"max"``, else ``"p"`` and 100 minus the percentile.
+    """
     return "min" if statistic == "max" else f"p{100 - int(statistic[1:])}"
 
 
 def within(value: float, low: float | None, high: float | None) -> bool:
+    """Whether ``value`` is finite and lies within [low, high], with a tolerance of 1e-9.
+
+    Parameters
+    ----------
+    value : float
+        The measured value.
+    low, high : float or None
+        The bounds, inclusive; None: no bound on that side.
+
+    Returns
+    -------
+    bool
+        True when ``value`` ≥ ``low`` − 1e-9, ``value`` ≤ ``high`` + 1e-9 and ``value`` is finite.
+    """
     return (low is None or value >= low - 1e-9) and (high is None or value <= high + 1e-9) and math.isfinite(value)
 
 

@@ -60,7 +60,19 @@ RELAX_TOLERANCE_M = 1e-4
 
 
 def mound_slope_deg(zone) -> float | None:
-    """Slope of the mounds a zone with a lower slope bound gets (None: no bound, no mounds)."""
+    """Slope of the mounds a zone with a lower slope bound gets (None: no bound, no mounds).
+
+    Parameters
+    ----------
+    zone : ResolvedZone
+        The zone; its ``slope_min_deg`` and ``slope_max_deg`` are read.
+
+    Returns
+    -------
+    float or None
+        Degrees: ``max(slope_min_deg, slope_max_deg − MOUND_MARGIN_DEG)`` when the zone has an upper
+        limit too, ``slope_min_deg + 2`` when it has none; None when it has no lower bound.
+    """
     if zone.slope_min_deg is None:
         return None
     if zone.slope_max_deg is not None:
@@ -69,9 +81,30 @@ def mound_slope_deg(zone) -> float | None:
 
 
 def mound_pitch_m(zone, slope: float, cell_size_m: float) -> float:
-    """Feature spacing of the mounds: their height tan(s)·F1_max ≈ tan(s)·pitch stays within
-    MOUND_RELIEF_SHARE of the zone's relief limit, and a mound spans at least MOUND_MIN_CELLS cells
-    (finer ones are not resolved by the grid's slope, eq. (6))."""
+    """Feature spacing of the mounds (the pitch of :func:`fractscape.kernels.noise.cell_distance`).
+
+    Parameters
+    ----------
+    zone : ResolvedZone
+        The zone; its ``relief_max_m`` is read.
+    slope : float
+        The mounds' slope s in degrees (:func:`mound_slope_deg`).
+    cell_size_m : float
+        Cell edge Δ in metres.
+
+    Returns
+    -------
+    float
+        The pitch in metres, ``min(MOUND_RELIEF_SHARE · relief_max_m / tan(s), MOUND_PITCH_MAX_M)``
+        and at least ``MOUND_MIN_CELLS · Δ``; ``max(MOUND_PITCH_MAX_M, MOUND_MIN_CELLS · Δ)`` when the
+        zone has no relief limit.
+
+    Notes
+    -----
+    The mounds' height tan(s)·F1_max ≈ tan(s)·pitch stays within MOUND_RELIEF_SHARE of the zone's
+    relief limit, and a mound spans at least MOUND_MIN_CELLS cells (finer ones are not resolved by
+    the grid's slope, eq. (6)). tan(s) is taken as at least 1e-6.
+    """
     if zone.relief_max_m is None:
         return max(MOUND_PITCH_MAX_M, MOUND_MIN_CELLS * cell_size_m)
     pitch = MOUND_RELIEF_SHARE * zone.relief_max_m / max(1e-6, math.tan(math.radians(slope)))
@@ -79,9 +112,36 @@ def mound_pitch_m(zone, slope: float, cell_size_m: float) -> float:
 
 
 def shaping_talus(zones, weights, cell_size_m: float) -> np.ndarray:
-    """The talus per cell of the shaping relaxation: a zone's upper slope limit over the zone and its
-    blend band, rising by TALUS_RAMP_DEG_PER_M with the distance beyond the band (so the relaxation
-    does not leave a cliff where the limit would otherwise end), FREE_TALUS_DEG far away."""
+    """The talus per cell of the shaping relaxation (:func:`fractscape.kernels.relax.thermal_relax`).
+
+    Parameters
+    ----------
+    zones : list of ResolvedZone
+        The zones; their ``slope_max_deg`` is read.
+    weights : list of (rows, cols) float arrays
+        Each zone's blend weight (:attr:`fractscape.site.layout.SiteLayout.weight`): > 0 over the
+        zone and its blend band.
+    cell_size_m : float
+        Cell edge in metres.
+
+    Returns
+    -------
+    (rows, cols) float64 array
+        The talus in degrees; a (1, 1) array of ``FREE_TALUS_DEG`` when there are no weights.
+
+    Notes
+    -----
+    A zone's upper slope limit over the zone and its blend band, rising by TALUS_RAMP_DEG_PER_M
+    with the distance beyond the band (so the relaxation does not leave a cliff where the limit
+    would otherwise end), FREE_TALUS_DEG far away. Per cell, over the zones z with an upper limit
+    and some weight > 0,
+
+    .. math:: T = \\min\\left(T_{free}, \\min_z \\big(\\max(0.1, s_z - m) + r \\, d_z\\big)\\right)
+
+    with :math:`T_{free}` = ``FREE_TALUS_DEG``, :math:`s_z` the zone's ``slope_max_deg``,
+    :math:`m` = ``TALUS_MARGIN_DEG``, :math:`r` = ``TALUS_RAMP_DEG_PER_M`` and :math:`d_z` the
+    distance in metres to the nearest cell of weight > 0 (0 on them).
+    """
     from scipy.ndimage import distance_transform_edt
 
     talus = np.full(weights[0].shape if weights else (1, 1), FREE_TALUS_DEG)

@@ -50,7 +50,29 @@ def _pid_of(folder: Path, marker: str) -> int | None:
 
 
 def fractscape_outputs(folder: Path, report: str) -> list[str] | None:
-    """The files a fractscape report in ``folder`` lists (report included), or None if it has none."""
+    """The files a fractscape report in ``folder`` lists (report included), or None if it has none.
+
+    Parameters
+    ----------
+    folder : pathlib.Path
+        Output folder to look in.
+    report : str
+        File name of the report inside ``folder`` (e.g. ``"report.json"``).
+
+    Returns
+    -------
+    list of str or None
+        The ``path`` of every entry of the report's ``outputs``, followed by ``report``
+        itself. None when the report cannot be read, is not JSON, or lacks ``outputs``
+        (with a ``path`` each) or ``fractscape_version``: the folder holds no fractscape
+        result.
+
+    Notes
+    -----
+    Only plain file names inside the folder are kept: absolute paths, names with a
+    folder part, ``.`` and ``..`` are dropped, so the caller never acts outside the
+    folder on the word of a report.
+    """
     try:
         data = json.loads((folder / report).read_text(encoding="utf-8"))
         listed = [str(o["path"]) for o in data["outputs"]]

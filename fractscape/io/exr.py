@@ -67,7 +67,22 @@ def write_exr(path: str | Path, channels: dict[str, np.ndarray], *,
 
 
 def read_exr(path: str | Path) -> tuple[dict[str, np.ndarray], dict]:
-    """Read every channel and the header of an EXR written by :func:`write_exr`."""
+    """Read every channel and the header of an EXR written by :func:`write_exr`.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The EXR file.
+
+    Returns
+    -------
+    channels : dict of str → ndarray
+        Each channel's pixels by channel name, as the bindings return them ((rows, cols)
+        float32 arrays for a file of :func:`write_exr`; row 0 the top (north) line).
+    header : dict
+        The file's header attributes by name (fractscape's metadata as strings, see the
+        module notes).
+    """
     import OpenEXR
 
     with OpenEXR.File(str(path)) as exr:

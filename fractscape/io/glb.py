@@ -191,7 +191,20 @@ def _read_glb(stream: BinaryIO, size: int, name: str) -> tuple[dict, _FileRange 
 
 
 def read_glb(path: str | Path):
-    """(trimesh.Scene, parsed JSON chunk) of a .glb, for tests and checks."""
+    """(trimesh.Scene, parsed JSON chunk) of a .glb, for tests and checks.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The .glb file.
+
+    Returns
+    -------
+    scene : trimesh.Scene
+        The file loaded by trimesh as a scene.
+    header : dict
+        The parsed JSON chunk (the glTF tree).
+    """
     import trimesh
 
     data = Path(path).read_bytes()

@@ -449,7 +449,20 @@ def write_preview(path: str | Path, *, height: np.ndarray, classes: np.ndarray,
 
 def write_png16(path: str | Path, values: np.ndarray) -> None:
     """16-bit greyscale PNG of uint16 ``values`` (row 0 first), with no gamma or colour chunk:
-    it is data, not a picture."""
+    it is data, not a picture.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        PNG file to write.
+    values : (rows, cols) uint16 array
+        Sample values, row 0 the first (top) line; other dtypes are cast to uint16.
+
+    Raises
+    ------
+    ValueError
+        If ``values`` is not 2-D.
+    """
     from PIL import Image
 
     values = np.ascontiguousarray(values, dtype=np.uint16)
@@ -459,7 +472,21 @@ def write_png16(path: str | Path, values: np.ndarray) -> None:
 
 
 def write_png8(path: str | Path, values: np.ndarray) -> None:
-    """8-bit RGB or RGBA PNG of uint8 ``values`` (rows, cols, 3 | 4), no gamma chunk written."""
+    """8-bit RGB or RGBA PNG of uint8 ``values`` (rows, cols, 3 | 4), no gamma chunk written.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        PNG file to write.
+    values : (rows, cols, 3) or (rows, cols, 4) uint8 array
+        RGB or RGBA pixels, row 0 the top line; other dtypes are cast to uint8. Four
+        channels give an RGBA PNG, three an RGB one.
+
+    Raises
+    ------
+    ValueError
+        If ``values`` is not (rows, cols, 3) or (rows, cols, 4).
+    """
     from PIL import Image
 
     values = np.ascontiguousarray(values, dtype=np.uint8)

@@ -22,11 +22,38 @@ def quantise_u16(height: np.ndarray, lo: float | None = None, hi: float | None =
                  out: np.ndarray | None = None, block_cells: int = BLOCK_CELLS) -> tuple[np.ndarray, float, float]:
     """(uint16 values, lowest m, highest m): 0 ↦ lo, 65535 ↦ hi, rounded to nearest.
 
-    ``lo``/``hi`` default to the grid's own extremes; pass the source grid's when quantising a
-    resampled copy, so interpolation round-off is clipped instead of stretched. A relief below
-    1 nm is flat: every value is 0 and hi = lo. ``out``: a uint16 array of ``height``'s shape to
-    fill (a block of a larger grid). Computed ``block_cells`` values at a time: the float64
-    temporaries of a block, not of the grid (each value depends on itself, lo and hi alone).
+    Parameters
+    ----------
+    height : (rows, cols) float array
+        Heights in metres (any shape works; each value is quantised on its own).
+    lo, hi : float, optional
+        Heights in metres mapped to 0 and 65535; default to the grid's own extremes. Pass
+        the source grid's when quantising a resampled copy, so interpolation round-off is
+        clipped instead of stretched.
+    out : uint16 array, optional
+        A C-contiguous uint16 array of ``height``'s shape to fill (a block of a larger grid).
+    block_cells : int, optional
+        Values computed at a time: the float64 temporaries are a block's, not the grid's
+        (each value depends on itself, lo and hi alone).
+
+    Returns
+    -------
+    values : uint16 array of ``height``'s shape
+        The quantised heights (``out`` itself when given).
+    lo, hi : float
+        The heights in metres that 0 and 65535 stand for. A relief below 1 nm
+        (``FLAT_TOLERANCE_M``) is flat: every value is 0 and hi = lo.
+
+    Raises
+    ------
+    ValueError
+        If ``out`` is not C-contiguous uint16 of ``height``'s shape.
+
+    Notes
+    -----
+    .. math:: v = \\operatorname{round}\\bigl(\\operatorname{clip}(65535 \\, (h - lo) / (hi - lo), 0, 65535)\\bigr)
+
+    computed in float64, rounded half to even (``np.round``).
     """
     values = np.asarray(height)
     lo = float(values.min()) if lo is None else float(lo)
@@ -49,12 +76,37 @@ def quantise_u16(height: np.ndarray, lo: float | None = None, hi: float | None =
 
 
 def dequantise_u16(values: np.ndarray, lo: float, hi: float) -> np.ndarray:
+    """Heights in metres of 16-bit ``values``: the inverse of :func:`quantise_u16`.
+
+    Parameters
+    ----------
+    values : uint16 array
+        Quantised heights, any shape.
+    lo, hi : float
+        Heights in metres that 0 and 65535 stand for (as :func:`quantise_u16` returns them).
+
+    Returns
+    -------
+    float64 array of ``values``' shape
+        Heights in metres, :math:`h = lo + v \\, (hi - lo) / 65535`.
+    """
     return lo + np.asarray(values, dtype=np.float64) * ((hi - lo) / 65535.0)
 
 
 def write_r16(path: str | Path, values: np.ndarray, *, block_cells: int = BLOCK_CELLS) -> None:
     """Write uint16 ``values`` row by row, little-endian, no header (a flipped or big-endian array
-    goes out a block of rows at a time, not as a whole-grid copy)."""
+    goes out a block of rows at a time, not as a whole-grid copy).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        Raw file to write (``.r16``/``.raw``), replaced if present.
+    values : (rows, cols) uint16 array
+        Heightmap values, row 0 first; other dtypes are cast to little-endian uint16.
+    block_cells : int, optional
+        About how many values each block of whole rows holds when ``values`` is not already
+        C-contiguous little-endian uint16 (such an array, or a 1-D one, is written in one go).
+    """
     values = np.asarray(values)
     if values.ndim < 2 or (values.dtype == np.dtype("<u2") and values.flags.c_contiguous):
         np.ascontiguousarray(values, dtype="<u2").tofile(str(path))
@@ -65,6 +117,25 @@ def write_r16(path: str | Path, values: np.ndarray, *, block_cells: int = BLOCK_
 
 
 def read_r16(path: str | Path, rows: int, cols: int) -> np.ndarray:
+    """Read a headerless little-endian 16-bit heightmap, as :func:`write_r16` writes it.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The raw file.
+    rows, cols : int
+        Grid shape; the file must hold exactly ``rows * cols`` values.
+
+    Returns
+    -------
+    (rows, cols) uint16 array
+        The values (little-endian dtype ``<u2``), row 0 first.
+
+    Raises
+    ------
+    ValueError
+        If the file does not hold ``rows * cols`` values (from the reshape).
+    """
     return np.fromfile(str(path), dtype="<u2").reshape(rows, cols)
 
 
@@ -80,7 +151,31 @@ def _sample_positions(height_shape: tuple[int, int], samples_rc: tuple[int, int]
 
 def resampled_blocks(height: np.ndarray, samples_rc: tuple[int, int], *, block_cells: int = BLOCK_CELLS):
     """Yield (row slice, float64 block) of :func:`resample_to_samples`'s result, a block of about
-    ``block_cells`` samples (whole sample rows) at a time; the block's buffer is reused."""
+    ``block_cells`` samples (whole sample rows) at a time; the block's buffer is reused.
+
+    Parameters
+    ----------
+    height : (rows, cols) float array
+        Cell-centred heights in metres, row 0 north; cast to float64.
+    samples_rc : (int, int)
+        Sample rows and sample columns of the result (north–south, east–west), each ≥ 2.
+    block_cells : int, optional
+        About how many samples a block holds (at least one whole sample row).
+
+    Yields
+    ------
+    rows : slice
+        The result's sample rows this block holds.
+    block : (len(rows), samples_rc[1]) float64 array
+        Their samples, in metres. The buffer is reused by the next block: copy it to keep it.
+
+    Notes
+    -----
+    Sample :math:`k` of :math:`n` along an axis of :math:`N` cells sits at :math:`k/(n-1)` of
+    the extent, i.e. at cell-index position :math:`k N / (n - 1) - 1/2`, clamped to
+    :math:`[0, N - 1]`; its value is bilinear (``scipy.ndimage.map_coordinates``, order 1,
+    ``mode="nearest"``) from its own four cells, so each block's values are the whole grid's.
+    """
     from scipy.ndimage import map_coordinates    # SciPy is imported when first used: start-up
 
     height = np.asarray(height, dtype=np.float64)
@@ -102,9 +197,26 @@ def resampled_blocks(height: np.ndarray, samples_rc: tuple[int, int], *, block_c
 
 def resample_to_samples(height: np.ndarray, samples_rc: tuple[int, int]) -> np.ndarray:
     """Resample a cell-centred grid (row 0 north) to ``samples_rc`` evenly spaced samples per axis
-    that include the site's edges, as engine terrains place them (sample 0 on the west/north
-    edge, the last on the east/south edge). Bilinear; edge samples take the nearest cell centre's
-    gradient-free value (clamped)."""
+    that include the site's edges, as engine terrains place them.
+
+    Parameters
+    ----------
+    height : (rows, cols) float array
+        Cell-centred heights in metres, row 0 north.
+    samples_rc : (int, int)
+        Sample rows and sample columns of the result (north–south, east–west), each ≥ 2.
+
+    Returns
+    -------
+    (samples_rc[0], samples_rc[1]) float64 array
+        Heights in metres at the samples: sample 0 on the west/north edge, the last on the
+        east/south edge.
+
+    Notes
+    -----
+    Bilinear; edge samples take the nearest cell centre's gradient-free value (clamped).
+    Computed by :func:`resampled_blocks`, whose notes give the sample positions.
+    """
     out = np.empty(tuple(samples_rc))
     for rows, block in resampled_blocks(height, samples_rc):
         out[rows] = block
@@ -113,9 +225,32 @@ def resample_to_samples(height: np.ndarray, samples_rc: tuple[int, int]) -> np.n
 
 def quantised_samples(height: np.ndarray, samples_rc: tuple[int, int], lo: float | None = None,
                       hi: float | None = None, *, block_cells: int = BLOCK_CELLS) -> tuple[np.ndarray, float, float]:
-    """``quantise_u16(resample_to_samples(height, samples_rc), lo, hi)`` (lo/hi default to the
-    source grid's extremes), a block of sample rows at a time: the uint16 result and a block of
-    float64 samples, not the float64 resampled grid, its coordinates and quantisation temporaries."""
+    """``quantise_u16(resample_to_samples(height, samples_rc), lo, hi)``, a block of sample rows at a time.
+
+    Parameters
+    ----------
+    height : (rows, cols) float array
+        Cell-centred heights in metres, row 0 north; cast to float64.
+    samples_rc : (int, int)
+        Sample rows and sample columns of the result (north–south, east–west), each ≥ 2.
+    lo, hi : float, optional
+        Heights in metres mapped to 0 and 65535; default to the source grid's extremes.
+    block_cells : int, optional
+        About how many samples are resampled and quantised at a time.
+
+    Returns
+    -------
+    values : (samples_rc[0], samples_rc[1]) uint16 array
+        The quantised samples.
+    lo, hi : float
+        The heights in metres that 0 and 65535 stand for (hi = lo for a flat grid), as
+        :func:`quantise_u16` returns them.
+
+    Notes
+    -----
+    Memory: the uint16 result and a block of float64 samples, not the float64 resampled grid,
+    its coordinates and quantisation temporaries.
+    """
     height = np.asarray(height, dtype=np.float64)
     lo = float(height.min()) if lo is None else float(lo)
     hi = float(height.max()) if hi is None else float(hi)
@@ -127,7 +262,20 @@ def quantised_samples(height: np.ndarray, samples_rc: tuple[int, int], lo: float
 
 
 def smallest_covering(sizes, needed: int) -> int:
-    """The smallest size ≥ ``needed`` (the largest size if none is)."""
+    """The smallest size ≥ ``needed`` (the largest size if none is).
+
+    Parameters
+    ----------
+    sizes : iterable of int
+        Candidate sizes (e.g. an engine's supported heightmap sizes); must not be empty.
+    needed : int
+        The size to cover.
+
+    Returns
+    -------
+    int
+        The smallest of ``sizes`` that is ≥ ``needed``, else the largest of ``sizes``.
+    """
     for size in sorted(sizes):
         if size >= needed:
             return size
@@ -137,12 +285,31 @@ def smallest_covering(sizes, needed: int) -> int:
 def unreal_scales(width_m: float, depth_m: float, size: int, lo: float, hi: float) -> dict:
     """The values to enter in Unreal's landscape import for a ``size`` × ``size`` 16-bit heightmap.
 
+    Parameters
+    ----------
+    width_m, depth_m : float
+        Site extent in metres, east–west (site x) and north–south (site y).
+    size : int
+        Samples per side of the heightmap, ≥ 2.
+    lo, hi : float
+        Heights in metres that the values 0 and 65535 stand for.
+
+    Returns
+    -------
+    dict of str → float
+        ``scale_x_cm``, ``scale_y_cm`` (sample spacing in cm), ``scale_z`` (the landscape's Z
+        scale; 0 when hi ≤ lo), ``location_x_cm``, ``location_y_cm`` (both 0) and
+        ``location_z_cm``.
+
+    Notes
+    -----
     Unreal maps the 16-bit value v to z = (v − 32768) · Z/128 cm (Z the landscape's Z scale,
     so Z = 100 spans −256 … +256 m). Our 0 … 65535 spans lo … hi metres, so
     Z = 12800 · (hi − lo) / 65535 puts v = 65535 exactly (hi − lo) above v = 0, and the
     landscape's location Z = 100 · lo + 256 · Z cm puts v = 0 at ``lo``. X and Y scales are
-    the sample spacing in cm; location X = Y = 0 puts the site's north-west corner at the
-    origin, with site x east along Unreal's +X and site y north along Unreal's −Y.
+    the sample spacing in cm, 100 · width_m / (size − 1) and 100 · depth_m / (size − 1);
+    location X = Y = 0 puts the site's north-west corner at the origin, with site x east
+    along Unreal's +X and site y north along Unreal's −Y.
     """
     z_scale = 12800.0 * (hi - lo) / 65535.0 if hi > lo else 0.0
     return {

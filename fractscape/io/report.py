@@ -16,7 +16,20 @@ REPORT_FORMAT_VERSION = 2
 
 
 def file_digest(path: str | Path) -> tuple[int, str]:
-    """(size in bytes, sha256 hex) of a file."""
+    """(size in bytes, sha256 hex) of a file.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The file, read in 1 MiB blocks.
+
+    Returns
+    -------
+    size : int
+        File size in bytes.
+    sha256 : str
+        SHA-256 digest of its content as lower-case hex.
+    """
     digest = hashlib.sha256()
     size = 0
     with open(path, "rb") as fh:
@@ -37,7 +50,21 @@ def _jsonable(value):
 
 
 def write_report(path: str | Path, report: dict) -> None:
-    """Write ``report`` as indented UTF-8 JSON (tuples become lists)."""
+    """Write ``report`` as indented UTF-8 JSON (tuples become lists).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        File to write (replaced if present).
+    report : dict
+        The report tree; tuples become lists and keys become strings. Non-ASCII text is
+        written as is, indented by 2, with a final newline.
+
+    Raises
+    ------
+    ValueError
+        If the report holds NaN or an infinity (not valid JSON).
+    """
     text = json.dumps(_jsonable(report), indent=2, ensure_ascii=False, allow_nan=False)
     Path(path).write_text(text + "\n", encoding="utf-8")
 

@@ -71,6 +71,20 @@ def _extension_known(name: str) -> bool:
 def read_glb_chunks(data: bytes, *, name: str = "glb") -> tuple[dict, bytes | None]:
     """(JSON chunk parsed, BIN chunk or None) of a GLB's bytes.
 
+    Parameters
+    ----------
+    data : bytes
+        The whole .glb file.
+    name : str, optional
+        What to call the file in error messages.
+
+    Returns
+    -------
+    tree : dict
+        The parsed JSON chunk (the glTF tree).
+    binary : bytes or None
+        The first BIN chunk's bytes, or None when there is none. Other chunk types are ignored.
+
     Raises
     ------
     ValueError

@@ -53,9 +53,23 @@ def _quad_triangles(first_row: int, end_row: int, cols: int, half: int, dtype) -
 def grid_faces(rows: int, cols: int, *, dtype=np.int64) -> np.ndarray:
     """Two triangles per grid quad, counter-clockwise seen from above (+Y), as glTF's front faces.
 
-    Vertex ``r * cols + c`` is cell (r, c). The (2 (rows − 1)(cols − 1), 3) triangles are every
-    quad's north-west half (a, b, e) in row-major order, then every quad's south-east half
-    (e, b, d): the order terrain.glb stores them in.
+    Parameters
+    ----------
+    rows, cols : int
+        Grid shape in vertices (cells), row 0 north; each ≥ 2.
+    dtype : numpy dtype, optional
+        Index type of the result (every index is below ``rows * cols``).
+
+    Returns
+    -------
+    (2 (rows − 1)(cols − 1), 3) array of ``dtype``
+        Vertex indices of the triangles; vertex ``r * cols + c`` is cell (r, c).
+
+    Notes
+    -----
+    The triangles are every quad's north-west half (a, b, e) in row-major order, then every
+    quad's south-east half (e, b, d), for a the quad's north-west vertex, b south of it, e
+    east of it and d south-east: the order terrain.glb stores them in.
     """
     return np.concatenate([_quad_triangles(0, rows - 1, cols, half, dtype) for half in (0, 1)])
 
@@ -257,6 +271,29 @@ def terrain_mesh(height: np.ndarray, normals_enu: np.ndarray, cell_size_m: float
 def write_terrain_glb(path: str | Path, mesh: TerrainMesh, *, extras: dict, generator: str = "fractscape") -> int:
     """Write ``mesh`` as a .glb with ``extras`` (JSON-serialisable) on the scene; the file's size.
 
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The .glb file to write.
+    mesh : TerrainMesh
+        The primitive, from :func:`terrain_mesh`.
+    extras : dict
+        JSON-serialisable (no NaN) metadata for the scene's ``extras``; left out when empty.
+    generator : str, optional
+        The ``asset.generator`` string.
+
+    Returns
+    -------
+    int
+        The file's size in bytes.
+
+    Raises
+    ------
+    ValueError
+        If ``extras`` is not a dict that can be written as JSON.
+
+    Notes
+    -----
     One node and one mesh ``terrain`` of one primitive (POSITION with its bounds, NORMAL,
     TEXCOORD_0, indices, triangles), a PBR material ``terrain`` (metallic 0, roughness 1, the
     albedo as base colour texture, an embedded PNG). The BIN chunk's length is known from the

@@ -221,10 +221,40 @@ def plant_buffers(seg_start, seg_end, radius_start, radius_end, leaf_pos, leaf_d
                   leaf_size_m: float, bark_rgb_linear, leaf_rgb_linear, sides: int = 6) -> MeshBuffers:
     """:func:`plant_mesh`'s geometry as the .glb stores it, without a trimesh.Trimesh.
 
-    Same parameters, checks and geometry as :func:`plant_mesh`; the float64 arrays are cast to
-    :class:`MeshBuffers` (float32 positions and normals, uint8 colours, uint32 indices) and
-    dropped, so a variant costs its stored bytes (28 per vertex, 12 per triangle) and leaves no
-    reference cycles.
+    Same parameters, checks and geometry as :func:`plant_mesh`.
+
+    Parameters
+    ----------
+    seg_start, seg_end : (n, 3) float64 array
+        Segment ends, metres, in the plant's frame (x east, y north, z up; base at the origin).
+    radius_start, radius_end : (n,) float64 array
+        Tube radius at each end, metres, ≥ 0.
+    leaf_pos : (m, 3) float64 array
+        Middle of each leaf card's base edge, same frame.
+    leaf_dir, leaf_up : (m, 3) float64 array
+        Direction the leaf points along, and the card's normal (unit vectors).
+    leaf_size_m : float
+        Side of the square leaf card, metres.
+    bark_rgb_linear, leaf_rgb_linear : (3,) float in [0, 1]
+        Linear RGB of tube and leaf vertices (stored as uint8 round(255·v), no sRGB encoding).
+    sides : int, optional
+        Vertices in each tube ring, ≥ 3.
+
+    Returns
+    -------
+    MeshBuffers
+        Float32 positions (glTF's frame, metres) and unit normals, uint8 colours and uint32
+        indices, as :func:`plant_mesh`'s mesh has them (normals made unit before rounding).
+
+    Raises
+    ------
+    ValueError
+        Where there are neither segments nor leaves, or the inputs are malformed.
+
+    Notes
+    -----
+    The float64 arrays are cast to :class:`MeshBuffers` and dropped, so a variant costs its
+    stored bytes (28 per vertex, 12 per triangle) and leaves no reference cycles.
     """
     return MeshBuffers.from_arrays(*_plant_geometry(
         seg_start, seg_end, radius_start, radius_end, leaf_pos, leaf_dir, leaf_up, leaf_size_m=leaf_size_m,

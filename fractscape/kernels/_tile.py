@@ -8,7 +8,23 @@ __all__ = ["resolve_tile"]
 def resolve_tile(shape, tile) -> tuple[int, int, int, int]:
     """(row0, col0, rows, cols) of ``tile`` in a grid of ``shape``; the whole grid for None.
 
-    Raises ValueError when the tile is empty or does not fit.
+    Parameters
+    ----------
+    shape : (int, int)
+        (rows, cols) of the whole grid.
+    tile : (int, int, int, int) or None
+        (row0, col0, rows, cols) of the block; None for the whole grid.
+
+    Returns
+    -------
+    (int, int, int, int)
+        (row0, col0, rows, cols) of the block as ints; (0, 0, rows, cols) of ``shape`` for None.
+
+    Raises
+    ------
+    ValueError
+        When the tile is empty (rows or cols < 1) or does not fit in the grid (row0 or col0 < 0,
+        or it reaches past the grid's last row or column).
     """
     rows_total, cols_total = (int(v) for v in shape)
     row0, col0, rows, cols = (int(v) for v in tile) if tile is not None else (0, 0, rows_total, cols_total)

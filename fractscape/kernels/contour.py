@@ -141,13 +141,43 @@ def _write(z, xs, ys, mi, mj, out):
 
 
 def level_lines_through_row(z: np.ndarray, xs: np.ndarray, ys: np.ndarray, row: int, col: int):
-    """The closed lines of {z = 0} that cross row ``row`` east of column ``col``, the outermost
-    (nearest the east edge) first, each as contourpy writes it: (n + 1, 2) float64 in (xs, ys)
-    metres, its first point repeated at its end, with its signed area (positive counter-clockwise).
-    A generator of (line, area): each line is traced when asked for.
+    """The closed lines of {z = 0} that cross row ``row`` east of column ``col``, outermost first.
 
-    ``z`` must be above 0 all round its border, so that every line closes; raises ValueError if not
-    (or if a line fails to close, which a lattice with such a border cannot give).
+    Parameters
+    ----------
+    z : (rows, cols) float64 array
+        Values on the lattice, point (i, j) at x = ``xs[j]``, y = ``ys[i]``; the line separates
+        z > 0 ("above") from z ≤ 0. Must be above 0 all round its border, so that every line closes.
+    xs : (cols,) float64 array
+        x of the lattice columns, metres.
+    ys : (rows,) float64 array
+        y of the lattice rows, metres.
+    row : int
+        Lattice row the lines must cross, 0 ≤ ``row`` < rows.
+    col : int
+        First column of the search, 0 ≤ ``col`` < cols: only crossings of ``row`` between columns
+        ``col`` … cols − 1 count.
+
+    Yields
+    ------
+    line : (n + 1, 2) float64 array
+        One closed line as contourpy writes it, in (xs, ys) metres, its first point repeated at its
+        end. Lines come the outermost (nearest the east edge) first; each is traced when asked for.
+    area : float
+        Its signed (shoelace) area in (x, y) units², positive counter-clockwise.
+
+    Raises
+    ------
+    ValueError
+        If the lattice is smaller than 2 × 2 points, ``xs`` or ``ys`` does not match it, or
+        (``row``, ``col``) is not on it; if the border is not above 0; or if a line fails to close
+        (which a lattice with such a border cannot give). Being a generator, it raises when
+        iteration starts.
+
+    Notes
+    -----
+    Marching squares as contourpy's serial generator writes ``contour_generator(xs, ys,
+    z).lines(0.0)`` (LineType.ChunkCombinedOffset), point for point; see the module docstring.
     """
     z = np.ascontiguousarray(z, dtype=np.float64)
     xs, ys = np.ascontiguousarray(xs, dtype=np.float64), np.ascontiguousarray(ys, dtype=np.float64)

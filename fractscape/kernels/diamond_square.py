@@ -130,7 +130,27 @@ SQRT_HALF = 0.7071067811865476
 
 
 def lattice_levels(extent_m: float, wavelength_m: float, cell_size_m: float) -> tuple[int, int]:
-    """(coarse squares K, refinement levels L) covering ``extent_m`` with spacing λ/2^L ≤ cell."""
+    """(coarse squares K, refinement levels L) covering ``extent_m`` with spacing λ/2^L ≤ cell.
+
+    Parameters
+    ----------
+    extent_m : float
+        Length to cover along one axis, metres.
+    wavelength_m : float
+        Edge λ of a coarse square, metres.
+    cell_size_m : float
+        Cell edge, metres: the lattice spacing λ/2^L may not exceed it.
+
+    Returns
+    -------
+    (int, int)
+        K ≥ 1, the coarse squares needed to cover ``extent_m``, and L ≥ 0, the fewest refinement
+        levels with λ/2^L ≤ ``cell_size_m``.
+
+    Notes
+    -----
+    K = max(1, ⌈extent/λ − 10⁻⁹⌉) and L = max(0, ⌈log₂(λ/cell) − 10⁻⁹⌉).
+    """
     squares = max(1, math.ceil(extent_m / wavelength_m - 1e-9))
     levels = max(0, math.ceil(math.log2(wavelength_m / cell_size_m) - 1e-9))
     return squares, levels
@@ -140,10 +160,33 @@ def diamond_square_lattice(squares_rc: tuple[int, int], levels: int, *, roughnes
                            seed: int, stream: int = 0) -> np.ndarray:
     """The raw diamond-square lattice, shape (K_r·2^L + 1, K_c·2^L + 1).
 
+    Parameters
+    ----------
+    squares_rc : (int, int)
+        Coarse squares (K_r, K_c) down and across, each ≥ 1 (:func:`lattice_levels`).
+    levels : int
+        Refinement levels L ≥ 0.
+    roughness : float
+        Displacement multiplier per refinement level, in (0, 1).
+    seed, stream : int
+        Each lattice point's deviate is keyed by (seed, stream, row, col) of the point.
+
+    Returns
+    -------
+    (K_r·2^L + 1, K_c·2^L + 1) float64 array
+        The lattice values (not scaled to [0, 1]).
+
+    Raises
+    ------
+    ValueError
+        If ``roughness`` is not in (0, 1), ``levels`` < 0 or a square count < 1.
+
+    Notes
+    -----
     Corners of the coarse squares are uniform deviates of variance 1; at refinement
     level k = 1 … L the new points are the mean of their 2–4 neighbours plus such a
-    deviate · roughnessᵏ. Uniform, as the thesis's ``(np.random.rand() − 0.5)``, scaled
-    to unit variance, and one hash per point (a normal deviate would cost a log, a
+    deviate · roughnessᵏ (thesis 3.1.2). Uniform, as the thesis's ``(np.random.rand() − 0.5)``,
+    scaled to unit variance, and one hash per point (a normal deviate would cost a log, a
     square root and a cosine more). The thesis multiplies the displacement by
     ``roughness`` at every level; roughness = 2^(−H) gives Hurst exponent H.
     """
@@ -176,15 +219,17 @@ def midpoint_fbm(levels: int, *, hurst: float, seed: int, stream: int = 0, form:
                  squares_rc: tuple[int, int] = (1, 1), additions: bool = False) -> np.ndarray:
     """A 2-D fractional Brownian field B_H by midpoint displacement (paper eq. (12)), raw lattice.
 
-    Shape (K_r·2^L + 1, K_c·2^L + 1). Corners are N(0, 1); at level k = 1 … L every new
-    point is its neighbours' value plus ε·2^(−H·k), ε ~ N(0, 1) keyed by the point.
-
     Parameters
     ----------
+    levels : int
+        Refinement levels L.
     hurst : float in [−3, 1)
         H > 0 gives fBm (larger is smoother); H ≤ 0 is no longer fBm: the displacement grows
         at finer levels and, with ``additions``, the field tends to white noise (the shorelines
         above D ≈ 1.5 use it, docs/water.md).
+    seed, stream : int
+        Each point's deviate is keyed by (seed, stream, row, col); the successive additions' by
+        (seed, stream, row + level·2²¹, col).
     form : {"standard", "paper"}
         ``standard``: the mean of the 4 (diamond) or 2–4 (square) neighbours, the usual
         midpoint displacement, whose field has Hurst exponent H. ``paper``: eq. (12) as
@@ -192,6 +237,8 @@ def midpoint_fbm(levels: int, *, hurst: float, seed: int, stream: int = 0, form:
         the square centres, the edge's two ends for the edge midpoints). Its 1/√2 is not a
         mean: the pair's sum keeps √2 of their common part, so coarse structure grows by
         √2 at every level (docs/water.md).
+    squares_rc : (int, int), optional
+        Coarse squares (K_r, K_c) down and across; (1, 1) gives the classic 2^L + 1 square.
     additions : bool
         Successive random additions (Voss; Saupe's ``MidPointFM2D(…, addition)`` in *The Science
         of Fractal Images*, 1988, ch. 2): at every level the points already on the lattice get a
@@ -199,6 +246,21 @@ def midpoint_fbm(levels: int, *, hurst: float, seed: int, stream: int = 0, form:
         stationary, and as H falls below 0 every point's variance comes from the finest levels alike,
         so it tends to white noise; without additions the older points keep their smaller coarse
         deviates.
+
+    Returns
+    -------
+    (K_r·2^L + 1, K_c·2^L + 1) float64 array
+        The raw lattice of B_H (not scaled).
+
+    Raises
+    ------
+    ValueError
+        If ``hurst`` is not in [−3, 1) or ``form`` is neither "standard" nor "paper".
+
+    Notes
+    -----
+    Corners are N(0, 1); at level k = 1 … L every new point is its neighbours' value plus
+    ε·2^(−H·k), ε ~ N(0, 1) keyed by the point (paper eq. (12)).
     """
     if not -3.0 <= hurst < 1.0:
         raise ValueError(f"hurst must be in [−3, 1), got {hurst!r}")

@@ -22,10 +22,26 @@ __all__ = ["pixel_to_complex", "in_cardioid_or_bulb", "escape_count", "BLOCK", "
 def pixel_to_complex(row, col, rows, cols, centre_re, centre_im, width):
     """Complex coordinate of the centre of grid cell (row, col).
 
-    The window of the complex plane has its centre at ``centre_re + i·centre_im``
-    and spans ``width`` along the real axis; pixels are square, so its height is
-    ``width · rows / cols``. The real axis grows east (with ``col``) and the
-    imaginary axis grows north (against ``row``; row 0 is the north edge)::
+    Parameters
+    ----------
+    row, col : int
+        The cell in the whole grid; row 0 is the north edge.
+    rows, cols : int
+        Size of the whole grid.
+    centre_re, centre_im : float
+        Centre ``centre_re + i·centre_im`` of the window of the complex plane.
+    width : float
+        Span of the window along the real axis.
+
+    Returns
+    -------
+    re, im : float
+        Real and imaginary parts of the cell centre.
+
+    Notes
+    -----
+    Pixels are square, so the window's height is ``width · rows / cols``. The real axis
+    grows east (with ``col``) and the imaginary axis grows north (against ``row``)::
 
         step = width / cols
         re   = centre_re + (col + 0.5 − cols / 2) · step
@@ -44,9 +60,22 @@ def pixel_to_complex(row, col, rows, cols, centre_re, centre_im, width):
 def in_cardioid_or_bulb(x, y):
     """True when c = x + iy lies in the main cardioid or the period-2 bulb.
 
+    Parameters
+    ----------
+    x, y : float
+        Real and imaginary parts of c.
+
+    Returns
+    -------
+    bool
+        Whether c is in the main cardioid or the period-2 bulb (and so inside the set).
+
+    Notes
+    -----
     Such points are inside the Mandelbrot set, so iterating them would cost
     N_max steps for a known answer. Cardioid: with q = (x − 1/4)² + y²,
-    q·(q + x − 1/4) ≤ y²/4. Bulb: (x + 1)² + y² ≤ 1/16.
+    q·(q + x − 1/4) ≤ y²/4. Bulb: (x + 1)² + y² ≤ 1/16. Both tests are evaluated
+    without a branch.
     """
     xq = x - 0.25
     q = xq * xq + y * y
@@ -59,10 +88,28 @@ def in_cardioid_or_bulb(x, y):
 def escape_count(x, y, n_max, bailout_sq, smooth):
     """Escape count of c = x + iy, eq. (1)–(4), z_0 = 0.
 
+    Parameters
+    ----------
+    x, y : float
+        Real and imaginary parts of c.
+    n_max : int
+        N_max, the most iterations.
+    bailout_sq : float
+        Squared escape radius (eq. (4): 4).
+    smooth : bool
+        Return the normalised (continuous) count ν instead of the integer n.
+
+    Returns
+    -------
+    float
+        n, or ν with ``smooth``, in [0, N_max]; N_max for points that never escape,
+        including those of :func:`in_cardioid_or_bulb` (not iterated).
+
+    Notes
+    -----
     Iterates z_{n+1} = z_n² + c (eq. (2), (3)) and stops at the first n ≥ 1
-    with |z_n|² > ``bailout_sq`` (eq. (4): 4), or at n = N_max; points that
-    never escape get N_max. With ``smooth`` the count is the normalised
-    (continuous) one, ν = n + 1 − log₂(log₂|z_n|), clipped to [0, N_max].
+    with |z_n|² > ``bailout_sq`` (eq. (4)), or at n = N_max. With ``smooth`` the count is
+    ν = n + 1 − log₂(log₂|z_n|), clipped to [0, N_max].
     """
     if in_cardioid_or_bulb(x, y):
         return float(n_max)
@@ -209,6 +256,18 @@ def _escape_time_scalar_kernel(out, row_order, copy_to, row0, col0, rows_total, 
 def interleaved_row_order(rows: int) -> np.ndarray:
     """A permutation of ``range(rows)`` that spreads any contiguous block evenly.
 
+    Parameters
+    ----------
+    rows : int
+        Number of rows.
+
+    Returns
+    -------
+    (rows,) int64 array
+        The row order k ↦ (k · g) mod rows; ``arange(rows)`` for rows ≤ 2.
+
+    Notes
+    -----
     Numba's default threading layers hand each thread one contiguous block of
     ``prange`` iterations. Mandelbrot rows differ in cost by orders of
     magnitude (rows through the set's boundary cost up to N_max per pixel,
@@ -230,6 +289,30 @@ def conjugate_rows(row0: int, rows: int, rows_total: int, cols_total: int, centr
                    width: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(rows to iterate, rows to copy, their sources), local to a tile of ``rows`` from ``row0``.
 
+    Parameters
+    ----------
+    row0 : int
+        First row of the tile in the whole grid.
+    rows : int
+        Rows of the tile.
+    rows_total, cols_total : int
+        Size of the whole grid.
+    centre_im : float
+        Imaginary part of the window's centre; only 0 gives conjugate pairs.
+    width : float
+        Span of the window along the real axis (:func:`pixel_to_complex`).
+
+    Returns
+    -------
+    iterated : int64 array
+        Tile rows (0 … rows − 1) to iterate.
+    copies : int64 array
+        Tile rows to copy instead of iterating (empty unless ``centre_im`` = 0).
+    sources : int64 array
+        For each of ``copies``, the tile row whose values it takes (its conjugate twin).
+
+    Notes
+    -----
     On a window symmetric about the real axis (``centre_im`` = 0), grid rows g and
     rows_total − 1 − g see conjugate points c and c̄ (:func:`pixel_to_complex`: their
     imaginary parts are exact negatives, since (rows/2 − g − ½) is exact). The orbit of c̄
@@ -329,6 +412,31 @@ def elevation_from_counts(counts: np.ndarray, *, n_max: int, h_min: float, h_max
                           coefficient: float = 1.0, invert: bool = False) -> np.ndarray:
     """Elevation in metres from escape counts, eq. (5) of the paper.
 
+    Parameters
+    ----------
+    counts : (rows, cols) array of float
+        Escape counts N (:func:`escape_time`); any shape works.
+    n_max : int
+        N_max of the counts.
+    h_min, h_max : float
+        Lowest and highest elevation, metres; ``h_max`` > ``h_min``.
+    coefficient : float, optional
+        Relief multiplier k_e in (0, 1].
+    invert : bool, optional
+        Replace N by N_max − N.
+
+    Returns
+    -------
+    (rows, cols) float64 array
+        Elevation H in metres, of the shape of ``counts``.
+
+    Raises
+    ------
+    ValueError
+        If ``coefficient`` is not in (0, 1] or ``h_max`` ≤ ``h_min``.
+
+    Notes
+    -----
     H = H_min + k_e · (N / N_max) · (H_max − H_min), with the relief multiplier
     k_e ∈ (0, 1] (1 is eq. (5) as written). With ``invert`` N is replaced by
     N_max − N, so the set's interior becomes the lowest ground. Since

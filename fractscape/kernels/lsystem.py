@@ -63,8 +63,42 @@ _CONDITION_DRAWS = 1 << 20      # rand() in a condition draws apart from the suc
 def evaluate(op, arg, start, end, params, npar, seed, iteration, position, draw, stack):
     """Value of the expression ``op/arg[start:end]`` for a module with ``params``.
 
-    ``draw`` numbers the ``rand()`` calls of one module's rewriting so that each call
-    gets its own deviate; returns (value, next draw). ``stack`` is scratch of length STACK.
+    Parameters
+    ----------
+    op : (code,) int8 array
+        Opcodes of every expression, in reverse Polish notation (``OP_*``).
+    arg : (code,) float64 array
+        Each opcode's argument: the constant of ``OP_CONST``, the parameter index of ``OP_PARAM``.
+    start, end : int
+        The expression's code, ``op[start:end]``.
+    params : float64 array
+        The module's parameters.
+    npar : int
+        How many of them there are; a parameter index ≥ ``npar`` reads 0.
+    seed : int
+        The plant's seed.
+    iteration : int
+        The derivation step.
+    position : int
+        The module's position in its plant's string.
+    draw : int
+        Number of the next ``rand()`` call of this module's rewriting, so that each call gets its
+        own deviate.
+    stack : (STACK,) float64 array
+        Scratch.
+
+    Returns
+    -------
+    value : float
+        The expression's value.
+    draw : int
+        The next draw: ``draw`` plus the ``rand()`` calls made.
+
+    Notes
+    -----
+    ``rand()`` (``OP_RAND``) is uniform on [−1, 1) (ξ of eq. (8)), a hash of (seed, iteration,
+    position, draw). Comparisons and logic give 1.0 for true and 0.0 for false; a value is true
+    when it is not 0.
     """
     top = 0
     for k in range(start, end):
@@ -142,7 +176,36 @@ def evaluate(op, arg, start, end, params, npar, seed, iteration, position, draw,
 
 @helper()
 def applies(p, params, npar, pred_npar, cond, op, arg, seed, iteration, position, stack):
-    """Whether production ``p`` matches a module: same parameter count and its condition holds."""
+    """Whether production ``p`` matches a module: same parameter count and its condition holds.
+
+    Parameters
+    ----------
+    p : int
+        Index of the production.
+    params : float64 array
+        The module's parameters.
+    npar : int
+        The module's parameter count.
+    pred_npar : (productions,) int8 array
+        Formal parameters of each production's predecessor.
+    cond : (productions, 2) int64 array
+        Each production's condition code ``cond[p, 0]:cond[p, 1]`` (empty: always true).
+    op, arg : (code,) int8 and float64 arrays
+        Expression code (:func:`evaluate`).
+    seed, iteration, position : int
+        The plant's seed, the derivation step and the module's position, which key ``rand()``.
+    stack : (STACK,) float64 array
+        Scratch.
+
+    Returns
+    -------
+    bool
+        True when ``pred_npar[p]`` equals ``npar`` and the condition is empty or not 0.
+
+    Notes
+    -----
+    A condition's ``rand()`` calls are numbered from 2²⁰, apart from the successor's.
+    """
     if pred_npar[p] != npar:
         return False
     if cond[p, 1] <= cond[p, 0]:
@@ -157,9 +220,43 @@ def choose_production(s, params, npar, g, first, count, pred_npar, weight, cond,
                       seed, iteration, position, stack):
     """Index of the production applied to one module, or −1 for the identity.
 
+    Parameters
+    ----------
+    s : int
+        The module's symbol code.
+    params : float64 array
+        The module's parameters.
+    npar : int
+        The module's parameter count.
+    g : int
+        The plant's grammar.
+    first, count : (systems, N_SYMBOLS) int32 arrays
+        Grammar ``g``'s productions for symbol ``s`` are ``first[g, s]`` … ``first[g, s] +
+        count[g, s] − 1``, in declaration order.
+    pred_npar : (productions,) int8 array
+        Formal parameters of each production's predecessor.
+    weight : (productions,) float64 array
+        Stochastic weight of each production; 0 for a deterministic one.
+    cond : (productions, 2) int64 array
+        Each production's condition code (:func:`applies`).
+    op, arg : (code,) int8 and float64 arrays
+        Expression code (:func:`evaluate`).
+    seed, iteration, position : int
+        The plant's seed, the derivation step and the module's position, which key the draws.
+    stack : (STACK,) float64 array
+        Scratch.
+
+    Returns
+    -------
+    int
+        Index of the production, or −1 when none matches (the module is copied unchanged).
+
+    Notes
+    -----
     Productions are tried in declaration order. A deterministic one (weight 0) applies when
     it is the first that matches; a stochastic one (weight > 0, written ``-(w)->``) that
-    matches first opens a draw among all matching stochastic productions, by weight.
+    matches first opens a draw among all matching stochastic productions, by weight (one
+    uniform deviate keyed by (seed, iteration, position)).
     """
     n = count[g, s]
     if n == 0:
@@ -193,8 +290,43 @@ def choose_production(s, params, npar, g, first, count, pred_npar, weight, cond,
 @kernel(parallel=True)
 def count_step(sym, par, npar, offsets, par_offsets, plant_grammar, plant_seed, plant_active, iteration,
                first, count, pred_npar, weight, cond, succ, succ_npar, op, arg, out_counts, out_par_counts):
-    """Modules and parameters of every plant's string after one more derivation step (into
-    ``out_counts`` and ``out_par_counts``)."""
+    """Modules and parameters of every plant's string after one more derivation step.
+
+    Parameters
+    ----------
+    sym : (n,) uint8 array
+        Symbol code (ASCII) of every module of every plant, end to end.
+    par : float64 array
+        Parameters of every module, module after module.
+    npar : (n,) int8 array
+        Parameters per module, at most ``MAX_PARAMS``.
+    offsets, par_offsets : (plants + 1,) int64 arrays
+        Plant ``p``'s modules are ``offsets[p]:offsets[p + 1]``, its parameters
+        ``par_offsets[p]:par_offsets[p + 1]`` (CSR).
+    plant_grammar : (plants,) int64 array
+        Each plant's grammar.
+    plant_seed : (plants,) int64 array
+        Each plant's seed.
+    plant_active : (plants,) bool array
+        Plants rewritten in this step; the others keep their string.
+    iteration : int
+        The derivation step.
+    first, count, pred_npar, weight, cond
+        Grammar arrays (:func:`choose_production`).
+    succ : (productions, 2) int64 array
+        Each production's successor modules ``succ[p, 0]:succ[p, 1]``.
+    succ_npar : (successor modules,) int8 array
+        Parameters of each successor module.
+    op, arg : (code,) int8 and float64 arrays
+        Expression code (:func:`evaluate`).
+    out_counts, out_par_counts : (plants,) int64 arrays
+        Output: modules and parameters of each plant's next string.
+
+    Returns
+    -------
+    None
+        The counts are written into ``out_counts`` and ``out_par_counts``.
+    """
     for p in prange(offsets.size - 1):
         a, b = offsets[p], offsets[p + 1]
         if not plant_active[p]:
@@ -226,8 +358,46 @@ def count_step(sym, par, npar, offsets, par_offsets, plant_grammar, plant_seed, 
 def write_step(sym, par, npar, offsets, par_offsets, plant_grammar, plant_seed, plant_active, iteration,
                first, count, pred_npar, weight, cond, succ, succ_sym, succ_npar, succ_expr, op, arg,
                new_offsets, new_par_offsets, new_sym, new_par, new_npar):
-    """Write every plant's next string into ``new_*[new_offsets[p]:new_offsets[p + 1]]`` (its
-    parameters into ``new_par[new_par_offsets[p]:new_par_offsets[p + 1]]``)."""
+    """Write every plant's next string into ``new_*[new_offsets[p]:new_offsets[p + 1]]``.
+
+    Parameters
+    ----------
+    sym, par, npar, offsets, par_offsets, plant_grammar, plant_seed, plant_active, iteration
+        The current strings and plants, as for :func:`count_step`.
+    first, count, pred_npar, weight, cond
+        Grammar arrays (:func:`choose_production`).
+    succ : (productions, 2) int64 array
+        Each production's successor modules ``succ[p, 0]:succ[p, 1]``.
+    succ_sym : (successor modules,) uint8 array
+        Symbol of each successor module.
+    succ_npar : (successor modules,) int8 array
+        Parameters of each successor module.
+    succ_expr : (successor modules, MAX_PARAMS, 2) int32 array
+        Code ``succ_expr[m, i, 0]:succ_expr[m, i, 1]`` of parameter ``i`` of successor module ``m``.
+    op, arg : (code,) int8 and float64 arrays
+        Expression code (:func:`evaluate`).
+    new_offsets, new_par_offsets : (plants + 1,) int64 arrays
+        Where each plant's next modules and parameters go: the prefix sums of
+        :func:`count_step`'s counts.
+    new_sym : uint8 array
+        Output: symbol of every module of the next strings.
+    new_par : float64 array
+        Output: parameters of the next strings; plant ``p``'s go into
+        ``new_par[new_par_offsets[p]:new_par_offsets[p + 1]]``.
+    new_npar : int8 array
+        Output: parameter count of every module of the next strings.
+
+    Returns
+    -------
+    None
+        The strings are written into ``new_sym``, ``new_npar`` and ``new_par``.
+
+    Notes
+    -----
+    A module without a matching production, and every module of an inactive plant, is copied
+    unchanged. The ``rand()`` draws of one module's successor are numbered from 0 across all its
+    parameters.
+    """
     for p in prange(offsets.size - 1):
         a, b = offsets[p], offsets[p + 1]
         k = new_offsets[p]

@@ -50,6 +50,18 @@ def standard_deviation(values: np.ndarray) -> float:
     """The population standard deviation of a float64 array, equal bit for bit to ``np.std(values)``
     but without its temporary copy of the deviations (as large as the array).
 
+    Parameters
+    ----------
+    values : float64 array, any shape
+        The values (flattened; converted to contiguous float64 if they are not).
+
+    Returns
+    -------
+    float
+        √(Σ (x − x̄)² / n); for an empty array, what ``np.std`` gives.
+
+    Notes
+    -----
     NumPy computes √(Σ (x − x̄)² / n) with x̄ = Σx / n, both sums pairwise over the flattened array;
     the deviations are summed here in the same order (tested against ``np.std``).
     """

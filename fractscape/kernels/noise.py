@@ -63,7 +63,26 @@ def _fade(t):
 
 @helper()
 def perlin(x, y, seed):
-    """Perlin gradient noise at (x, y), in [-1, 1]; zero at every integer lattice point."""
+    """Perlin gradient noise at (x, y), in [-1, 1]; zero at every integer lattice point.
+
+    Parameters
+    ----------
+    x, y : float
+        Position in lattice units (lattice points at the integers).
+    seed : int
+        Keys the gradients: lattice point (i, j) takes one of 8 unit gradients by a hash of
+        (seed, stream 1, i, j).
+
+    Returns
+    -------
+    float
+        The noise value in [-1, 1].
+
+    Notes
+    -----
+    The four corner dot products are blended with Perlin's quintic fade 6t⁵ − 15t⁴ + 10t³ and
+    scaled by √2 onto [-1, 1] (the extreme of unit gradients is √½).
+    """
     return _perlin_keyed(x, y, stream_key(seed, 1))
 
 
@@ -118,7 +137,26 @@ def _corner(key, i, j, dx, dy):
 
 @helper()
 def simplex(x, y, seed):
-    """2-D simplex noise at (x, y) (Perlin 2001, after Gustavson's reference), in [-1, 1]."""
+    """2-D simplex noise at (x, y) (Perlin 2001, after Gustavson's reference), in [-1, 1].
+
+    Parameters
+    ----------
+    x, y : float
+        Position in lattice units (lattice points at the integers).
+    seed : int
+        Keys the gradients: lattice point (i, j) takes one of 8 unit gradients by a hash of
+        (seed, stream 2, i, j).
+
+    Returns
+    -------
+    float
+        The noise value in [-1, 1].
+
+    Notes
+    -----
+    Sum over the three simplex corners of max(0, ½ − r²)⁴ · g·(dx, dy), scaled onto [-1, 1] by the
+    numerically found extreme (``_SIMPLEX_SCALE``).
+    """
     return _simplex_keyed(x, y, stream_key(seed, 2))
 
 
@@ -148,10 +186,34 @@ def _simplex_keyed(x, y, key):
 def fractal_value(x, y, octave_keys, lacunarity, gain, basis, fractal):
     """Octave sum at (x, y), mapped to [0, 1].
 
-    fbm:    f = ½ + ½ · Σᵢ gainⁱ · n(lacⁱx, lacⁱy) / Σᵢ gainⁱ   (thesis 3.1.1)
-    ridged: f = Σᵢ gainⁱ · (1 − |nᵢ|)² / Σᵢ gainⁱ
-    billow: f = Σᵢ gainⁱ · |nᵢ| / Σᵢ gainⁱ
-    none:   f = ½ + ½ · n(x, y) (one octave)
+    Parameters
+    ----------
+    x, y : float
+        Position in lattice units of the first octave (site metres divided by the wavelength).
+    octave_keys : (octaves,) uint64 array
+        Hash state of each octave, ``stream_key(octave seed, 1)`` for Perlin, ``(…, 2)`` for simplex.
+    lacunarity : float
+        Frequency ratio between octaves.
+    gain : float
+        Amplitude ratio between octaves.
+    basis : int
+        Index into ``BASES``: 0 Perlin, 1 simplex.
+    fractal : int
+        Index into ``FRACTALS``: 0 fbm, 1 ridged, 2 billow, 3 none.
+
+    Returns
+    -------
+    float
+        f in [0, 1] (clipped).
+
+    Notes
+    -----
+    With nᵢ = n(lacⁱx, lacⁱy) the basis noise of octave i::
+
+        fbm:    f = ½ + ½ · Σᵢ gainⁱ · n(lacⁱx, lacⁱy) / Σᵢ gainⁱ   (thesis 3.1.1)
+        ridged: f = Σᵢ gainⁱ · (1 − |nᵢ|)² / Σᵢ gainⁱ
+        billow: f = Σᵢ gainⁱ · |nᵢ| / Σᵢ gainⁱ
+        none:   f = ½ + ½ · n(x, y) (one octave)
     """
     total = 0.0
     norm = 0.0
@@ -297,7 +359,22 @@ def _fractal_noise_kernel(out, row0, col0, rows_total, cell, inv_wavelength, oct
 
 
 def octave_seeds(seed: int, layer: int, octaves: int) -> np.ndarray:
-    """One int64 seed per octave, derived by hashing (seed, layer, octave)."""
+    """One int64 seed per octave, derived by hashing (seed, layer, octave).
+
+    Parameters
+    ----------
+    seed : int
+        The seed to derive from.
+    layer : int
+        The layer, the first key word.
+    octaves : int
+        Number of octaves.
+
+    Returns
+    -------
+    (octaves,) int64 array
+        ``derive_seed(seed, layer, o)`` for o = 0 … octaves − 1.
+    """
     return np.array([derive_seed(seed, layer, o) for o in range(octaves)], dtype=np.int64)
 
 
@@ -370,11 +447,31 @@ def _cell_distance_kernel(out, cell, pitch, key, depth):
 
 
 def cell_distance(shape: tuple[int, int], *, cell_size_m: float, pitch_m: float, seed: int) -> np.ndarray:
-    """Worley's F1 (cellular noise): the distance in metres from each cell centre to the nearest of a
-    jittered lattice of feature points, one per square of ``pitch_m`` (hash-keyed by the square, so
-    any tile gives the same values). Its gradient has length 1 almost everywhere, so
-    s · (max − F1) is a field of mounds of constant slope s: the gentle undulation of the
-    children's zones (docs/design-layer.md)."""
+    """Worley's F1 (cellular noise): the distance in metres from each cell centre to the nearest feature point.
+
+    Parameters
+    ----------
+    shape : (int, int)
+        (rows, cols) of the site grid; cell centres as in docs/site-frame.md.
+    cell_size_m : float
+        Cell edge, metres.
+    pitch_m : float
+        Edge of the squares of the feature-point lattice, metres.
+    seed : int
+        Keys the feature points.
+
+    Returns
+    -------
+    (rows, cols) float64 array
+        F1 in metres.
+
+    Notes
+    -----
+    The feature points form a jittered lattice, one per square of ``pitch_m`` (hash-keyed by the
+    square, so any tile gives the same values); each cell looks at the points of its own square and
+    the 8 around it. Its gradient has length 1 almost everywhere, so s · (max − F1) is a field of
+    mounds of constant slope s: the gentle undulation of the children's zones (docs/design-layer.md).
+    """
     out = np.empty(shape)
     _cell_distance_kernel(out, float(cell_size_m), float(pitch_m), np.uint64(stream_key(seed, 0xC0E)),
                           shape[0] * cell_size_m)

@@ -26,9 +26,32 @@ N_DEVIATES = 8       # x jitter, y jitter, keep, category, species, variant, pri
 
 @kernel(parallel=True)
 def candidate_deviates(row0, lattice_rows, lattice_cols, seed, out):
-    """``out[(i - row0) * lattice_cols + j, k]`` = uniform deviate k of lattice cell (i, j), for the
-    ``lattice_rows`` rows from ``row0``: a hash of (seed, k, i, j), so any block of rows draws the
-    deviates the whole lattice would."""
+    """The uniform deviates of the lattice cells of ``lattice_rows`` rows from ``row0``, into ``out``.
+
+    Parameters
+    ----------
+    row0 : int
+        First lattice row of the block.
+    lattice_rows : int
+        Rows of the block.
+    lattice_cols : int
+        Columns of the whole lattice.
+    seed : int
+        The placement's seed.
+    out : (≥ lattice_rows · lattice_cols, N_DEVIATES) float64 array
+        Output: ``out[(i - row0) * lattice_cols + j, k]`` = uniform deviate k of lattice cell (i, j).
+
+    Returns
+    -------
+    None
+        The deviates, each in [0, 1), are written into ``out``.
+
+    Notes
+    -----
+    Deviate k of lattice cell (i, j) is a hash of (seed, k, i, j), so any block of rows draws the
+    deviates the whole lattice would. The ``N_DEVIATES`` slots are x jitter, y jitter, keep,
+    category, species, variant, priority and yaw.
+    """
     for di in prange(lattice_rows):
         i = row0 + di
         for j in range(lattice_cols):
@@ -49,9 +72,32 @@ def _disk_bounds(cover, px, py, r, depth_m, sub_m):
 
 @helper()
 def stamp_disk(cover, px, py, r, depth_m, sub_m, cell_region, sub, covered):
-    """Set the sub-cells of ``cover`` whose centres lie within r of (px, py); each newly set sub-cell
-    adds 1 to ``covered[region]`` of its cell's region (``cell_region``, one entry per grid cell,
-    ``sub`` sub-cells per cell edge). Returns how many were new."""
+    """Set the sub-cells of ``cover`` whose centres lie within r of (px, py).
+
+    Parameters
+    ----------
+    cover : (rows·sub, cols·sub) uint8 array
+        Cover raster, row 0 north; 1 marks a covered sub-cell.
+    px, py : float
+        Disk centre in site metres (x east, y north).
+    r : float
+        Disk radius, metres.
+    depth_m : float
+        North–south extent of the raster, metres (y of its north edge).
+    sub_m : float
+        Sub-cell edge, metres.
+    cell_region : (rows, cols) int64 array
+        Region of every grid cell.
+    sub : int
+        Sub-cells per cell edge.
+    covered : (regions,) int64 array
+        Covered sub-cells per region; each newly set sub-cell adds 1 to its cell's region.
+
+    Returns
+    -------
+    int
+        How many sub-cells were newly set.
+    """
     r0, r1, c0, c1 = _disk_bounds(cover, px, py, r, depth_m, sub_m)
     new = 0
     for rr in range(r0, r1 + 1):
@@ -99,6 +145,49 @@ def accept_plants(x, y, spacing, radius, order, factor, bucket_m, width_m, depth
                   cell_region, sub, targets, caps, covered, accepted):
     """Greedy Poisson-disk acceptance in ``order`` with canopy stamping, up to a coverage target per region.
 
+    Parameters
+    ----------
+    x, y : (n,) float64 arrays
+        Candidate positions in site metres (x east, y north).
+    spacing : (n,) float64 array
+        Spacing radius of each candidate, metres.
+    radius : (n,) float64 array
+        Canopy radius of each candidate, metres.
+    order : int64 array
+        Candidate indices in the order they are tried.
+    factor : float
+        Plants i and j stand at least ``factor · (spacing[i] + spacing[j])`` apart.
+    bucket_m : float
+        Edge of the buckets of the neighbour search, metres; at least twice the largest
+        ``factor · spacing``.
+    width_m, depth_m : float
+        East–west and north–south extent of the site, metres.
+    cover : (rows·s, cols·s) uint8 array
+        Cover raster, row 0 north; updated in place.
+    sub_m : float
+        Sub-cell edge, metres.
+    region : (n,) int array
+        Region of each candidate.
+    cell_region : (rows, cols) int64 array
+        Region of every grid cell, for the sub-cells it holds.
+    sub : int
+        Sub-cells s per cell edge.
+    targets : (regions,) int64 array
+        Covered sub-cells wanted per region (≤ 0: met from the start).
+    caps : (regions,) int64 array
+        Most covered sub-cells per region (< 0: no cap).
+    covered : (regions,) int64 array
+        Covered sub-cells per region; updated in place.
+    accepted : (n,) bool array
+        Output: set True for every kept candidate.
+
+    Returns
+    -------
+    int
+        The covered sub-cells in all: those the kept plants' canopies newly set.
+
+    Notes
+    -----
     Plants i and j may not stand closer than ``factor · (spacing[i] + spacing[j])``, whatever
     their regions; ``bucket_m`` must be at least twice the largest ``factor · spacing``. Each kept
     plant stamps its canopy ``radius``.
@@ -111,7 +200,6 @@ def accept_plants(x, y, spacing, radius, order, factor, bucket_m, width_m, depth
     the start), and so is one whose canopy would take any region past its cap (``caps[k]``
     sub-cells, < 0: none), its own included, so that neither the last plant nor a neighbour's
     canopy overshoots a zone. Acceptance stops when every region with a target is met.
-    Returns the covered sub-cells in all.
     """
     nbx = max(1, int(math.ceil(width_m / bucket_m)))
     nby = max(1, int(math.ceil(depth_m / bucket_m)))
@@ -158,7 +246,26 @@ def accept_plants(x, y, spacing, radius, order, factor, bucket_m, width_m, depth
 
 @kernel()
 def stamp_disks(x, y, radius, depth_m, cover, sub_m):
-    """Stamp canopy disks (as in :func:`accept_plants`) into ``cover``; returns the sub-cells set."""
+    """Stamp canopy disks (as in :func:`accept_plants`) into ``cover``.
+
+    Parameters
+    ----------
+    x, y : (n,) float64 arrays
+        Disk centres in site metres (x east, y north).
+    radius : (n,) float64 array
+        Canopy radius of each disk, metres.
+    depth_m : float
+        North–south extent of the raster, metres.
+    cover : (rows·s, cols·s) uint8 array
+        Cover raster, row 0 north; updated in place.
+    sub_m : float
+        Sub-cell edge, metres.
+
+    Returns
+    -------
+    int
+        The sub-cells newly set.
+    """
     # one region for the whole raster: every sub-cell index divided by a sub larger than the raster is 0
     cell_region = np.zeros((1, 1), dtype=np.int64)
     covered = np.zeros(1, dtype=np.int64)

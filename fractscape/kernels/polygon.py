@@ -103,7 +103,29 @@ def _vertices(polygon) -> tuple[np.ndarray, np.ndarray]:
 def polygon_inside_and_distance(shape, cell_size_m: float, polygon) -> tuple[np.ndarray, np.ndarray]:
     """(inside: bool grid, distance to the outline in metres) for a polygon in site metres.
 
-    ``shape`` is (rows, cols) of the site grid; cell centres as in docs/site-frame.md.
+    Parameters
+    ----------
+    shape : (int, int)
+        (rows, cols) of the site grid; cell centres as in docs/site-frame.md.
+    cell_size_m : float
+        Cell edge, metres.
+    polygon : (n, 2) array of float
+        Vertices (x, y) in site metres, n ≥ 3; edge k runs from vertex k to vertex k + 1 (mod n).
+
+    Returns
+    -------
+    inside : (rows, cols) bool array
+        Whether each cell centre lies inside, by the even-odd rule.
+    distance : (rows, cols) float64 array
+        Exact distance from each cell centre to the outline, metres.
+
+    Raises
+    ------
+    ValueError
+        If ``polygon`` is not an array of at least 3 (x, y) vertices.
+
+    Notes
+    -----
     Cost: rows × cols × vertices.
     """
     xs, ys = _vertices(polygon)
@@ -115,7 +137,18 @@ def polygon_inside_and_distance(shape, cell_size_m: float, polygon) -> tuple[np.
 
 
 def edge_code_dtype(vertices: int) -> np.dtype:
-    """The smallest unsigned integer type that holds the codes 2·k + 1 of ``vertices`` edges."""
+    """The smallest unsigned integer type that holds the codes 2·k + 1 of ``vertices`` edges.
+
+    Parameters
+    ----------
+    vertices : int
+        Vertices (and edges) of the polygon.
+
+    Returns
+    -------
+    numpy.dtype
+        uint8 for 2·vertices ≤ 2⁸, uint16 for 2·vertices ≤ 2¹⁶, else uint32.
+    """
     return np.dtype(np.uint8 if 2 * vertices <= 1 << 8 else np.uint16 if 2 * vertices <= 1 << 16 else np.uint32)
 
 
@@ -153,9 +186,32 @@ def polygon_signed_distance(codes: np.ndarray, cell_size_m: float, polygon, *, r
                             origin: tuple[int, int] = (0, 0), out: np.ndarray | None = None) -> np.ndarray:
     """The signed distance to the polygon (negative inside), metres, from :func:`polygon_nearest_edges`.
 
-    ``codes`` is a block of a grid of ``rows_total`` rows whose first cell is ``origin`` (row0, col0);
-    the result, float64 of its shape (written to ``out`` if given), equals −distance inside and
-    distance outside of ``polygon_inside_and_distance`` there, bit for bit.
+    Parameters
+    ----------
+    codes : (rows, cols) array of :func:`edge_code_dtype`
+        A block of :func:`polygon_nearest_edges`'s codes.
+    cell_size_m : float
+        Cell edge, metres.
+    polygon : (n, 2) array of float
+        The polygon the codes were made for, site metres.
+    rows_total : int
+        Rows of the whole grid.
+    origin : (int, int), optional
+        (row0, col0) of the block's first cell in the whole grid.
+    out : (rows, cols) float64 array, optional
+        Where to write the result.
+
+    Returns
+    -------
+    (rows, cols) float64 array
+        ``out`` if given: −distance inside and distance outside of
+        ``polygon_inside_and_distance`` there, bit for bit.
+
+    Raises
+    ------
+    ValueError
+        If ``polygon`` has fewer than 3 (x, y) vertices, or ``out`` is not float64 of the shape
+        of ``codes``.
     """
     xs, ys = _vertices(polygon)
     if out is None:

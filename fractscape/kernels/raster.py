@@ -13,6 +13,21 @@ __all__ = ["draw_lines"]
 def draw_lines(mask, x0, y0, x1, y1):
     """Set every pixel that the segments (x0, y0)–(x1, y1) pass through (pixel units, x = column).
 
+    Parameters
+    ----------
+    mask : (rows, cols) bool array
+        The image; set pixels are made True in place, the others left as they are.
+    x0, y0, x1, y1 : (n,) float64 arrays
+        Segment ends in pixel units: x the column, y the row (pixel (r, c) spans
+        r ≤ y < r + 1, c ≤ x < c + 1).
+
+    Returns
+    -------
+    None
+        The pixels are set in ``mask``.
+
+    Notes
+    -----
     Samples each segment at half-pixel steps, so a line is 8-connected and never has gaps;
     points outside the image are skipped.
     """

@@ -78,19 +78,40 @@ def thermal_relax(height: np.ndarray, *, cell_size_m: float, talus_deg, iteratio
                   tolerance_m: float = 1e-6) -> tuple[np.ndarray, int, bool]:
     """Relax ``height`` until no slope of eq. (6) exceeds ``talus_deg`` (or ``iterations`` sweeps).
 
-    ``talus_deg`` is one angle or a grid of them (a limit per cell: zones with their own slope
-    limits; a pair of neighbours obeys the stricter of its two). The talus step between
-    4-neighbours is T = tan(talus) · Δ / √2: with every neighbour difference ≤ T, both central
-    differences of eq. (6) are ≤ T/Δ, so the slope is at most arctan(√2 · T/Δ) = talus. Stops once
-    the largest excess over T is below ``tolerance_m``.
+    Parameters
+    ----------
+    height : (rows, cols) float64 array
+        Heights in metres; left unchanged (the relaxation works on a copy).
+    cell_size_m : float
+        Cell edge Δ, metres.
+    talus_deg : float or (rows, cols) array of float
+        Slope limit in degrees, in (0, 90): one angle or a grid of them (a limit per cell: zones
+        with their own slope limits; a pair of neighbours obeys the stricter of its two).
+    iterations : int
+        Most sweeps.
+    tolerance_m : float, optional
+        Stop once the largest excess of a neighbour difference over T is below this, metres.
 
     Returns
     -------
-    (relaxed height, sweeps done, converged): ``converged`` is False when the
-    sweeps ran out with some neighbour difference still above T + tolerance.
+    height : (rows, cols) float64 array
+        The relaxed height, metres.
+    sweeps : int
+        Sweeps done.
+    converged : bool
+        False when the sweeps ran out with some neighbour difference still above T + tolerance.
+
+    Raises
+    ------
+    ValueError
+        If a talus angle is not in (0, 90).
 
     Notes
     -----
+    The talus step between 4-neighbours is T = tan(talus) · Δ / √2: with every neighbour
+    difference ≤ T, both central differences of eq. (6) are ≤ T/Δ, so the slope is at most
+    arctan(√2 · T/Δ) = talus.
+
     A tile needs a halo of ``iterations`` cells (each sweep reaches one cell further).
     """
     talus = np.asarray(talus_deg, dtype=np.float64)
@@ -106,6 +127,29 @@ def thermal_relax(height: np.ndarray, *, cell_size_m: float, talus_deg, iteratio
 def terrace(height: np.ndarray, *, base_m: float, step_m: float, riser: float) -> np.ndarray:
     """Terraces of height ``step_m`` above ``base_m``: flat treads, risers taking ``riser`` of each step.
 
+    Parameters
+    ----------
+    height : (rows, cols) float64 array
+        Heights h in metres.
+    base_m : float
+        Height the steps are counted from, metres: the treads lie at base_m + k·step_m.
+    step_m : float
+        Height of a step, metres, > 0.
+    riser : float
+        Share of each step the riser takes, in (0, 1].
+
+    Returns
+    -------
+    (rows, cols) float64 array
+        The terraced height, metres.
+
+    Raises
+    ------
+    ValueError
+        If ``step_m`` ≤ 0 or ``riser`` is not in (0, 1].
+
+    Notes
+    -----
     With q = (h − base)/step and t = q − ⌊q⌋, the height becomes
     base + step · (⌊q⌋ + clamp((t − (1 − riser)) / riser, 0, 1)), which is never above h, never
     below base, and the identity for riser = 1.

@@ -128,8 +128,29 @@ def rescaled_range_partials(series: np.ndarray, windows) -> tuple[np.ndarray, np
 def merge_partials(sums: np.ndarray, counts: np.ndarray, groups: int = 1) -> np.ndarray:
     """Mean R/S per window size from :func:`rescaled_range_partials`, for ``groups`` equal runs of series.
 
-    Returns shape (len(windows),) for one group, else (groups, len(windows)); NaN where a
-    group has no window with S > 0 at that size.
+    Parameters
+    ----------
+    sums : (m, len(windows)) float64 array
+        Σ R/S per series and window size (:func:`rescaled_range_partials`).
+    counts : (m, len(windows)) int64 array
+        Windows that entered each sum.
+    groups : int, optional
+        Number of equal runs of consecutive series, each averaged on its own; ≥ 1 and dividing m.
+
+    Returns
+    -------
+    (len(windows),) or (groups, len(windows)) float64 array
+        Mean R/S, shape (len(windows),) for one group, else (groups, len(windows)); NaN where a
+        group has no window with S > 0 at that size.
+
+    Raises
+    ------
+    ValueError
+        If ``groups`` < 1 or the m series cannot be split into ``groups`` equal runs.
+
+    Notes
+    -----
+    Each mean is Σ sums / Σ counts over the group's series, summed serially in series order.
     """
     m = sums.shape[0]
     if groups < 1 or m % groups:

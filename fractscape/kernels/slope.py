@@ -14,8 +14,29 @@ __all__ = ["height_gradient", "slope_deg"]
 
 @helper()
 def height_gradient(height, i, j, cell_x, cell_y):
-    """(∂H/∂x east, ∂H/∂row south) at cell (i, j): central differences inside the grid,
-    one-sided on its edges, zero along an axis of length 1."""
+    """(∂H/∂x east, ∂H/∂row south) at cell (i, j).
+
+    Parameters
+    ----------
+    height : (rows, cols) float64 array
+        Heights in metres, row 0 north.
+    i, j : int
+        The cell (row, col).
+    cell_x : float
+        Δx, the spacing of columns, metres.
+    cell_y : float
+        Δy, the spacing of rows, metres.
+
+    Returns
+    -------
+    gx, gr : float
+        ∂H/∂x (towards the east) and ∂H/∂row (towards the south), metres per metre.
+
+    Notes
+    -----
+    Central differences (H_{j+1} − H_{j−1}) / 2Δ inside the grid, one-sided on its edges, zero
+    along an axis of length 1 (the differences of eq. (6), :func:`slope_deg`).
+    """
     rows, cols = height.shape
     if cols == 1:
         gx = 0.0

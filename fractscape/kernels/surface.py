@@ -29,6 +29,25 @@ def _normals_kernel(height, cell, out):
 def surface_normals(height: np.ndarray, cell_size_m: float) -> np.ndarray:
     """Unit normals (east, north, up) of every cell, shape (rows, cols, 3), float64.
 
+    Parameters
+    ----------
+    height : (rows, cols) float64 array
+        Heights h in metres, row 0 north.
+    cell_size_m : float
+        Cell edge, metres, > 0.
+
+    Returns
+    -------
+    (rows, cols, 3) float64 array
+        The unit normal (east, north, up) of every cell.
+
+    Raises
+    ------
+    ValueError
+        If ``height`` is not a non-empty 2-D grid or ``cell_size_m`` is not positive.
+
+    Notes
+    -----
     n = (−∂h/∂x, −∂h/∂y, 1) / √(…) with the central/one-sided differences of
     :func:`fractscape.kernels.slope.slope_deg`, so arccos(n_up) is exactly the
     slope of eq. (6).

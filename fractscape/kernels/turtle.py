@@ -44,7 +44,27 @@ __all__ = ["count_geometry", "interpret", "pipe_radii"]
 
 @kernel(parallel=True)
 def count_geometry(sym, offsets, plant_grammar, action, n_segments, n_leaves, max_stack):
-    """Per plant: segments drawn, leaves, deepest bracket nesting (into the three outputs)."""
+    """Per plant: segments drawn, leaves, deepest bracket nesting (into the three outputs).
+
+    Parameters
+    ----------
+    sym : (n,) uint8 array
+        Symbol code (ASCII) of every module of every plant, end to end.
+    offsets : (plants + 1,) int64 array
+        Plant ``p``'s modules are ``sym[offsets[p]:offsets[p + 1]]``.
+    plant_grammar : (plants,) int64 array
+        Each plant's grammar.
+    action : (systems, N_SYMBOLS) int8 array
+        Turtle action ``action[g, symbol]`` of each symbol in grammar ``g``.
+    n_segments, n_leaves, max_stack : (plants,) int64 arrays
+        Output: segments drawn, leaves and the deepest bracket nesting of each plant (a ``]``
+        without its ``[`` is ignored).
+
+    Returns
+    -------
+    None
+        The counts are written into the three outputs.
+    """
     for p in prange(offsets.size - 1):
         g = plant_grammar[p]
         segs = 0
@@ -87,8 +107,57 @@ def interpret(sym, par, npar, offsets, par_offsets, plant_grammar, action, plant
               leaf_pos, leaf_dir, leaf_up, leaf_size, leaf_parent):
     """Walk every plant's string and write its segments and leaves (local indices for parents).
 
-    The string is :mod:`fractscape.kernels.lsystem`'s: a module's parameters follow the previous
-    module's in ``par`` (plant ``p``'s from ``par_offsets[p]``); the turtle reads the first.
+    Parameters
+    ----------
+    sym, par, npar, offsets, par_offsets : arrays
+        The strings, :mod:`fractscape.kernels.lsystem`'s: a module's parameters follow the previous
+        module's in ``par`` (plant ``p``'s from ``par_offsets[p]``); the turtle reads the first.
+    plant_grammar : (plants,) int64 array
+        Each plant's grammar.
+    action : (systems, N_SYMBOLS) int8 array
+        Turtle action ``action[g, symbol]`` of each symbol in grammar ``g``.
+    plant_step : (plants,) float64 array
+        Each plant's step: the length l of F and f without a parameter.
+    plant_angle : (plants,) float64 array
+        Each plant's turning angle in degrees, for turns without a parameter.
+    plant_width : (plants,) float64 array
+        Each plant's starting width (the turtle's radius).
+    width_factor : float
+        Factor on the width of ``!`` without a parameter.
+    heading0, left0, up0 : (3,) float64 arrays
+        The starting frame H, L, U (H × L = U).
+    seg_offsets, leaf_offsets : (plants + 1,) int64 arrays
+        Where each plant's segments and leaves go: the prefix sums of :func:`count_geometry`'s
+        counts.
+    max_stack : (plants,) int64 array
+        Deepest bracket nesting of each plant (:func:`count_geometry`), the size of its state stack.
+    seg_start, seg_end : (S, 3) float64 arrays
+        Output: each segment's start and end, in the plant's own frame (its base at the origin).
+    seg_width : (S,) float64 array
+        Output: each segment's width (the turtle's radius).
+    seg_order : (S,) int array
+        Output: each segment's branch order, how many ``[`` are open.
+    seg_depth : (S,) int array
+        Output: segments from the plant's base to each segment, itself included.
+    seg_parent : (S,) int array
+        Output: index within the plant of the segment drawn last before it on the same path, −1
+        at the base.
+    leaf_pos, leaf_dir, leaf_up : (L, 3) float64 arrays
+        Output: each leaf's position, heading and up vector.
+    leaf_size : (L,) float64 array
+        Output: each leaf's size (its parameter, or 1).
+    leaf_parent : (L,) int array
+        Output: index within the plant of the segment drawn last before the leaf on its path, −1
+        for none.
+
+    Returns
+    -------
+    None
+        The geometry is written into the outputs.
+
+    Notes
+    -----
+    Symbol meanings are those of the module docstring's table (ABOP ch. 1.5).
     """
     for p in prange(offsets.size - 1):
         g = plant_grammar[p]
@@ -200,6 +269,25 @@ def interpret(sym, par, npar, offsets, par_offsets, plant_grammar, action, plant
 def pipe_radii(seg_offsets, seg_parent, tip_radius, out_radius):
     """Branch radii by the pipe model: a segment's cross-section is the sum of its children's.
 
+    Parameters
+    ----------
+    seg_offsets : (plants + 1,) int64 array
+        Plant ``p``'s segments are ``seg_offsets[p]:seg_offsets[p + 1]``.
+    seg_parent : (S,) int array
+        Each segment's parent, an index within its plant (−1: none); children come after their
+        parent.
+    tip_radius : (plants,) float64 array
+        Radius of a twig tip, per plant.
+    out_radius : (S,) float64 array
+        Output: each segment's radius, in the units of ``tip_radius``.
+
+    Returns
+    -------
+    None
+        The radii are written into ``out_radius``.
+
+    Notes
+    -----
     Segments without children (twig tips) get ``tip_radius[p]``; walking each plant's
     segments backwards (children are always drawn after their parent) adds every
     segment's area πr² to its parent's, so a branch point keeps da Vinci's rule

@@ -60,7 +60,31 @@ def _local_variogram_kernel(height, r0s, c0s, window, lags, out):
 
 
 def variogram(height: np.ndarray, lags) -> np.ndarray:
-    """γ(r) in height units² for each lag r (cells) in ``lags``; each sum is serial, so thread-independent."""
+    """γ(r) in height units² for each lag r (cells) in ``lags``; each sum is serial, so thread-independent.
+
+    Parameters
+    ----------
+    height : (rows, cols) float64 array
+        Heights (e.g. metres), row 0 north.
+    lags : sequence of int
+        Lags r in cells, each in 1 … max(rows, cols) − 1.
+
+    Returns
+    -------
+    (len(lags),) float64 array
+        γ(r) in height units² (m² for heights in metres).
+
+    Raises
+    ------
+    ValueError
+        If a lag is outside 1 … max(shape) − 1.
+
+    Notes
+    -----
+    γ(r) = ½ · mean[(H(p + r) − H(p))²] over all pairs of cells r apart along rows and along
+    columns, both directions pooled; for fractional Brownian surfaces γ(r) ∝ r^(2H)
+    (Mandelbrot & Van Ness 1968).
+    """
     height = np.ascontiguousarray(height, dtype=np.float64)
     lags = np.asarray(lags, dtype=np.int64)
     if lags.min() < 1 or lags.max() >= max(height.shape):
@@ -73,7 +97,33 @@ def variogram(height: np.ndarray, lags) -> np.ndarray:
 def local_variograms(height: np.ndarray, window: int, stride: int, lags) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """γ on windows of ``window`` cells placed every ``stride`` cells.
 
-    Returns (row centres, col centres, γ of shape (n_row_windows, n_col_windows, len(lags))).
+    Parameters
+    ----------
+    height : (rows, cols) float64 array
+        Heights (e.g. metres), row 0 north.
+    window : int
+        Window edge in cells (square windows); at most min(rows, cols) is used.
+    stride : int
+        Cells between the starts of neighbouring windows.
+    lags : sequence of int
+        Lags r in cells, each shorter than the window.
+
+    Returns
+    -------
+    row_centres : (n_row_windows,) float64 array
+        Row of each window row's centre, in cells (start + (window − 1)/2).
+    col_centres : (n_col_windows,) float64 array
+        Column of each window column's centre, in cells.
+    gamma : (n_row_windows, n_col_windows, len(lags)) float64 array
+        γ(r) of each window, in height units², as :func:`variogram` computes it on the window.
+
+    Raises
+    ------
+    ValueError
+        If a lag is not shorter than the window.
+
+    Notes
+    -----
     Windows cover the grid; the last row/column of windows is flush with the far edge.
     """
     height = np.ascontiguousarray(height, dtype=np.float64)

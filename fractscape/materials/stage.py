@@ -34,7 +34,26 @@ ALBEDO_LINEAR = np.array([
 
 
 def smooth_step(value: np.ndarray, threshold: float, width: float) -> np.ndarray:
-    """0 below threshold − width/2, 1 above threshold + width/2, smoothstep between (a hard step for width 0)."""
+    """0 below threshold − width/2, 1 above threshold + width/2, smoothstep between (a hard step for width 0).
+
+    Parameters
+    ----------
+    value : float array
+        Values to step (degrees of slope, height shares).
+    threshold : float
+        Centre of the step, in ``value``'s unit.
+    width : float
+        Width of the transition, in ``value``'s unit; ≤ 0 gives a hard step.
+
+    Returns
+    -------
+    float64 array of ``value``'s shape
+        Weights in [0, 1]; for a hard step 1 where ``value`` > ``threshold``, else 0.
+
+    Notes
+    -----
+    With t = clip((value − (threshold − width/2)) / width, 0, 1) the weight is t²·(3 − 2t).
+    """
     if width <= 0:
         return (value > threshold).astype(np.float64)
     t = np.clip((value - (threshold - 0.5 * width)) / width, 0.0, 1.0)
@@ -47,7 +66,31 @@ MIN_RELIEF_M = 0.1
 
 
 def material_weights(height: np.ndarray, slope_deg: np.ndarray, config) -> np.ndarray:
-    """Splat weights, shape (rows, cols, 4) in MATERIALS order, summing to 1 per cell."""
+    """Splat weights, shape (rows, cols, 4) in MATERIALS order, summing to 1 per cell.
+
+    Parameters
+    ----------
+    height : (rows, cols) float array
+        Terrain height in metres.
+    slope_deg : (rows, cols) float array
+        Slope in degrees.
+    config : MaterialsConfig
+        Thresholds and blend widths.
+
+    Returns
+    -------
+    (rows, cols, 4) float64 array
+        Weights of grass, soil, stone and sand (MATERIALS order), summing to 1 per cell; sand is 0
+        here (:func:`add_shore_sand` adds it).
+
+    Notes
+    -----
+    As the module docstring gives them (thesis 3.2.2): stone = max(step(slope; stone_slope_deg),
+    step(share; stone_height_share)), grass = (1 − stone) · (1 − step(slope; grass_slope_deg)) ·
+    (1 − step(share; grass_height_share)), soil = 1 − stone − grass, each step a
+    :func:`smooth_step` of width blend_deg or blend_share, with the height share
+    (h − min h) / max(relief, MIN_RELIEF_M).
+    """
     lo, hi = float(height.min()), float(height.max())
     share = (height - lo) / max(hi - lo, MIN_RELIEF_M)
     stone = np.maximum(smooth_step(slope_deg, config.stone_slope_deg, config.blend_deg),
@@ -65,8 +108,24 @@ SHORE_SAND_M = 1.5
 
 
 def add_shore_sand(weights: np.ndarray, water_mask: np.ndarray, cell_size_m: float) -> np.ndarray:
-    """Sand weight 1 on water cells, fading to 0 over SHORE_SAND_M outside them; the other
-    weights are scaled by (1 − sand), so the four still sum to one."""
+    """Sand weight 1 on water cells, fading to 0 over SHORE_SAND_M outside them.
+
+    Parameters
+    ----------
+    weights : (rows, cols, 4) float array
+        Splat weights in MATERIALS order (:func:`material_weights`).
+    water_mask : (rows, cols) array
+        Water where ≥ 0.5 (the water stage's uint8 ``water_mask``).
+    cell_size_m : float
+        Cell edge in metres.
+
+    Returns
+    -------
+    (rows, cols, 4) float64 array
+        A new array: sand = clip(1 − d / SHORE_SAND_M, 0, 1), d the distance in metres to the nearest
+        water cell, and the other weights scaled by (1 − sand), so the four still sum to one (the
+        sand channel of ``weights`` is replaced).
+    """
     from scipy.ndimage import distance_transform_edt
 
     distance = distance_transform_edt(water_mask < 0.5) * cell_size_m

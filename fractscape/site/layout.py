@@ -36,8 +36,20 @@ class SiteLayout:
 
 
 def excluded(kept: np.ndarray | None, mask: np.ndarray) -> np.ndarray:
-    """The ``exclusion`` grid ``kept`` so far (1 where nothing may be planted; None: none yet) with
-    ``mask`` added, as uint8."""
+    """The ``exclusion`` grid ``kept`` so far with ``mask`` added, as uint8.
+
+    Parameters
+    ----------
+    kept : (rows, cols) uint8 array or None
+        The ``exclusion`` grid so far (1 where nothing may be planted); None: none yet.
+    mask : (rows, cols) bool array
+        More cells where nothing may be planted.
+
+    Returns
+    -------
+    (rows, cols) uint8 array
+        A new grid, 1 where ``kept`` or ``mask`` is (the element-wise maximum); ``kept`` is not changed.
+    """
     return mask.astype(np.uint8) if kept is None else np.maximum(kept, mask.astype(np.uint8))
 
 

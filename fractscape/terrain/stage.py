@@ -66,14 +66,43 @@ class ResolvedLayer:
 
 
 def auto_octaves(wavelength_m: float, cell_size_m: float, lacunarity: float) -> int:
-    """As many octaves as have a wavelength of at least two cells (Nyquist), 1 … 8."""
+    """As many octaves as have a wavelength of at least two cells (Nyquist), 1 … 8.
+
+    Parameters
+    ----------
+    wavelength_m : float
+        Wavelength λ of the first octave in metres.
+    cell_size_m : float
+        Cell edge Δ in metres.
+    lacunarity : float
+        Frequency ratio between octaves, > 1.
+
+    Returns
+    -------
+    int
+        1 + ⌊log_lacunarity(λ / 2Δ)⌋, within 1 … MAX_AUTO_OCTAVES (8); 1 if λ ≤ 2Δ.
+    """
     if wavelength_m <= 2 * cell_size_m:
         return 1
     return max(1, min(MAX_AUTO_OCTAVES, int(math.floor(math.log(wavelength_m / (2 * cell_size_m), lacunarity))) + 1))
 
 
 def layers_of(terrain, grid) -> list[LayerConfig]:
-    """The layer records of a terrain section; ``method: mandelbrot`` is one Mandelbrot layer."""
+    """The layer records of a terrain section; ``method: mandelbrot`` is one Mandelbrot layer.
+
+    Parameters
+    ----------
+    terrain : TerrainConfig
+        The terrain section.
+    grid : SiteGrid
+        The site frame.
+
+    Returns
+    -------
+    list of LayerConfig
+        ``terrain.layers`` for ``method: layered``; else one Mandelbrot layer of wavelength the site's
+        width with the section's n_max, window and invert.
+    """
     if terrain.method == "layered":
         return list(terrain.layers)
     return [LayerConfig(method="mandelbrot", wavelength_m=grid.width_m, n_max=terrain.n_max,
@@ -81,7 +110,28 @@ def layers_of(terrain, grid) -> list[LayerConfig]:
 
 
 def resolve_layers(terrain, grid) -> list[ResolvedLayer]:
-    """Fill in every derived value: wavelength, amplitude aᵢ, octaves, gain, roughness, N_max, window."""
+    """Fill in every derived value: wavelength, amplitude aᵢ, octaves, gain, roughness, N_max, window.
+
+    Parameters
+    ----------
+    terrain : TerrainConfig
+        The terrain section; its ``dimension`` D gives H = 2 − D.
+    grid : SiteGrid
+        The site frame.
+
+    Returns
+    -------
+    list of ResolvedLayer
+        One per layer of :func:`layers_of`, in order.
+
+    Notes
+    -----
+    A layer's wavelength λᵢ is its wavelength_m, else its scale preset's, else (a Mandelbrot layer)
+    the site's width; its amplitude aᵢ = (λᵢ/λ₀)^H · wᵢ (module docstring, paper III.B.1), λ₀ the
+    largest λ and wᵢ its weight. Unset values: a Mandelbrot layer's N_max from its scale preset,
+    else the section's, and the section's window; noise octaves from :func:`auto_octaves` and gain
+    lacunarity^(−H); diamond-square roughness 2^(−H).
+    """
     hurst = 2.0 - terrain.dimension
     raw = layers_of(terrain, grid)
     wavelengths = []
@@ -116,7 +166,26 @@ def resolve_layers(terrain, grid) -> list[ResolvedLayer]:
 
 
 def layer_field(layer: ResolvedLayer, terrain, grid, seed: int) -> np.ndarray:
-    """fᵢ ∈ [0, 1] of one resolved layer on the whole grid, before ``invert``."""
+    """fᵢ ∈ [0, 1] of one resolved layer on the whole grid, before ``invert``.
+
+    Parameters
+    ----------
+    layer : ResolvedLayer
+        The layer (:func:`resolve_layers`).
+    terrain : TerrainConfig
+        The terrain section; its ``smooth`` and ``bailout_radius`` apply to Mandelbrot layers.
+    grid : SiteGrid
+        The site frame.
+    seed : int
+        The project's seed; noise and diamond-square fields are keyed by it and the layer's index.
+
+    Returns
+    -------
+    (rows, cols) float64 array
+        fᵢ in [0, 1], before ``invert`` and the layer's mask: N/N_max of the escape counts
+        (eq. (1)–(4)) for Mandelbrot, the normalised octave sum for perlin and simplex, the
+        normalised lattice for diamond-square.
+    """
     if layer.method == "mandelbrot":
         counts = escape_time(grid.shape, centre=layer.window[:2], width=layer.window[2], n_max=layer.n_max,
                              smooth=terrain.smooth, bailout_radius=terrain.bailout_radius)
@@ -135,8 +204,31 @@ def apply_post(height: np.ndarray, post, grid, *, base_m: float,
                warn=lambda message: None) -> tuple[np.ndarray, list[dict]]:
     """Apply the post operations in order; returns the height and one record per operation.
 
-    An operation with a mask replaces h by h + m·(op(h) − h). ``warn`` receives a line
-    for every operation that could not reach its goal.
+    Parameters
+    ----------
+    height : (rows, cols) float array
+        Terrain height in metres.
+    post : sequence of PostConfig
+        The operations (thermal relaxation or terraces), in order.
+    grid : SiteGrid
+        The site frame.
+    base_m : float
+        Base height of the terraces in metres (the stage passes H_min).
+    warn : callable, optional
+        Receives a line (str) for every operation that could not reach its goal.
+
+    Returns
+    -------
+    height : (rows, cols) float64 array
+        The height after every operation, in metres.
+    records : list of dict
+        One per operation: ``op`` and its settings, for thermal the sweeps done, whether it
+        converged and ``max_slope_deg_after``; ``masked`` for an operation with a mask.
+
+    Notes
+    -----
+    An operation with a mask replaces h by h + m·(op(h) − h), m the mask's weights
+    (:func:`fractscape.site.rasterise.polygon_mask`).
     """
     records = []
     cell_size_m = grid.cell_size_m

@@ -204,7 +204,32 @@ class Production:
 
 
 def parse_production(text: str, constants: dict[str, float], where: str = "production") -> Production:
-    """``pred(a, b) : cond -> successor`` or ``pred -(w)-> successor`` (ABOP's notation)."""
+    """``pred(a, b) : cond -> successor`` or ``pred -(w)-> successor`` (ABOP's notation), parsed.
+
+    Parameters
+    ----------
+    text : str
+        The production; either form may carry a ``: condition`` (empty or ``*``: always). The
+        typographic −, –, ∧ and → read as ``-``, ``-``, ``^`` and ``->``.
+    constants : dict of str → float
+        Names usable in the expressions besides the predecessor's formal parameters.
+    where : str, optional
+        Prefix of the error messages (the system and production).
+
+    Returns
+    -------
+    Production
+        The predecessor symbol and its formal parameters, the condition as reverse Polish code
+        (empty: always true), the weight (0: deterministic; > 0: stochastic, written -(w)->), the
+        successor as [(symbol, [code per parameter])] and ``text``.
+
+    Raises
+    ------
+    LSystemError
+        If there is no arrow; the weight is not a positive, finite number (parameters and
+        ``rand()`` are not allowed in it); the predecessor is not one module, or its formal
+        parameters are not distinct names; or a module or expression cannot be read.
+    """
     src = text.translate(_TYPOGRAPHIC)
     weight = 0.0                        # deterministic
     arrow = re.search(r"-\(([^()]*)\)->", src)
@@ -404,6 +429,21 @@ class Grammars:
 def pack(systems) -> Grammars:
     """The kernels' arrays of ``systems`` (any iterable of :class:`LSystem`).
 
+    Parameters
+    ----------
+    systems : iterable of LSystem
+        The systems, in the order their index is given to :func:`derive_many`'s ``grammar``.
+
+    Returns
+    -------
+    Grammars
+        Per system a row of ``first`` and ``count`` (its productions of each predecessor symbol,
+        sorted by symbol and then in the order written), the productions' conditions, weights and
+        successors, all expression code in ``op`` and ``arg``, and each system's turtle table
+        (``action``), axiom and name.
+
+    Notes
+    -----
     Systems are read one at a time and only their arrays are kept, so a generator of systems
     (``pack(v.lsystem() for v in variants)``) never holds their parsed productions all at once.
     """
@@ -460,10 +500,34 @@ def derive_many(systems, grammar, iterations, seeds, *, max_symbols: int = DEFAU
                 labels: list[str] | None = None, check_stop=None) -> Strings:
     """Derive many plants at once: plant p uses ``systems[grammar[p]]`` for ``iterations[p]`` steps.
 
-    ``systems`` is a list of :class:`LSystem` or their :func:`pack`. Raises :class:`LSystemError`
-    naming the plant's system (or ``labels[p]``) and the iteration as soon as the plants together
-    would exceed ``max_symbols`` modules. ``check_stop`` (optional) is called between iterations
-    (a cancelled run stops there).
+    Parameters
+    ----------
+    systems : list of LSystem or Grammars
+        The systems, or their :func:`pack`.
+    grammar : (plants,) int array_like
+        Index into ``systems`` of each plant.
+    iterations : (plants,) int array_like
+        Derivation steps of each plant.
+    seeds : (plants,) int array_like
+        Seed of each plant's ``rand()`` draws.
+    max_symbols : int, optional
+        Most modules of all plants together after any iteration.
+    labels : list of str, optional
+        Name of each plant for the error message, instead of its system's name.
+    check_stop : callable, optional
+        Called with no arguments before each iteration (a cancelled run stops there).
+
+    Returns
+    -------
+    Strings
+        The derived strings of all plants, end to end, in plant order, with the systems' turtle
+        tables.
+
+    Raises
+    ------
+    LSystemError
+        As soon as the plants together would exceed ``max_symbols`` modules, naming the plant's
+        system (or ``labels[p]``) with the most of them and the iteration.
     """
     from ..kernels import lsystem as k
 
@@ -548,7 +612,30 @@ PLANAR = (np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0]), np.array([0.0, 0
 
 def interpret_many(strings: Strings, *, step, angle_deg, width=0.0, width_factor: float = 0.7,
                    frame=UPRIGHT) -> Geometry:
-    """Turtle geometry of every plant; ``step``, ``angle_deg``, ``width`` per plant or scalar."""
+    """Turtle geometry of every plant (:func:`fractscape.kernels.turtle.interpret`).
+
+    Parameters
+    ----------
+    strings : Strings
+        The derived strings (:func:`derive_many`).
+    step : float or (plants,) float array
+        Length of a move or drawn segment whose module has no parameter.
+    angle_deg : float or (plants,) float array
+        Turn in degrees of a turning module (yaw, pitch, roll) that has no parameter.
+    width : float or (plants,) float array, optional
+        The turtle's starting width (a radius, metres for plants).
+    width_factor : float, optional
+        ``!`` without a parameter multiplies the width by this.
+    frame : (3,) float arrays (heading, left, up), optional
+        The turtle's starting frame: :data:`UPRIGHT` (heading up) or :data:`PLANAR`.
+
+    Returns
+    -------
+    Geometry
+        Every plant's segments and leaves, plant p's at ``seg_offsets[p]:seg_offsets[p + 1]`` and
+        ``leaf_offsets[p]:leaf_offsets[p + 1]``, positions in the plant's own frame (its base at the
+        origin); orders, depths and parents int32 (int64 for a plant of 2³¹ modules or more).
+    """
     from ..kernels import turtle as t
 
     plants = strings.grammar.size

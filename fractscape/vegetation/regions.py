@@ -65,7 +65,21 @@ class PlantingRegions:
 
 
 def zone_species(zone, plant_species) -> list[int]:
-    """The species a zone plants: for a count range, the top-weighted ones of each kind up to its high end."""
+    """The species a zone plants: for a count range, the top-weighted ones of each kind up to its high end.
+
+    Parameters
+    ----------
+    zone : ResolvedZone
+        The zone; its ``arbor_species`` and ``shrub_species`` values are (low, high) count ranges or None.
+    plant_species : list of SpeciesConfig
+        The arbor and shrub species.
+
+    Returns
+    -------
+    list of int
+        Sorted indices into ``plant_species``: every arbor and shrub of positive weight, or, for a kind
+        with a count range, its ``int(high)`` heaviest species of positive weight (ties: the first listed).
+    """
     out = []
     for kind, key in (("arbor", "arbor_species"), ("shrub", "shrub_species")):
         members = [i for i, s in enumerate(plant_species) if s.kind == kind and s.weight > 0]
@@ -77,6 +91,33 @@ def zone_species(zone, plant_species) -> list[int]:
 
 
 def planting_regions(layout, config, plant_species, grid, tolerance: float = 0.05) -> PlantingRegions:
+    """The planting regions: region 0 the ground outside every zone, region i + 1 zone i.
+
+    Parameters
+    ----------
+    layout : SiteLayout or None
+        The site plan on the grid; None: one region, the whole site.
+    config : VegetationConfig
+        The coverage target and slope rules of region 0, and the rules a zone does not override.
+    plant_species : list of SpeciesConfig
+        The arbor and shrub species.
+    grid : SiteGrid
+        The site frame.
+    tolerance : float, optional
+        A zone's coverage cap is min(its coverage_max or 1, its target + ``tolerance``).
+
+    Returns
+    -------
+    PlantingRegions
+        Per region its name ("site" for region 0), coverage target (the zone's, else
+        ``config.coverage``), cap (None for region 0), species (all for region 0, else
+        :func:`zone_species`), reserved species (a zone's species when it sets arbor_species or
+        shrub_species), slope rules (``config``, with the zone's flat_shrub_share if it sets one) and
+        profile (distinct :class:`Profile` of the zone's theta_range_deg, perturbation and
+        growth_length; 0 the plain one); ``cell_region`` ((rows, cols) int64 array, the layout's zone
+        id) and ``keep_open`` ((rows, cols) bool array: in zones with open_space_m2, the cells more
+        than SOCIAL_EDGE_M inside the zone's edge).
+    """
     from scipy.ndimage import distance_transform_edt
 
     names, coverage, species = ["site"], [config.coverage], [list(range(len(plant_species)))]
@@ -107,8 +148,26 @@ def planting_regions(layout, config, plant_species, grid, tolerance: float = 0.0
 
 
 def reserve_species(order: np.ndarray, region: np.ndarray, pick: np.ndarray, regions: PlantingRegions) -> np.ndarray:
-    """The acceptance order with, for each zone that asks for a number of species, the first candidate
-    of each of its species moved to the front, so a small zone does not miss a species by chance."""
+    """The acceptance order with the first candidate of each reserved species moved to the front.
+
+    Parameters
+    ----------
+    order : (n,) int array
+        Candidate indices in acceptance order.
+    region : (candidates,) int array
+        Planting region of each candidate.
+    pick : (candidates,) int array
+        Species of each candidate (index into the plant species).
+    regions : PlantingRegions
+        Its ``reserve`` lists the species each region reserves.
+
+    Returns
+    -------
+    (n,) array of ``order``'s dtype
+        ``order`` with, for each zone that asks for a number of species, the first candidate of each
+        of its species moved to the front (in their order in ``order``), the rest following in their
+        order, so a small zone does not miss a species by chance; ``order`` itself when none moves.
+    """
     if not any(regions.reserve) or order.size == 0:
         return order
     positions = set()           # in ``order``, of each reserved (zone, species)'s first candidate

@@ -43,11 +43,35 @@ def library() -> dict:
 
 
 def required_keys(kind: str | None) -> tuple[str, ...]:
+    """The keys a species of ``kind`` needs.
+
+    Parameters
+    ----------
+    kind : str or None
+        The species' kind ("arbor", "shrub", "lawn", "groundcover"); None when not given.
+
+    Returns
+    -------
+    tuple of str
+        AREA_KEYS (kind and leaf colour) for lawn and ground cover, else PLANT_KEYS.
+    """
     return AREA_KEYS if kind in ("lawn", "groundcover") else PLANT_KEYS
 
 
 def merge_species(entry) -> object:
-    """A project's species entry over the library entry of the same name (given keys win)."""
+    """A project's species entry over the library entry of the same name (given keys win).
+
+    Parameters
+    ----------
+    entry : SpeciesConfig
+        A ``vegetation.species`` entry.
+
+    Returns
+    -------
+    SpeciesConfig
+        The library entry with every key ``entry`` gives (not None) replaced; ``entry`` itself when
+        the library holds no species of its name.
+    """
     base = library().get(entry.name)
     if base is None:
         return entry
@@ -58,6 +82,11 @@ def merge_species(entry) -> object:
 
 def species_problems(entries) -> list:
     """Rule for ``vegetation.species``: known or complete, and each name once.
+
+    Parameters
+    ----------
+    entries : sequence of SpeciesConfig
+        The ``vegetation.species`` entries.
 
     Returns
     -------
@@ -80,7 +109,19 @@ def species_problems(entries) -> list:
 
 
 def resolved_species(config) -> list:
-    """The species a vegetation section plants, library values filled in."""
+    """The species a vegetation section plants, library values filled in.
+
+    Parameters
+    ----------
+    config : VegetationConfig
+        Its ``species`` are read.
+
+    Returns
+    -------
+    list of SpeciesConfig
+        Each listed species merged over the library (:func:`merge_species`), or every library species
+        when none is listed.
+    """
     entries = config.species or tuple(library().values())
     return [merge_species(e) for e in entries]
 

@@ -170,9 +170,25 @@ def _delta_theta(x, y, pick, slope, grid, grids, plant_species, config) -> np.nd
 
 
 def variant_keys(species, profile, angle_class, variant_seed, *, variants: int) -> tuple[list, np.ndarray]:
-    """The distinct (species, profile, angle class, variant seed) rows in lexicographic order, and
-    each row's index into them (int32).
+    """The distinct (species, profile, angle class, variant seed) rows in lexicographic order, and each row's index.
 
+    Parameters
+    ----------
+    species, profile, angle_class, variant_seed : (n,) int arrays
+        Per candidate its species index, zone profile, angle class (may be negative) and variant
+        seed (in [0, ``variants``)).
+    variants : int
+        Variant seeds per species and angle class.
+
+    Returns
+    -------
+    keys : list of (int, int, int, int)
+        The distinct rows, in lexicographic order.
+    index : (n,) int32 array
+        Each row's index into ``keys``.
+
+    Notes
+    -----
     The four are read as the digits of one int64 in mixed radix (each from 0 within its range),
     whose numeric order is the rows' lexicographic order, so one sort of n integers finds them
     (rows of a range too wide for an int64 are sorted as rows).
@@ -202,8 +218,32 @@ def variant_keys(species, profile, angle_class, variant_seed, *, variants: int) 
 
 def find_candidates(ctx, regions: PlantingRegions, plant_species: list, excluded: np.ndarray,
                     pitch: float) -> Candidates:
-    """Steps 1–2 and the variants of step 3: the lattice's candidates that may grow a plant, sorted out
-    :data:`CANDIDATE_BLOCK` lattice cells at a time, in priority order, with their variants."""
+    """Steps 1–2 and the variants of step 3: the lattice's candidates that may grow a plant.
+
+    Parameters
+    ----------
+    ctx : Context
+        The run: its grid, seed, ``vegetation`` section and the grids ``slope`` and, if present,
+        ``dimension`` and ``plant_density``.
+    regions : PlantingRegions
+        The planting regions (:func:`fractscape.vegetation.regions.planting_regions`).
+    plant_species : list of SpeciesConfig
+        The arbor and shrub species.
+    excluded : (rows, cols) bool array
+        Cells where nothing may grow.
+    pitch : float
+        Lattice pitch in metres (:func:`candidate_pitch_m`).
+
+    Returns
+    -------
+    Candidates
+        The candidates, in lattice order, with their priority order and their distinct variants.
+
+    Notes
+    -----
+    The candidates are sorted out :data:`CANDIDATE_BLOCK` lattice cells at a time; their priority
+    order is that of exponential clocks of rate d, the density weight (see :func:`place_plants`).
+    """
     from ..kernels.placement import N_DEVIATES, candidate_deviates
 
     grid, config = ctx.grid, ctx.config.vegetation
@@ -237,19 +277,63 @@ def find_candidates(ctx, regions: PlantingRegions, plant_species: list, excluded
 
 
 def candidate_pitch_m(width_m: float, depth_m: float, r_min_m: float, factor: float) -> float:
-    """Lattice pitch of the candidates: ½·(1 − overlap)·r_min, so the smallest plants can pack
-    densely, but no finer than MAX_CANDIDATES allow on the site."""
+    """Lattice pitch of the candidates: ½·(1 − overlap)·r_min, no finer than MAX_CANDIDATES allow on the site.
+
+    Parameters
+    ----------
+    width_m, depth_m : float
+        Size of the site in metres.
+    r_min_m : float
+        Smallest canopy radius r_min of the species in metres.
+    factor : float
+        1 − canopy_overlap.
+
+    Returns
+    -------
+    float
+        Pitch in metres, max(0.05, ½ · factor · r_min, √(width · depth / MAX_CANDIDATES)): the
+        smallest plants can pack densely, but the site holds at most MAX_CANDIDATES candidates.
+    """
     return max(0.05, 0.5 * factor * r_min_m, math.sqrt(width_m * depth_m / MAX_CANDIDATES))
 
 
 def variant_name(params) -> str:
+    """A grown variant's name in the report.
+
+    Parameters
+    ----------
+    params : VariantParams
+        The variant's parameters (species, profile, angle class, variant).
+
+    Returns
+    -------
+    str
+        ``{species}_z{profile}_a{p|m}{|angle class|}_v{variant}``: ``p`` for an angle class ≥ 0,
+        ``m`` below; the ``_z{profile}`` part only for a zone profile other than 0.
+    """
     sign = "p" if params.angle_class >= 0 else "m"
     zone = f"_z{params.profile}" if params.profile else ""
     return f"{params.species}{zone}_a{sign}{abs(params.angle_class)}_v{params.variant}"
 
 
 def shrub_share(slope_deg: np.ndarray, flat: float, steep: float, flat_share: float) -> np.ndarray:
-    """Share of shrubs among the plants on a slope (III.B.2; linear between the thresholds)."""
+    """Share of shrubs among the plants on a slope (III.B.2; linear between the thresholds).
+
+    Parameters
+    ----------
+    slope_deg : float array
+        Slope α in degrees.
+    flat, steep : float
+        The flat and steep thresholds in degrees (flat_slope_deg, steep_slope_deg).
+    flat_share : float
+        Share of shrubs on flat ground (flat_shrub_share).
+
+    Returns
+    -------
+    float64 array of ``slope_deg``'s shape
+        flat_share + (1 − flat_share) · clip((α − flat) / (steep − flat), 0, 1); with steep ≤ flat
+        the ramp is a step, 1 above ``flat``.
+    """
     if steep <= flat:
         ramp = (slope_deg > flat).astype(np.float64)
     else:
@@ -258,7 +342,31 @@ def shrub_share(slope_deg: np.ndarray, flat: float, steep: float, flat_share: fl
 
 
 def choose_species(u_cat, u_species, slope_deg, species: list, config) -> np.ndarray:
-    """Species index per candidate (−1: nothing may grow there) by the slope rules."""
+    """Species index per candidate (−1: nothing may grow there) by the slope rules.
+
+    Parameters
+    ----------
+    u_cat : (n,) float array
+        Uniform deviates in [0, 1): a candidate grows a shrub if ``u_cat`` < :func:`shrub_share`.
+    u_species : (n,) float array
+        Uniform deviates in [0, 1) that draw the species by weight.
+    slope_deg : (n,) float array
+        Slope α at the candidates in degrees.
+    species : list of SpeciesConfig
+        The species to choose from.
+    config : VegetationConfig
+        Its steep_slope_deg, flat_slope_deg and flat_shrub_share are read.
+
+    Returns
+    -------
+    (n,) int64 array
+        Index into ``species``, or −1 where the pool is empty.
+
+    Notes
+    -----
+    Above steep_slope_deg only drought-tolerant shrubs; elsewhere a shrub or an arbor by ``u_cat``.
+    Within the pool, species of positive weight, each with probability ∝ its weight.
+    """
     kinds = np.array([s.kind for s in species])
     weights = np.array([s.weight for s in species], dtype=np.float64)
     drought = np.array([bool(s.drought_tolerant) for s in species])
@@ -282,7 +390,24 @@ def choose_species(u_cat, u_species, slope_deg, species: list, config) -> np.nda
 
 
 def shortfall_reason(n_plant_species: int, dropped_excluded: int, no_species: int, *, candidates_total: int) -> str:
-    """Why placement stopped below its coverage target, in words."""
+    """Why placement stopped below its coverage target, in words.
+
+    Parameters
+    ----------
+    n_plant_species : int
+        Arbor and shrub species listed.
+    dropped_excluded : int
+        Candidates dropped as excluded or of too small a density weight.
+    no_species : int
+        Candidates whose slope allows none of their region's species.
+    candidates_total : int
+        Lattice candidates on the site.
+
+    Returns
+    -------
+    str
+        The reasons, with their shares of the ground, joined by "; ".
+    """
     if n_plant_species == 0:
         return "no arbor or shrub species is listed (lawn and ground cover are areas)"
     parts = []
@@ -299,7 +424,19 @@ def shortfall_reason(n_plant_species: int, dropped_excluded: int, no_species: in
 
 
 def canopy_warnings(plants: Plants) -> list[str]:
-    """One line per species whose grown crowns leave its canopy_m2 range."""
+    """One line per species whose grown crowns leave its canopy_m2 range.
+
+    Parameters
+    ----------
+    plants : Plants
+        The placed plants, their grown variants and species.
+
+    Returns
+    -------
+    list of str
+        One warning per species some of whose variants grown as listed (profile 0) have a canopy
+        area outside its canopy_m2 range; variants grown for a zone's profile are not checked.
+    """
     out = []
     for name, s in plants.species_info.items():
         # a zone that sets the branching angles (ecological, 30–60°) or the trunk grows crowns the species'
@@ -315,8 +452,24 @@ def canopy_warnings(plants: Plants) -> list[str]:
 
 
 def range_warnings(species) -> list[str]:
-    """One line per species parameter outside the recommended range for its kind (the paper's, II.C;
-    shrub trunk and twig lengths, which the paper does not give, ours)."""
+    """One line per species parameter outside the recommended range for its kind.
+
+    Parameters
+    ----------
+    species : iterable of SpeciesConfig
+        The arbor and shrub species, library values filled in.
+
+    Returns
+    -------
+    list of str
+        One warning per species and key of PAPER_RANGES whose [low, high] leaves the range of its kind
+        (the arbor column for arbors, the shrub column otherwise).
+
+    Notes
+    -----
+    The ranges are the paper's (II.C), except the shrub trunk and twig lengths, which the paper
+    does not give (ours).
+    """
     from ..config.model import PAPER_RANGES
 
     out = []
@@ -348,8 +501,36 @@ class Placement:
 
 def place_plants(ctx, cand: Candidates, canopy_radius_m: list, regions: PlantingRegions, factor: float,
                  r_min: float) -> Placement:
-    """Step 4: greedy Poisson-disk acceptance in priority order up to each region's coverage target
-    (:func:`fractscape.kernels.placement.accept_plants`); ``canopy_radius_m`` per variant."""
+    """Step 4: greedy Poisson-disk acceptance in priority order up to each region's coverage target.
+
+    Parameters
+    ----------
+    ctx : Context
+        The run: its grid, and the grid ``water_mask`` and the layout's buildings if present.
+    cand : Candidates
+        The candidates (:func:`find_candidates`).
+    canopy_radius_m : list of float
+        Grown canopy radius r of each variant in metres.
+    regions : PlantingRegions
+        The planting regions with their coverage targets and caps.
+    factor : float
+        1 − canopy_overlap: plants i and j stand at least factor · (sᵢ + sⱼ) apart.
+    r_min : float
+        Smallest canopy radius in metres; the least spacing the neighbour buckets are sized for.
+
+    Returns
+    -------
+    Placement
+        The accepted candidates and the canopy cover they give.
+
+    Notes
+    -----
+    :func:`fractscape.kernels.placement.accept_plants` accepts in the order of ``cand.order`` with
+    each zone's reserved species first (:func:`fractscape.vegetation.regions.reserve_species`), at
+    spacing s = r/√d (d the density weight). Targets and caps are shares of each region's dry
+    ground (water and buildings do not count) on a cover raster of up to COVER_SUBSAMPLE² sub-cells
+    a cell, at most MAX_COVER_SUBCELLS in all.
+    """
     from ..kernels.placement import accept_plants
 
     grid = ctx.grid

@@ -42,18 +42,70 @@ TARGET_DIMENSION = {"arbor": 1.3, "shrub": 1.6}
 def angle_offset_deg(slope_deg, terrain_dimension, ideal_slope_deg, *, k_slope: float, k_eco_deg: float):
     """Δθ = k·(α − α₀) + k_eco·(D_terrain − 1.3): eq. (14)'s shift of θ₀ plus eq. (8-1)'s adjustment.
 
+    Parameters
+    ----------
+    slope_deg : float or float array
+        Terrain slope α in degrees.
+    terrain_dimension : float or float array
+        Local terrain dimension D_terrain.
+    ideal_slope_deg : float or float array
+        The species' ideal slope α₀ in degrees.
+    k_slope : float
+        Adaptation coefficient k of eq. (14).
+    k_eco_deg : float
+        Ecological coefficient k_eco of eq. (8-1) in degrees.
+
+    Returns
+    -------
+    float64 array (a NumPy scalar for scalar inputs)
+        Δθ in degrees, of the inputs' broadcast shape.
+
+    Notes
+    -----
     Works on scalars and arrays; θ = θ₀ + Δθ + δ·ξ is then the branch angle of eq. (8).
     """
     return k_slope * (np.asarray(slope_deg) - ideal_slope_deg) + k_eco_deg * (np.asarray(terrain_dimension) - 1.3)
 
 
 def branches_per_level(m0: int, beta: float, m_max: int, levels: int) -> list[int]:
-    """M_k = M₀ · (1 + k·β) of eq. (9), rounded half up (⌊x + ½⌋), at least 1, at most M_max."""
+    """M_k = M₀ · (1 + k·β) of eq. (9), rounded half up (⌊x + ½⌋), at least 1, at most M_max.
+
+    Parameters
+    ----------
+    m0 : int
+        Branches on the trunk M₀.
+    beta : float
+        Growth coefficient β.
+    m_max : int
+        Most branches per node M_max.
+    levels : int
+        Branching levels K.
+
+    Returns
+    -------
+    list of int
+        M_k for k = 0 … K − 1.
+    """
     return [max(1, min(m_max, int(math.floor(m0 * (1.0 + k * beta) + 0.5)))) for k in range(levels)]
 
 
 def last_level(l0: float, r: float, lmin: float) -> int:
-    """K, the last k with L_k = L₀·r^k ≥ L_min (eq. (7)'s stopping rule); 0 if the trunk is short."""
+    """K, the last k with L_k = L₀·r^k ≥ L_min (eq. (7)'s stopping rule); 0 if the trunk is short.
+
+    Parameters
+    ----------
+    l0 : float
+        Trunk length L₀ in metres.
+    r : float
+        Length ratio r in (0, 1).
+    lmin : float
+        Minimum branch length L_min in metres.
+
+    Returns
+    -------
+    int
+        K = ⌊ln(L_min/L₀) / ln r⌋; 0 if L₀ < L_min.
+    """
     if l0 < lmin:
         return 0
     return int(math.floor(math.log(lmin / l0) / math.log(r) + 1e-12))
@@ -116,8 +168,20 @@ class VariantParams:
 
 
 def draw_whole(bounds, u: float) -> int:
-    """A whole number of branches M₀ drawn uniformly (deviate ``u`` ∈ [0, 1)) among the integers in
-    [low, high]; a range holding none gives ⌊low + ½⌋ (rounded half up, as M_k is)."""
+    """A whole number of branches M₀ drawn uniformly among the integers in [low, high].
+
+    Parameters
+    ----------
+    bounds : (float, float)
+        The range [low, high].
+    u : float
+        Uniform deviate in [0, 1).
+
+    Returns
+    -------
+    int
+        The drawn integer; a range holding none gives ⌊low + ½⌋ (rounded half up, as M_k is).
+    """
     lo, hi = bounds
     choices = list(range(int(math.ceil(lo)), int(math.floor(hi)) + 1))
     if not choices:
@@ -126,7 +190,27 @@ def draw_whole(bounds, u: float) -> int:
 
 
 def draw_variant(species, *, variant: int, angle_class: int, delta_theta_deg: float, seed: int) -> VariantParams:
-    """Draw one variant's parameters uniformly from the species' ranges (hash-keyed by ``seed``)."""
+    """Draw one variant's parameters uniformly from the species' ranges (hash-keyed by ``seed``).
+
+    Parameters
+    ----------
+    species : SpeciesConfig
+        The species, library values filled in.
+    variant : int
+        The variant's number, recorded.
+    angle_class : int
+        The variant's angle class, recorded.
+    delta_theta_deg : float
+        Δθ of eq. (8-1) + (14) in degrees that the variant is grown with.
+    seed : int
+        Keys the draws.
+
+    Returns
+    -------
+    VariantParams
+        L₀, r, L_min, θ₀, δ and β each drawn uniformly from the species' range, M₀ a whole number
+        (:func:`draw_whole`); M_max, leaf size and tip radius the species'.
+    """
     from .._rng import uniform_py
 
     def pick(key: str, slot: int) -> float:
@@ -170,7 +254,27 @@ TURTLE_BATCH_MODULES = 1 << 16
 
 
 def grow_variants(variants: list[VariantParams], *, max_symbols: int, check_stop=None) -> list[GrownVariant]:
-    """Derive, interpret and measure every variant at once (Numba, ``prange`` over plants)."""
+    """Derive, interpret and measure every variant at once (Numba, ``prange`` over plants).
+
+    Parameters
+    ----------
+    variants : list of VariantParams
+        The variants to grow.
+    max_symbols : int
+        Cap on the L-system modules of all variants together.
+    check_stop : callable, optional
+        Called with no arguments between derivation iterations.
+
+    Returns
+    -------
+    list of GrownVariant
+        One per variant, in order, with its geometry and measures; empty for no variants.
+
+    Raises
+    ------
+    LSystemError
+        If the variants together grow beyond ``max_symbols`` modules.
+    """
     if not variants:
         return []
     return derive_variants(variants, max_symbols=max_symbols, check_stop=check_stop).grow()
@@ -179,6 +283,27 @@ def grow_variants(variants: list[VariantParams], *, max_symbols: int, check_stop
 def derive_variants(variants: list[VariantParams], *, max_symbols: int, check_stop=None) -> "DerivedVariants":
     """The derived strings of every variant (:func:`fractscape.vegetation.lsystem.derive_many`, all at once).
 
+    Parameters
+    ----------
+    variants : list of VariantParams
+        The variants; each is derived for K + 1 iterations with its own seed.
+    max_symbols : int
+        Cap on the L-system modules of all variants together.
+    check_stop : callable, optional
+        Called with no arguments between derivation iterations.
+
+    Returns
+    -------
+    DerivedVariants
+        The variants and their derived strings.
+
+    Raises
+    ------
+    LSystemError
+        If the variants together grow beyond ``max_symbols`` modules, naming the species.
+
+    Notes
+    -----
     Each variant's L-system is parsed and packed in turn (:func:`fractscape.vegetation.lsystem.pack`), so only
     the packed arrays of all are held. ``max_symbols`` caps the modules of all variants together.
     """
@@ -311,6 +436,22 @@ SILHOUETTE_PIXELS = 512
 def silhouette_dimension(v: GrownVariant, *, pixels: int = SILHOUETTE_PIXELS) -> dict:
     """Box-counting dimension (eq. (13)) of the plant's side view (x–z) drawn as 1-pixel lines.
 
+    Parameters
+    ----------
+    v : GrownVariant
+        The grown variant; its segments are drawn.
+    pixels : int, optional
+        Side of the square image in pixels.
+
+    Returns
+    -------
+    dict
+        ``dimension`` and ``r_squared`` of the fit, ``box_px`` [smallest, largest] box edge in pixels,
+        ``image_px`` (``pixels``) and ``target``, the paper's dimension for the variant's kind
+        (TARGET_DIMENSION; None for another kind).
+
+    Notes
+    -----
     The plant's larger extent spans ``pixels``; boxes of 2 … pixels/8 pixels (powers of two),
     so the fit spans the branching structure, not the pixel grid or the whole outline.
     """

@@ -12,8 +12,29 @@ __all__ = ["ripple_frame_on_grid"]
 def ripple_frame_on_grid(bodies: list, shape: tuple[int, int], time_s: float) -> np.ndarray:
     """The ripple height (m above each body's level) at ``time_s`` on the whole grid, 0 off the water.
 
-    Each body's B_H and φ are kept on its bounding box (the water stage's ``ripple`` record), so the
-    frame is computed block by block and writes nothing beyond the water (eq. (11), paper II.D).
+    Parameters
+    ----------
+    bodies : list of dict
+        The water stage's bodies (``ctx.objects["water"]["bodies"]``): each with ``mask``, its
+        (rows, cols) bool array of water cells, and ``ripple``, a dict holding ``block`` (the body's
+        bounding box as (row slice, column slice)), ``b_h`` and ``phase`` (float64 arrays on that
+        block) and the body's ``amplitude_m`` (m) and ``frequency_hz`` (Hz).
+    shape : (int, int)
+        (rows, cols) of the site grid.
+    time_s : float
+        Time t of the frame in seconds.
+
+    Returns
+    -------
+    (rows, cols) float64 array
+        W(x, y, t) in metres above each body's level on its water cells, 0 elsewhere.
+
+    Notes
+    -----
+    Eq. (11) (paper II.D): W(x, y, t) = A · sin(2π f t + φ(x, y)) · B_H(x, y), per body
+    (:func:`fractscape.kernels.ripple.ripple_body_frame`). Each body's B_H and φ are kept on its
+    bounding box (the water stage's ``ripple`` record), so the frame is computed block by block and
+    writes nothing beyond the water.
     """
     frame = np.zeros(shape)
     for body in bodies:

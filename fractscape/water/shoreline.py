@@ -98,7 +98,24 @@ def _extent(polygon: np.ndarray) -> float:
 
 
 def polygon_area(xy: np.ndarray) -> float:
-    """Signed shoelace area (positive counter-clockwise)."""
+    """Signed shoelace area (positive counter-clockwise).
+
+    Parameters
+    ----------
+    xy : (n, 2) float array
+        Polygon vertices (x, y), not closed (the last vertex joins the first); site metres.
+
+    Returns
+    -------
+    float
+        Signed area in m² (the square of ``xy``'s unit): positive for a counter-clockwise polygon,
+        negative for a clockwise one.
+
+    Notes
+    -----
+    The shoelace formula, A = ½ Σᵢ (xᵢ·yᵢ₊₁ − yᵢ·xᵢ₊₁) with cyclic indices, summed as element-wise
+    products and NumPy's pairwise sum (not ``np.dot``), so the bits do not depend on the CPU.
+    """
     x, y = xy[:, 0], xy[:, 1]
     # element-wise products and NumPy's pairwise sum, not np.dot: BLAS's dot kernel (picked by
     # processor) sums in another order on another CPU, and the area steers the shoreline's fit
@@ -107,8 +124,30 @@ def polygon_area(xy: np.ndarray) -> float:
 
 def shoreline_dimension(polygon: np.ndarray, *, pixels: int = SHORELINE_PIXELS,
                         box_px: tuple[int, int] = BOX_RANGE_PX) -> tuple[float, float]:
-    """(D, R²) of a closed polyline by box counting (eq. (13)): drawn as 1-pixel lines with its
-    longer side across ``pixels``, boxes of ``box_px[0]`` … ``box_px[1]`` pixels (powers of two)."""
+    """(D, R²) of a closed polyline by box counting (eq. (13)).
+
+    Parameters
+    ----------
+    polygon : (n, 2) float array
+        Vertices (x, y) of the closed polyline, not closed (the last vertex joins the first); site metres.
+    pixels : int, optional
+        Side of the square image in pixels; the polyline's longer side spans it.
+    box_px : (int, int), optional
+        Smallest and largest box edge in pixels; the boxes are the powers of two between them.
+
+    Returns
+    -------
+    dimension : float
+        D, the box-counting dimension.
+    r2 : float
+        R² of the box-counting fit.
+
+    Notes
+    -----
+    Eq. (13): the polyline is drawn as 1-pixel lines with its longer side across ``pixels`` and
+    counted in boxes of ``box_px[0]`` … ``box_px[1]`` pixels (powers of two), by
+    :func:`fractscape.analysis.dimension.segments_box_dimension`.
+    """
     from ..analysis.dimension import segments_box_dimension
 
     closed = np.vstack([polygon, polygon[:1]])
@@ -213,7 +252,20 @@ def _wet_window(field_values: np.ndarray) -> tuple[slice, slice] | None:
 
 
 def simple_part(ring: np.ndarray) -> np.ndarray | None:
-    """The exterior of the largest valid polygon in ``ring`` (counter-clockwise), or None."""
+    """The exterior of the largest valid polygon in ``ring`` (counter-clockwise), or None.
+
+    Parameters
+    ----------
+    ring : (n, 2) float array
+        Vertices (x, y) of a ring, not closed, that may touch or cross itself; site metres.
+
+    Returns
+    -------
+    (m, 2) float64 array or None
+        The exterior, not closed and counter-clockwise, of the largest-area polygon that
+        ``shapely.make_valid`` makes of ``ring``; None if it makes no polygon of positive area or
+        that exterior is not simple.
+    """
     import shapely
 
     fixed = shapely.make_valid(shapely.Polygon(ring))
@@ -227,16 +279,52 @@ def simple_part(ring: np.ndarray) -> np.ndarray | None:
 
 
 def shoreline_detail(dimension: float, cell_size_m: float) -> float:
-    """The lattice spacing asked of the shoreline field: a quarter of the site's cell, an eighth for
-    targets above 1.5 (a critical loop needs more scales below the band to show D near 7/4)."""
+    """The lattice spacing asked of the shoreline field.
+
+    Parameters
+    ----------
+    dimension : float
+        Target box dimension D of the shoreline.
+    cell_size_m : float
+        Cell edge of the site grid in metres.
+
+    Returns
+    -------
+    float
+        Spacing in metres: a quarter of the site's cell, an eighth for targets above
+        ``FINE_DETAIL_ABOVE`` (1.5).
+
+    Notes
+    -----
+    A critical loop needs more scales below the band to show D near 7/4, hence the finer lattice
+    above 1.5.
+    """
     return cell_size_m / (8.0 if dimension > FINE_DETAIL_ABOVE else 4.0)
 
 
 def band_profile(signed: np.ndarray, half_width_m: float | np.ndarray, *,
                  out: np.ndarray | None = None) -> np.ndarray:
-    """b(t) = sign(t)·max(|t| − w, 0): zero within ``half_width_m`` (a number or a grid) of t = 0, a
-    slope of 1 beyond it (the critical band of the shoreline field, t = s − w). Written to ``out``
-    if given (``signed`` itself may be)."""
+    """b(t) = sign(t)·max(|t| − w, 0): zero within ``half_width_m`` of t = 0, a slope of 1 beyond it.
+
+    Parameters
+    ----------
+    signed : float or integer array
+        t in metres (in the shoreline field, t = s − w); integer input works too.
+    half_width_m : float or float array
+        w in metres: a number, or a grid of ``signed``'s shape.
+    out : float64 array, optional
+        Where the result is written (``signed`` itself may be).
+
+    Returns
+    -------
+    float64 array of ``signed``'s shape
+        b(t) in metres; ``out`` when given.
+
+    Notes
+    -----
+    b is the ramp of the shoreline field F = b(s − w) + σ·B_H (module docstring): flat across the
+    critical band, so there F is the fBm field alone.
+    """
     magnitude = np.abs(signed, dtype=np.float64)      # a new array: integer input works too
     magnitude -= half_width_m
     np.maximum(magnitude, 0.0, out=magnitude)
@@ -381,6 +469,48 @@ def fractal_shoreline(outline, *, dimension: float, roughness_m: float, seed: in
                       tolerance: float = DIMENSION_TOLERANCE, max_iterations: int = 12) -> Shoreline:
     """A simple closed shoreline around ``outline`` (site metres) with box dimension ≈ ``dimension``.
 
+    Parameters
+    ----------
+    outline : (n, 2) array_like of float
+        Vertices (x, y) of the outline in site metres, not closed.
+    dimension : float
+        Target box dimension D of the shoreline (eq. (13)).
+    roughness_m : float
+        w, the band's half-width in metres, clamped to ``MAX_BAND_SHARE`` (0.6) of the outline's
+        inradius.
+    seed, stream : int
+        Seed and stream of the midpoint field B_H (:func:`fractscape.kernels.diamond_square.midpoint_fbm`).
+    site_size_m : (float, float)
+        (width, depth) of the site in metres.
+    detail_m : float
+        Lattice spacing asked for in metres (:func:`shoreline_detail`): the field's lattice has
+        (2^L + 1)² points over the body's square, L chosen so that the spacing is about ``detail_m``,
+        within ``MIN_LEVELS`` … ``MAX_LEVELS`` (8 … 11).
+    edge_margin_m : float, optional
+        The shoreline stays this far (and at least one lattice spacing) inside the site, in metres.
+    form : {"standard", "paper"}, optional
+        Midpoint displacement of B_H (``midpoint_fbm``'s ``form``).
+    tolerance : float, optional
+        How close the measured D should come to ``dimension`` (``DIMENSION_TOLERANCE``, 0.05).
+    max_iterations : int, optional
+        Most fields tried (values of H).
+
+    Returns
+    -------
+    Shoreline
+        The attempt whose D came closest to ``dimension``: its ``polygon`` ((n, 2) float64 array,
+        site metres, counter-clockwise, not closed), the field's ``hurst``, the measured ``dimension``
+        and ``r2``, ``iterations`` (attempts that gave a loop), ``history`` [(H, D)], the box range
+        ``box_px`` and image size ``pixels`` of the measure, ``pixel_m``, the band's ``half_width_m``
+        (w), ``sigma_m`` (σ) and the ``roughness_m`` asked for.
+
+    Raises
+    ------
+    ValueError
+        If no closed shoreline around the outline exists (an outline too small for its roughness).
+
+    Notes
+    -----
     The shoreline is the outermost loop around the outline of {F = 0},
 
         F(x, y) = b(s(x, y) − w(x)) + σ(x) · B_H(x, y),   b(t) = sign(t)·max(|t| − w(x), 0),
@@ -395,11 +525,12 @@ def fractal_shoreline(outline, *, dimension: float, roughness_m: float, seed: in
     the outline and beyond the band the ramp holds it, so the water covers the outline and the
     shoreline lies within about 2w + 2σ of it. H is iterated (from H = 3 − 2D, secant steps inside a
     bracket [−3, 0.98]) until the measured D (eq. (13), box counting on the vector shoreline drawn
-    over 2^L pixels) is within ``tolerance``, or stops rising (docs/water.md).
+    over 2^L pixels) is within ``tolerance`` (the search stops at 0.4 · ``tolerance``), or stops
+    rising (docs/water.md). A loop that touches itself at a lattice saddle is replaced by its
+    largest simple part (:func:`simple_part`).
 
     The shoreline stays ``edge_margin_m`` (and at least one lattice spacing) inside the site
-    (``site_size_m`` = width, depth). Raises ValueError if no closed shoreline around the outline exists (an outline too
-    small for its roughness).
+    (``site_size_m`` = width, depth).
     """
     import shapely
 
@@ -492,10 +623,47 @@ def fit_shoreline(outline, *, dimension: float, roughness_m: float | None, seed:
                   form: str = "standard", tolerance: float = DIMENSION_TOLERANCE) -> Shoreline:
     """``fractal_shoreline`` on a lattice of ``shoreline_detail`` for a site cell, as the water stage uses it.
 
+    Parameters
+    ----------
+    outline : (n, 2) array_like of float
+        Vertices (x, y) of the outline in site metres, not closed.
+    dimension : float
+        Target box dimension D of the shoreline (eq. (13)).
+    roughness_m : float or None
+        w, the band's half-width in metres; None: chosen and widened as described below.
+    seed, stream : int
+        Seed and stream of the field; realisation k > 0 uses ``derive_seed(seed, k)``.
+    site_size_m : (float, float)
+        (width, depth) of the site in metres.
+    cell_size_m : float
+        Cell edge of the site grid in metres; the lattice spacing is
+        ``shoreline_detail(dimension, cell_size_m)``.
+    edge_margin_m : float, optional
+        The shoreline stays this far (and at least one lattice spacing) inside the site, in metres.
+    form : {"standard", "paper"}, optional
+        Midpoint displacement of the field.
+    tolerance : float, optional
+        How close the measured D should come to ``dimension``.
+
+    Returns
+    -------
+    Shoreline
+        The best shoreline found, with its ``realisation`` and ``outline_cover`` set: one whose water
+        covers ``MIN_OUTLINE_COVER`` of the outline beats one that does not, then the nearer D wins.
+
+    Raises
+    ------
+    ValueError
+        As :func:`fractal_shoreline`, if no closed shoreline around the outline exists.
+
+    Notes
+    -----
     With ``roughness_m`` None the band starts at DEFAULT_ROUGHNESS_SHARE of the outline's equivalent
-    radius; a target not met is tried again with the band widened (ROUGHNESS_STEPS), then with other
-    realisations of the field at the widest (REALISATIONS: D scatters by about ±0.03 between them),
-    keeping the closest. A given ``roughness_m`` is used as it is, once.
+    radius √(area/π); a target not met is tried again with the band widened (ROUGHNESS_STEPS; widths
+    that the inradius cap makes equal are tried once), then with other realisations of the field at
+    the widest (REALISATIONS: D scatters by about ±0.03 between them), keeping the closest. A given
+    ``roughness_m`` is used as it is, once. The tries stop at the first shoreline that covers
+    ``MIN_OUTLINE_COVER`` of the outline and whose D is within ``tolerance`` of the target or above it.
     """
     from .._rng import derive_seed
 
@@ -536,7 +704,21 @@ def _closer(a: Shoreline, b: Shoreline, dimension: float) -> bool:
 
 
 def outline_cover(ring: np.ndarray, outline: np.ndarray) -> float:
-    """The share of the outline's area that the shoreline's water covers."""
+    """The share of the outline's area that the shoreline's water covers.
+
+    Parameters
+    ----------
+    ring : (n, 2) float array
+        Vertices (x, y) of the shoreline in site metres, not closed.
+    outline : (m, 2) float array
+        Vertices (x, y) of the outline in site metres, not closed; made valid
+        (``shapely.make_valid``) if it is not.
+
+    Returns
+    -------
+    float
+        Area(shoreline ∩ outline) / area(outline), in [0, 1].
+    """
     import shapely
 
     o = shapely.Polygon(outline)
@@ -555,9 +737,36 @@ def _pole(polygon) -> tuple[np.ndarray, float]:
 
 def basin_outline(height: np.ndarray, cell_size_m: float, area_m2: float, *, margin_m: float,
                   avoid: np.ndarray | None = None, vertices: int = 48) -> np.ndarray:
-    """A round outline of ``area_m2`` at the lowest ground (the minimum of the terrain smoothed over
-    the basin's radius), kept ``margin_m`` plus its radius from the site's edges and from the cells
-    of ``avoid`` (other water) where it fits."""
+    """A round outline of ``area_m2`` at the lowest ground.
+
+    Parameters
+    ----------
+    height : (rows, cols) float array
+        Terrain height in metres at cell centres, row 0 north.
+    cell_size_m : float
+        Cell edge in metres.
+    area_m2 : float
+        Area of the outline in m²; its radius is √(area_m2/π).
+    margin_m : float
+        The outline is kept this far (m) plus its radius from the site's edges and from ``avoid``.
+    avoid : (rows, cols) bool array, optional
+        Cells to keep away from (other water).
+    vertices : int, optional
+        Vertices of the outline.
+
+    Returns
+    -------
+    (vertices, 2) float64 array
+        The outline's vertices (x, y) in site metres, counter-clockwise, not closed: a circle about
+        the centre of the chosen cell.
+
+    Notes
+    -----
+    The centre is the minimum of the terrain smoothed over the basin's radius (a Gaussian filter of
+    σ = max(1, ½ · radius / cell) cells), among the cells kept ``margin_m`` plus the radius from the
+    site's edges and from the cells of ``avoid`` where it fits; on flat ground ties go to the cell
+    nearest the middle of the site. A site too small for that distance gets its centre cell.
+    """
     from scipy.ndimage import distance_transform_edt, gaussian_filter
 
     rows, cols = height.shape

@@ -46,8 +46,23 @@ PHASE_WAVELENGTH_M = 6.0
 
 
 def water_level(height: np.ndarray, shore_ring: np.ndarray, bank_m: tuple) -> float:
-    """The median ground height on the cells just outside the shoreline, minus the middle of the
-    bank range (so the least ground is moved to bring the banks into it)."""
+    """The water level: the median ground on the cells just outside the shoreline, less the middle of the bank range.
+
+    Parameters
+    ----------
+    height : (rows, cols) float array
+        Ground height in metres (the site grid or any block of it).
+    shore_ring : (rows, cols) bool array
+        The dry cells just outside the shoreline (:func:`shore_ring`), on the same block.
+    bank_m : (float, float)
+        Allowed bank height (low, high) in metres.
+
+    Returns
+    -------
+    float
+        Level in metres, median(height on ``shore_ring``) − (low + high)/2, so the least ground is
+        moved to bring the banks into the range; ``height.min()`` when the ring is empty.
+    """
     values = height[shore_ring]
     middle = 0.5 * (bank_m[0] + bank_m[1])
     return float(np.median(values)) - middle if values.size else float(height.min())
@@ -55,12 +70,52 @@ def water_level(height: np.ndarray, shore_ring: np.ndarray, bank_m: tuple) -> fl
 
 def carve(height: np.ndarray, water: np.ndarray, cell_size_m: float, *, level_m: float, bank_m: tuple,
           depth_m: float, shelf_m: float, protected: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """(new height, water depth): the bed inside ``water``, banks clipped into ``bank_m`` outside;
-    cells of ``protected`` (other bodies' water) are left as they are.
+    """(new height, water depth): the bed inside ``water``, banks clipped into ``bank_m`` outside.
+
+    Parameters
+    ----------
+    height : (rows, cols) float array
+        Ground height in metres.
+    water : (rows, cols) bool array
+        The body's water cells.
+    cell_size_m : float
+        Cell edge in metres.
+    level_m : float
+        Water level in metres.
+    bank_m : (float, float)
+        Allowed bank height (low, high) in metres above the level.
+    depth_m : float
+        Depth of the bed below the level in metres, reached ``shelf_m`` from the shore.
+    shelf_m : float
+        Width in metres of the shelf over which the bed deepens from the shore.
+    protected : (rows, cols) bool array, optional
+        Cells left as they are (other bodies' water).
+
+    Returns
+    -------
+    height : (rows, cols) float64 array
+        The carved ground in metres.
+    depth : (rows, cols) float64 array
+        Water depth in metres: the level minus the carved ground on ``water``, 0 elsewhere.
+
+    Raises
+    ------
+    ValueError
+        If ``water`` has no cell (the shoreline encloses no cell centre of the grid).
+
+    Notes
+    -----
+    With d_in the distance (m) of a water cell from the nearest dry cell and d_out that of a dry
+    cell from the nearest water cell (Euclidean distance transforms), the bed is
+    level − depth_m · min(1, d_in / shelf_m), ground already lower staying; outside, the ground's
+    height above the level, a = h − level, is corrected to h + (clip(a, low, high) − a) · fade with
+    fade = clip(1 − (d_out − Δ) / BANK_BLEND_M, 0, 1) (Δ = ``cell_size_m``): in full where
+    d_out ≤ Δ, none from d_out = Δ + BANK_BLEND_M on.
 
     The arrays may be any block of the grid that holds :func:`carve_window` of ``water``: beyond
     it no ground moves, and the block's distances are the grid's (every water cell and a dry rim
-    lie in it), so the stage carves only that block."""
+    lie in it), so the stage carves only that block.
+    """
     from scipy.ndimage import distance_transform_edt
 
     if not water.any():
@@ -82,8 +137,20 @@ def carve(height: np.ndarray, water: np.ndarray, cell_size_m: float, *, level_m:
 
 
 def bounding_box(mask: np.ndarray, margin: int = 0) -> tuple[slice, slice] | None:
-    """(rows, cols): the smallest block holding every True cell of ``mask``, grown by ``margin``
-    cells on each side within the grid; None for an empty mask."""
+    """(rows, cols): the smallest block holding every True cell of ``mask``, grown by ``margin``.
+
+    Parameters
+    ----------
+    mask : (rows, cols) bool array
+        The cells to hold.
+    margin : int, optional
+        Cells added on each side, within the grid.
+
+    Returns
+    -------
+    (slice, slice) or None
+        Row and column slices of the block; None for an empty mask.
+    """
     rows = np.flatnonzero(mask.any(axis=1))
     if rows.size == 0:
         return None
@@ -94,9 +161,22 @@ def bounding_box(mask: np.ndarray, margin: int = 0) -> tuple[slice, slice] | Non
 
 
 def carve_window(water: np.ndarray, cell_size_m: float) -> tuple[slice, slice] | None:
-    """The block of the grid that :func:`carve` can change: the water's bounding box and the cells
-    within the bank's blend of it (more than BANK_BLEND_M + one cell from every water cell the
-    fade is 0), with a cell to spare."""
+    """The block of the grid that :func:`carve` can change.
+
+    Parameters
+    ----------
+    water : (rows, cols) bool array
+        The body's water cells.
+    cell_size_m : float
+        Cell edge in metres.
+
+    Returns
+    -------
+    (slice, slice) or None
+        Row and column slices: the water's bounding box grown by the cells within the bank's blend
+        of it (more than BANK_BLEND_M + one cell from every water cell the fade is 0), with a cell to
+        spare, i.e. by ⌈(Δ + BANK_BLEND_M) / Δ⌉ + 1 cells; None if there is no water.
+    """
     return bounding_box(water, int(math.ceil((cell_size_m + BANK_BLEND_M) / cell_size_m)) + 1)
 
 
@@ -106,14 +186,39 @@ def _blocks_meet(a: tuple[slice, slice], b: tuple[slice, slice]) -> bool:
 
 
 def shore_ring(water: np.ndarray) -> np.ndarray:
-    """Dry cells with a water cell among their 4 neighbours: where the bank is measured."""
+    """Dry cells with a water cell among their 4 neighbours: where the bank is measured.
+
+    Parameters
+    ----------
+    water : (rows, cols) bool array
+        Water cells.
+
+    Returns
+    -------
+    (rows, cols) bool array
+        True on the dry cells 4-adjacent to water.
+    """
     from scipy.ndimage import binary_dilation
 
     return binary_dilation(water, structure=np.array([[0, 1, 0], [1, 1, 1], [0, 1, 0]], bool)) & ~water
 
 
 def cells_inside(polygon: np.ndarray, grid) -> np.ndarray:
-    """Cells of the site grid whose centres lie inside ``polygon`` (site metres)."""
+    """Cells of the site grid whose centres lie inside ``polygon`` (site metres).
+
+    Parameters
+    ----------
+    polygon : (n, 2) float array
+        Vertices (x, y) in site metres.
+    grid : SiteGrid
+        The site frame.
+
+    Returns
+    -------
+    (rows, cols) bool array
+        True where the cell centre lies inside the polygon (``shapely.contains_xy``); only the
+        centres within the polygon's bounding box and a cell more are tested.
+    """
     import shapely
 
     inside = np.zeros(grid.shape, dtype=bool)
@@ -135,6 +240,24 @@ def cells_inside(polygon: np.ndarray, grid) -> np.ndarray:
 
 
 def ripple_warnings(name: str, kind: str, amplitude: float, frequency: float) -> list[str]:
+    """Warnings for a ripple amplitude or frequency outside the paper's range for the body's kind.
+
+    Parameters
+    ----------
+    name : str
+        The water body's name, for the messages.
+    kind : {"static", "dynamic"}
+        The waterscape kind, a key of ``RIPPLE_RANGES``.
+    amplitude : float
+        Ripple amplitude A of eq. (11) in metres.
+    frequency : float
+        Ripple frequency f of eq. (11) in Hz.
+
+    Returns
+    -------
+    list of str
+        One line per value outside its range (paper II.D); empty when both are inside.
+    """
     from ..config.model import RIPPLE_RANGES
 
     out = []
@@ -147,9 +270,31 @@ def ripple_warnings(name: str, kind: str, amplitude: float, frequency: float) ->
 
 
 def zone_template_frequency(layout, water: np.ndarray, reach_m: float, cell_size_m: float):
-    """(zone name, f, source) for a water body from the zones that set a ripple frequency (the youth
-    template's 0.8 Hz, paper IV.A.2) and hold it or lie within ``reach_m`` of it (the zone holding
-    most of its water first, then the nearest); None when no such zone exists."""
+    """(zone name, f, source) for a water body from the zones that set a ripple frequency.
+
+    Parameters
+    ----------
+    layout : SiteLayout or None
+        The site plan on the grid (its ``zones`` and their ``inside`` masks).
+    water : (rows, cols) bool array
+        The body's water cells.
+    reach_m : float
+        A zone counts if it holds water of the body or lies within this distance (m) of it.
+    cell_size_m : float
+        Cell edge in metres.
+
+    Returns
+    -------
+    (str, float, str) or None
+        The zone's name, its ripple frequency f in Hz and where that value came from (the zone's
+        ``sources`` entry); None without a layout or water, or when no such zone exists.
+
+    Notes
+    -----
+    Zones that set a ripple frequency (the youth template's 0.8 Hz, paper IV.A.2) and hold the
+    water or lie within ``reach_m`` of it compete: the zone holding most of its water first, then
+    the nearest, then the first listed.
+    """
     from scipy.ndimage import distance_transform_edt
 
     if layout is None or not water.any():
@@ -410,8 +555,21 @@ class WaterStage:
 
 
 def ripple_field(field: np.ndarray, water: np.ndarray) -> np.ndarray:
-    """B_H of eq. (11) on a body's block: the midpoint field there less its mean over the body's
-    water, over the largest |deviation| (so B_H spans [−1, 1] on the water), 0 off the water."""
+    """B_H of eq. (11) on a body's block, normalised to span [−1, 1] on the water.
+
+    Parameters
+    ----------
+    field : (rows, cols) float array
+        The midpoint field on the body's block.
+    water : (rows, cols) bool array
+        The body's water cells on the same block.
+
+    Returns
+    -------
+    (rows, cols) float64 array
+        B_H: the field less its mean over the body's water, over the largest |deviation| there (so
+        B_H spans [−1, 1] on the water), 0 off the water.
+    """
     values = field[water]
     mean = values.mean() if values.size else 0.0
     peak = float(np.abs(values - mean).max()) if values.size else 1.0
@@ -421,8 +579,21 @@ def ripple_field(field: np.ndarray, water: np.ndarray) -> np.ndarray:
 
 
 def rs_increments(field: np.ndarray) -> tuple[np.ndarray, int]:
-    """The increments of RS_LINES/2 rows and as many columns of a square lattice (up to RS_LENGTH
-    long) that the R/S check reads, and their length."""
+    """The increments of RS_LINES/2 rows and as many columns of a square lattice that the R/S check reads.
+
+    Parameters
+    ----------
+    field : (n, n) float array
+        The square lattice (a midpoint field).
+
+    Returns
+    -------
+    increments : (RS_LINES, length) float array
+        First differences along RS_LINES/2 evenly spaced rows, then along as many columns, each
+        taken over the first ``length`` + 1 points.
+    length : int
+        Increments per line, min(n − 1, RS_LENGTH).
+    """
     size = field.shape[0]
     pick = np.linspace(0, size - 1, RS_LINES // 2).astype(np.int64)
     length = min(size - 1, RS_LENGTH)
@@ -450,7 +621,25 @@ def _effective_hurst_table(levels: int, form: str) -> np.ndarray:
 
 
 def nominal_hurst(target: float, levels: int, form: str = "standard") -> float:
-    """The generator's nominal H whose field R/S reads as ``target`` (clipped to the measured range)."""
+    """The generator's nominal H whose field R/S reads as ``target`` (clipped to the measured range).
+
+    Parameters
+    ----------
+    target : float
+        The Hurst exponent R/S analysis should measure.
+    levels : int
+        Levels L of the midpoint lattice ((2^L + 1)² points).
+    form : {"standard", "paper"}, optional
+        Midpoint displacement of the field.
+
+    Returns
+    -------
+    float
+        The nominal H, interpolated in a table of the calibrated R/S H of midpoint fields at each
+        nominal H of NOMINAL_GRID (seeds NOMINAL_SEEDS, measured once per ``levels`` and ``form``)
+        and clipped to NOMINAL_GRID's range [0.3, 0.98]; ``target`` itself when the lattice is too
+        small for R/S.
+    """
     try:
         table = _effective_hurst_table(levels, form)
     except ValueError:                   # too small a lattice for R/S: no correction
@@ -459,5 +648,16 @@ def nominal_hurst(target: float, levels: int, form: str = "standard") -> float:
 
 
 def frame_count(config) -> int:
-    """Frames of the ripple sequence: t = 0, 1/fps, … below duration_s (at least one)."""
+    """Frames of the ripple sequence: t = 0, 1/fps, … below duration_s (at least one).
+
+    Parameters
+    ----------
+    config : WaterConfig
+        Its ``duration_s`` (s) and ``fps`` are read.
+
+    Returns
+    -------
+    int
+        max(1, ⌊duration_s · fps⌋).
+    """
     return max(1, int(math.floor(config.duration_s * config.fps + 1e-9)))
