@@ -60,8 +60,8 @@ vegetation:
     - {name: zoysia_lawn}
     - {name: mondo_grass}
 
-# The site plan (paper IV.A). Limits come from the zone templates (`fractscape templates`);
-# any key of a zone overrides them (docs/design.md).
+# The site plan (paper IV.A). Limits come from the zone presets (`fractscape presets`);
+# any key of a zone overrides them (docs/design-layer.md).
 buildings:                            # the existing blocks (renovation: they stay)
   - {name: block_1, polygon: [[5, 64], [35, 64], [35, 76], [5, 76]], height_m: 18}
   - {name: block_2, polygon: [[45, 64], [75, 64], [75, 76], [45, 76]], height_m: 18}

@@ -45,7 +45,7 @@ vegetation:
     - {name: zoysia_lawn}
     - {name: mondo_grass}
 
-# The site plan (paper IV.A; limits from `fractscape templates`, docs/design.md). Affordable
+# The site plan (paper IV.A; limits from `fractscape presets`, docs/design-layer.md). Affordable
 # housing: four slab blocks, the open space concentrated in one square (space efficiency),
 # a children's lawn, a lawn strip between the blocks and a hedgerow buffer along the road.
 buildings:

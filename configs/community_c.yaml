@@ -61,7 +61,7 @@ vegetation:
     - {name: zoysia_lawn}
     - {name: mondo_grass}
 
-# The site plan (paper IV.A; limits from `fractscape templates`, docs/design.md): villas to the
+# The site plan (paper IV.A; limits from `fractscape presets`, docs/design-layer.md): villas to the
 # north, a clubhouse lawn, zones for every population group, a wetland around the pond and a
 # woodland along the southern edge.
 buildings:

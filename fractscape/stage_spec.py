@@ -12,16 +12,24 @@ from __future__ import annotations
 
 from collections.abc import MutableMapping
 from dataclasses import dataclass
+from typing import NamedTuple
 
 from .errors import FractscapeError
 
-__all__ = ["KINDS", "StageSpec", "UndeclaredAccess", "declared_view"]
+__all__ = ["KINDS", "ProjectFile", "StageSpec", "UndeclaredAccess", "declared_view"]
 
 #: how a stage's output at a cell depends on its inputs: at that cell only (pointwise), on a
 #: bounded neighbourhood (stencil, tiles with a halo), on the whole grid through a reduction
 #: (global: a statistic, a mean, a fit), or on cells arbitrarily far away (non-local: routing,
 #: relaxation to convergence, distance transforms)
 KINDS = ("pointwise", "stencil", "global", "non-local")
+
+
+class ProjectFile(NamedTuple):
+    """What a stage may know of the project file itself: its name and sha256 (for messages)."""
+
+    file: str
+    sha256: str
 
 
 class UndeclaredAccess(FractscapeError, LookupError):
@@ -64,8 +72,10 @@ class StageSpec:
             raise ValueError(f"kind must be one of {', '.join(KINDS)}, got {self.kind!r}")
 
     def cache_inputs(self) -> dict[str, tuple[str, ...]]:
-        """What a stage-cache key must cover: the config sections, grids and objects read."""
-        return {"config": self.config, "grids": self.reads, "objects": self.reads_objects}
+        """What a stage-cache key must cover: the config sections (``site`` always: every stage
+        reads the grid it defines), and the grids, objects and metric sections read."""
+        config = self.config if "site" in self.config else ("site",) + self.config
+        return {"config": config, "grids": self.reads, "objects": self.reads_objects, "metrics": self.reads_metrics}
 
 
 class _Declared(MutableMapping):
@@ -139,7 +149,9 @@ class _StageView:
         self._ctx = ctx
         self.grid = ctx.grid
         self.threads = ctx.threads
-        self.project = ctx.project            # the file name and checksum, for messages
+        # the file name and checksum, for messages; not the project itself, whose config would
+        # reach every section past the declaration
+        self.project = ProjectFile(ctx.project.file, ctx.project.sha256)
         self.warnings = ctx.warnings
         self.units = ctx.units
         self.config = _DeclaredConfig(ctx.config, spec.config, stage)

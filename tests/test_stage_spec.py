@@ -36,7 +36,8 @@ def test_every_stage_declares_its_inputs_outputs_kind_and_peak():
         assert isinstance(stage.spec, StageSpec) and stage.spec.kind in KINDS
         assert set(stage.channels) <= set(stage.spec.writes), stage.name     # an EXR channel is a grid it writes
         assert stage.peak_bytes(config) >= 0
-        assert set(stage.spec.cache_inputs()) == {"config", "grids", "objects"}
+        inputs = stage.spec.cache_inputs()
+        assert set(inputs) == {"config", "grids", "objects", "metrics"} and "site" in inputs["config"]
 
 
 def test_reading_an_undeclared_grid_object_metric_or_config_section_fails():

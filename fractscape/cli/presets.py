@@ -23,14 +23,14 @@ def _value(value) -> str:
 
 @click.command("presets")
 @click.argument("name", required=False)
-@click.option("--json", "as_json", is_flag=True, help="Print the templates as JSON.")
+@click.option("--json", "as_json", is_flag=True, help="Print the presets as JSON.")
 @handle_errors
 def presets_command(name, as_json) -> None:
-    """List the zone templates: each function's and population group's limits and settings,
+    """List the zone presets: each function's and population group's limits and settings,
     with where in the paper each value comes from. A zone starts from its function's and
-    group's templates (the tighter limit wins) and its own keys override them.
+    group's presets (the tighter limit wins) and its own keys override them.
 
-    NAME shows one template (e.g. leisure, children).
+    NAME shows one preset (e.g. leisure, children).
     """
     from ..errors import UsageError
     from ..design.presets import templates_table

@@ -24,7 +24,7 @@ __all__ = ["MAX_GRID_CELLS", "MIN_GRID_SIDE", "MAX_DS_WAVELENGTH_FACTOR", "SiteC
            "LOWER_PERCENTILES", "ZoneConfig", "BuildingConfig", "EntranceConfig", "PathConfig", "DesignConfig",
            "UNITY_SIZES", "UNREAL_SIZES", "OutputConfig", "ProjectConfig"]
 
-MAX_GRID_CELLS = 64_000_000  # 8000 x 8000; the resources issue replaces this with a memory estimate
+MAX_GRID_CELLS = 64_000_000  # 8000 x 8000; beyond it, and below it, fractscape.memory checks the estimate
 MIN_GRID_SIDE = 4            # cells per side: the smallest grid slope and dimension estimates work on
 MAX_DS_WAVELENGTH_FACTOR = 2.0  # diamond-square λ ≤ 2 × the longer site side (its lattice grows as λ²)
 
@@ -543,8 +543,8 @@ LOWER_PERCENTILES = ("min", "p5", "p10", "p25", "p50")
 
 def _template(kind: str, doc: str, **kw):
     """A zone key whose null means: the value of the zone's function / group template
-    (fractscape/data/templates.yaml, `fractscape templates`)."""
-    return option(kind, doc + " Null: the template's (`fractscape templates`).", default=None, nullable=True, **kw)
+    (fractscape/data/templates.yaml, `fractscape presets`)."""
+    return option(kind, doc + " Null: the preset's (`fractscape presets`).", default=None, nullable=True, **kw)
 
 
 @dataclass(frozen=True)

@@ -44,8 +44,8 @@ vegetation:                 # L-system arbors and shrubs (paper II.C), placed by
     - {name: zoysia_lawn}
   exclude: []               # polygons kept free of plants, e.g. - polygon: [[10, 10], [30, 10], [30, 20]]
 
-# The site plan (paper IV.A; docs/design.md): uncomment to design by zones. Each zone takes its
-# limits from the templates of its function and group (`fractscape templates`); keys override them,
+# The site plan (paper IV.A; docs/design-layer.md): uncomment to design by zones. Each zone takes its
+# limits from the templates of its function and group (`fractscape presets`); keys override them,
 # e.g. {name: lawn, ..., slope_max_deg: 6}. `fractscape generate --strict` exits 3 if one fails.
 # entrances:                # on the site's edge: where the path network starts
 #   - {name: gate, point: [50, 0]}

@@ -2,7 +2,7 @@
 # Each entry is a preset a zone of that function or population group starts from; a zone's own keys
 # override them, and the limits of a function and a group intersect (the tighter bound wins).
 # Every value names its source: "paper IV.A" is 000_*.txt section IV.A; "fractscape" marks a value the
-# paper does not give (docs/design.md says why each was chosen).
+# paper does not give (docs/design-layer.md says why each was chosen).
 functions:
   leisure:
     doc: "Flat, open lawns for rest and play (paper IV.A.1)."

@@ -272,11 +272,11 @@ def site_checks(ctx) -> tuple[list[dict], list[dict]]:
 
 
 class DesignChecksStage:
-    """Adds the ``design`` metrics: constraints per zone and for the site, utilisation, the baseline."""
+    """Adds the ``design`` metrics: constraints per zone and for the site, utilisation, the conventional layout."""
 
     name = "design checks"
     channels: dict = {}
-    spec = StageSpec(config=("design", "vegetation", "zones", "buildings", "entrances", "paths", "site", "seed"),
+    spec = StageSpec(config=("design", "vegetation", "entrances", "paths"),
                      reads=("height", "slope", "vegetation", "water_mask", "path"),
                      reads_objects=("layout", "paths", "plants", "water"), reads_metrics=("paths", "vegetation", "water"),
                      writes_metrics=("design",), kind="global")

@@ -25,7 +25,7 @@ class PathsStage:
 
     name = "paths"
     channels = {"path": "1 on a path, 0 off"}
-    spec = StageSpec(config=("design", "entrances", "paths", "zones", "buildings", "site"),
+    spec = StageSpec(config=("design", "entrances", "paths"),
                      reads=("height", "water_mask", "exclusion"), writes=("path", "exclusion"), reads_objects=("layout",),
                      writes_objects=("paths",), writes_metrics=("paths",), kind="non-local")
 

@@ -274,7 +274,7 @@ def _holds_a_cell_centre(polygon, cell: float, depth: float) -> bool:
 
 
 def templates_table() -> list[dict]:
-    """Every preset as rows {template, kind, key, value, source} for `fractscape templates`."""
+    """Every preset as rows {template, kind, key, value, source} for `fractscape presets`."""
     rows = []
     db = database()
     for kind in ("functions", "groups"):

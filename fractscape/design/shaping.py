@@ -159,7 +159,7 @@ class ZonesStage:
 
     name = "zones"
     channels = {"zone": "zone index + 1 (0: no zone; names in the report)"}
-    spec = StageSpec(config=("seed", "design", "zones", "buildings"), reads=("height", "slope", "exclusion"),
+    spec = StageSpec(config=("seed", "design", "buildings"), reads=("height", "exclusion"),
                      writes=("height", "slope", "zone", "exclusion"), reads_objects=("layout",),
                      writes_objects=("layout",), writes_metrics=("terrain", "zones"), kind="non-local")
 

@@ -1,16 +1,16 @@
 """Least-cost paths over a grid whose edges are never stored: Dijkstra (1959) on the implicit graph.
 
 Each cell of a (rows, cols) grid is a node (``node = row * cols + col``). Its edges are the moves of
-a fixed list of offsets (the king's and knight's moves of :mod:`fractscape.routing`), and a move
+a fixed list of offsets (the king's and knight's moves of :mod:`fractscape.design.routing`), and a move
 exists where both ends are open, the cells its straight segment crosses are open, it stays on the
 grid and its grade :math:`|h_v - h_u| / L` is at most ``max_grade``. Its weight is
 
 .. math:: w_{uv} = L \\, c(g_{uv}) \\; \\tfrac12 (f_u + f_v)
 
-with :math:`c` the walking cost of :func:`fractscape.routing.grade_cost` (or 1: plan length
+with :math:`c` the walking cost of :func:`fractscape.design.routing.grade_cost` (or 1: plan length
 alone) and :math:`f` = ``factor`` on preferred cells, 1 elsewhere. The edges and weights are
 computed when a node is settled, in the same float64 operations as
-:func:`~fractscape.routing.grade_cost`, so nothing of size E (the edge count, up to 16 a cell) is
+:func:`~fractscape.design.routing.grade_cost`, so nothing of size E (the edge count, up to 16 a cell) is
 ever held: the search needs 21 bytes a cell (distance, predecessor, origin, heap slot and position,
 the preferred flag), where a stored CSR graph needs 12 bytes an edge (192 a cell at 16 edges).
 
@@ -71,7 +71,7 @@ def _sift_down(heap, where, dist, i, size):
 
 @helper()
 def _walk_cost(g, walk_grade, ramp_grade, ramp_a, ramp_b):
-    """:func:`fractscape.routing.grade_cost` of one grade ``g`` ≥ 0 no steeper than ``ramp_grade``,
+    """:func:`fractscape.design.routing.grade_cost` of one grade ``g`` ≥ 0 no steeper than ``ramp_grade``,
     in the same operations: :math:`1 + (g/w)^2` on walks, :math:`2 + a t + b t^2` on ramps."""
     if g <= walk_grade or not ramp_grade > walk_grade:
         q = min(g, walk_grade) / walk_grade

@@ -13,7 +13,7 @@ kernels, each a ``prange`` over plants: :func:`count_step` measures every plant'
 slices, so the step is race-free, and every random choice is a hash of (plant seed,
 iteration, module position, draw), so the result does not depend on the thread count.
 
-Grammar arrays (built by :mod:`fractscape.lsystem` from the productions' text):
+Grammar arrays (built by :mod:`fractscape.vegetation.lsystem` from the productions' text):
 
 * ``first[g, s]``, ``count[g, s]``: the productions of grammar ``g`` whose predecessor is
   symbol ``s`` are ``first … first + count − 1``, in declaration order;

@@ -579,8 +579,8 @@ class VegetationStage:
 
     name = "vegetation"
     channels = {"vegetation": "share of cell under canopy (0–1)"}
-    spec = StageSpec(config=("seed", "vegetation", "design", "zones"),
-                     reads=("height", "slope", "dimension", "exclusion", "plant_density", "water_mask", "zone"),
+    spec = StageSpec(config=("seed", "vegetation", "design"),
+                     reads=("height", "slope", "dimension", "exclusion", "plant_density", "water_mask"),
                      writes=("vegetation",), reads_objects=("layout",), writes_objects=("plants", "species"),
                      writes_metrics=("vegetation",), kind="non-local")
 

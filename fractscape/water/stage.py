@@ -326,7 +326,7 @@ class WaterStage:
 
     name = "water"
     channels = {"water_mask": "1 on water, 0 dry", "water_depth": "m"}
-    spec = StageSpec(config=("seed", "water", "design"), reads=("height", "slope", "exclusion"),
+    spec = StageSpec(config=("seed", "water", "design"), reads=("height", "exclusion"),
                      writes=("height", "slope", "water_mask", "water_depth", "exclusion"), reads_objects=("layout",),
                      writes_objects=("water",), writes_metrics=("terrain", "water"), kind="non-local")
 
