@@ -44,8 +44,11 @@ def main(path: str, overrides=()) -> None:
 
     for stage in pipeline.STAGES:
         stage.run = traced(stage.name, stage.run)
-    outputs = outputs_registry.OUTPUTS
+    outputs, ripple = outputs_registry.OUTPUTS, outputs_registry.ripple_outputs
     outputs_registry.OUTPUTS = tuple(dataclasses.replace(o, write=traced(o.name, o.write)) for o in outputs)
+    # the ripple frames' writers are made per run (their count follows the project): trace them too
+    outputs_registry.ripple_outputs = lambda config: [dataclasses.replace(o, write=traced(o.name, o.write))
+                                                      for o in ripple(config)]
     tracemalloc.start()
     base = tracemalloc.get_traced_memory()[0]
     try:
@@ -54,7 +57,7 @@ def main(path: str, overrides=()) -> None:
             whole[0] = max(whole[0], tracemalloc.get_traced_memory()[1])
     finally:
         tracemalloc.stop()
-        outputs_registry.OUTPUTS = outputs
+        outputs_registry.OUTPUTS, outputs_registry.ripple_outputs = outputs, ripple
     print("| step | at its start (MiB above the run's start) | peak | at its end |")
     print("|---|---|---|---|")
     for name, start, peak, end in rows:

@@ -33,7 +33,7 @@ FIXED_BYTES = 40 * 2 ** 20
 GRID_BYTES_PER_CELL = 112
 
 
-def estimate_peak_bytes(config, stages=None, outputs=None) -> dict:
+def estimate_peak_bytes(config, stages, outputs) -> dict:
     """The peak memory a run of ``config`` should need.
 
     Returns
@@ -48,12 +48,6 @@ def estimate_peak_bytes(config, stages=None, outputs=None) -> dict:
     (``stage.peak_bytes(config)``, ``Output.peak_bytes(config)``); stages and writers run one after
     another and free what they do not keep, so the guard adds the largest of them to what is kept.
     """
-    if stages is None or outputs is None:
-        from .outputs import planned_outputs
-        from .pipeline import STAGES
-
-        stages = [s for s in STAGES if s.enabled(config)] if stages is None else stages
-        outputs = planned_outputs(config) if outputs is None else outputs
     cells = config.site.rows * config.site.columns
     parts = {"fixed": FIXED_BYTES, "grids": cells * GRID_BYTES_PER_CELL}
     for step in list(stages) + list(outputs):
@@ -95,7 +89,7 @@ def format_bytes(n: float) -> str:
     return f"{n:.1f} TiB"
 
 
-def check_memory(config, *, limit_bytes: int | None = None, stages=None, outputs=None) -> dict:
+def check_memory(config, stages, outputs, *, limit_bytes: int | None = None) -> dict:
     """Refuse a run that cannot fit, before it allocates.
 
     Parameters
@@ -104,8 +98,8 @@ def check_memory(config, *, limit_bytes: int | None = None, stages=None, outputs
         The run's project.
     limit_bytes : int, optional
         The most the run may use (``--max-memory``); default: the memory available now.
-    stages, outputs : sequences, optional
-        The enabled stages and planned outputs (default: the pipeline's for ``config``).
+    stages, outputs : sequences
+        The enabled stages and planned outputs (:func:`fractscape.pipeline.planned_steps`).
 
     Returns
     -------

@@ -22,8 +22,8 @@ from .io.exr import write_exr
 from .io.png import write_png8, write_png16, write_preview
 from .io.raw import quantise_u16, quantised_samples, smallest_covering, unreal_scales, write_r16
 from .io.terrain_gltf import terrain_mesh, write_terrain_glb
-from .materials.stage import ALBEDO_LINEAR, MATERIALS
-from .water.stage import frame_count
+from .materials.palette import ALBEDO_LINEAR, MATERIALS
+from .water.ripple import frame_count
 
 if TYPE_CHECKING:
     from .pipeline import Context
@@ -239,7 +239,7 @@ def _glb_extras(ctx: Context) -> dict:
 def _write_vegetation_glb(ctx: Context, path: Path) -> dict:
     from .io.vegetation_gltf import plant_buffers, write_vegetation_glb
     from .colour import srgb_hex_to_linear
-    from .vegetation.stage import variant_name
+    from .vegetation.tree import variant_name
 
     plants = ctx.objects["plants"]
 

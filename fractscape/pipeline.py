@@ -43,7 +43,7 @@ from .terrain.stage import TerrainStage
 from .vegetation.stage import VegetationStage
 from .water.stage import WaterStage
 
-__all__ = ["STAGES", "REPORT_NAME", "Context", "Progress", "RunResult", "generate", "run_stages",
+__all__ = ["STAGES", "REPORT_NAME", "Context", "Progress", "RunResult", "generate", "planned_steps", "run_stages",
            "build_report"]
 
 #: the stages in run order; each declares what it reads and writes (``stage.spec``)
@@ -79,6 +79,12 @@ class Context:
     @property
     def config(self):
         return self.project.config
+
+
+def planned_steps(config) -> tuple[list, list]:
+    """The stages a run of ``config`` runs and the outputs it writes (report excluded), in order:
+    what :func:`fractscape.memory.estimate_peak_bytes` sums up."""
+    return [s for s in STAGES if s.enabled(config)], planned_outputs(config)
 
 
 def run_stages(ctx: Context, names=None) -> Context:
@@ -174,9 +180,8 @@ def generate(project: LoadedProject, out_dir: str | Path, *, threads: int | None
     """
     progress = progress or Progress()
     config = project.config
-    stages = [s for s in STAGES if s.enabled(config)]
-    outputs = planned_outputs(config)
-    memory = check_memory(config, limit_bytes=max_memory_bytes, stages=stages, outputs=outputs)
+    stages, outputs = planned_steps(config)
+    memory = check_memory(config, stages, outputs, limit_bytes=max_memory_bytes)
     threads_used = _jit.set_threads(threads)
     staged = StagedOutput(out_dir, [o.name for o in outputs], report=REPORT_NAME, force=force)
     started = time.perf_counter()

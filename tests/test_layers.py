@@ -30,7 +30,7 @@ def lint_imports(package_parent: Path | None = None) -> subprocess.CompletedProc
 def test_the_package_keeps_every_layer_contract():
     result = lint_imports()
     assert result.returncode == 0, result.stdout + result.stderr
-    assert "Contracts: 5 kept, 0 broken." in result.stdout
+    assert "Contracts: 6 kept, 0 broken." in result.stdout
 
 
 @pytest.mark.parametrize("module, wrong_import, contract", [
@@ -39,7 +39,8 @@ def test_the_package_keeps_every_layer_contract():
     ("config/model.py", "from ..vegetation.species import library", "config imports no feature package"),
     ("analysis/dimension.py", "from ..cli import main", "nothing imports the CLI"),
     ("water/stage.py", "from ..design.shaping import ZonesStage", "no stage imports another stage"),
-], ids=["kernel", "io", "config", "cli", "stage"])
+    ("outputs.py", "from .vegetation.stage import Plants", "outputs and memory import no stage"),
+], ids=["kernel", "io", "config", "cli", "stage", "outputs"])
 def test_a_wrong_import_breaks_its_contract(tmp_path, module, wrong_import, contract):
     copy = tmp_path / "fractscape"
     shutil.copytree(Path(fractscape.__file__).parent, copy, ignore=shutil.ignore_patterns("__pycache__"))

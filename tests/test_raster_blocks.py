@@ -13,7 +13,7 @@ from fractscape.blocks import cell_slices, row_slices
 from fractscape.colour import albedo_srgb_u8, encode_normals_u8, linear_to_srgb_u8, quantise_weights_u8
 from fractscape.io.png import _elevation_cmap, _rgba_bytes, _shaded_relief_u8
 from fractscape.io.raw import quantise_u16, quantised_samples, resample_to_samples, write_r16
-from fractscape.materials.stage import ALBEDO_LINEAR
+from fractscape.materials.palette import ALBEDO_LINEAR
 
 SHAPES = [(1, 1), (2, 3), (7, 5), (13, 11)]
 

@@ -7,7 +7,7 @@ from click.testing import CliRunner
 
 from fractscape.cli import main
 from fractscape.project import load_project, parse_project
-from fractscape.pipeline import generate
+from fractscape.pipeline import generate, planned_steps
 from fractscape.memory import estimate_peak_bytes, parse_size
 from tests.conftest import ROOT
 
@@ -26,7 +26,7 @@ def test_the_estimate_covers_the_measured_peak(tmp_path, name, overrides):
         _, peak = tracemalloc.get_traced_memory()
     finally:
         tracemalloc.stop()
-    estimate = estimate_peak_bytes(project.config)["total"]
+    estimate = estimate_peak_bytes(project.config, *planned_steps(project.config))["total"]
     assert peak <= estimate <= 4 * peak
 
 
@@ -48,7 +48,7 @@ def test_a_huge_site_is_refused_against_available_memory(monkeypatch):
     # largest step (the plant candidates' 1.8 GiB come and go before the writers start)
     with pytest.raises(ResourceError, match=r"needs an estimated 9\.6 GiB .*most of it: grids.* more than the "
                                             r"8\.0 GiB available; raise site.cell_size_m to about 0\.547 m"):
-        resources.check_memory(project.config)
+        resources.check_memory(project.config, *planned_steps(project.config))
 
 
 @pytest.mark.parametrize("text, expected", [("512M", 512 * 2 ** 20), ("4G", 4 * 2 ** 30), ("1.5GiB", int(1.5 * 2 ** 30)),

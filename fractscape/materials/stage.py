@@ -18,20 +18,10 @@ import numpy as np
 from ..colour import albedo_srgb_u8, encode_normals_u8, quantise_weights_u8
 from ..kernels.surface import surface_normals
 from ..stage_spec import StageSpec
+from .palette import ALBEDO_LINEAR, MATERIALS
 
-__all__ = ["MATERIALS", "ALBEDO_LINEAR", "smooth_step", "MIN_RELIEF_M", "material_weights", "SHORE_SAND_M",
+__all__ = [ "smooth_step", "MIN_RELIEF_M", "material_weights", "SHORE_SAND_M",
            "add_shore_sand", "MaterialsStage"]
-
-MATERIALS = ("grass", "soil", "stone", "sand")          # splat channel order: R, G, B, A
-#: linear-light albedo of each material (approximate field measurements of turf, bare soil,
-#: weathered concrete/stone and dry sand)
-ALBEDO_LINEAR = np.array([
-    [0.070, 0.140, 0.035],
-    [0.140, 0.095, 0.060],
-    [0.300, 0.290, 0.270],
-    [0.520, 0.430, 0.280],
-])
-
 
 def smooth_step(value: np.ndarray, threshold: float, width: float) -> np.ndarray:
     """0 below threshold − width/2, 1 above threshold + width/2, smoothstep between (a hard step for width 0).

@@ -33,12 +33,12 @@ from ..analysis.vegetation import COVER_SUBSAMPLE, coverage_sum, coverage_union,
 from ..site.rasterise import sample_bilinear, sample_nearest
 from .regions import PlantingRegions, planting_regions, reserve_species
 from .species import PLANT_KINDS, resolved_species
-from .tree import TARGET_DIMENSION, angle_offset_deg, derive_variants, draw_variant
+from .tree import TARGET_DIMENSION, angle_offset_deg, derive_variants, draw_variant, variant_name
 from ..stage_spec import StageSpec
 
 __all__ = ["MAX_CANDIDATES", "MIN_DENSITY", "MAX_COVER_SUBCELLS", "CANDIDATE_BLOCK", "CANDIDATE_BYTES",
            "COVER_BYTES_PER_SUBCELL", "VEGETATION_BYTES_PER_CELL", "Plants", "Candidates", "variant_keys",
-           "find_candidates", "candidate_pitch_m", "variant_name", "shrub_share", "choose_species",
+           "find_candidates", "candidate_pitch_m", "shrub_share", "choose_species",
            "shortfall_reason", "canopy_warnings", "range_warnings", "Placement", "place_plants", "VegetationStage"]
 
 #: most candidates of one run: a huge site gets a coarser lattice (spacing still holds, packing is looser)
@@ -295,25 +295,6 @@ def candidate_pitch_m(width_m: float, depth_m: float, r_min_m: float, factor: fl
         smallest plants can pack densely, but the site holds at most MAX_CANDIDATES candidates.
     """
     return max(0.05, 0.5 * factor * r_min_m, math.sqrt(width_m * depth_m / MAX_CANDIDATES))
-
-
-def variant_name(params) -> str:
-    """A grown variant's name in the report.
-
-    Parameters
-    ----------
-    params : VariantParams
-        The variant's parameters (species, profile, angle class, variant).
-
-    Returns
-    -------
-    str
-        ``{species}_z{profile}_a{p|m}{|angle class|}_v{variant}``: ``p`` for an angle class ≥ 0,
-        ``m`` below; the ``_z{profile}`` part only for a zone profile other than 0.
-    """
-    sign = "p" if params.angle_class >= 0 else "m"
-    zone = f"_z{params.profile}" if params.profile else ""
-    return f"{params.species}{zone}_a{sign}{abs(params.angle_class)}_v{params.variant}"
 
 
 def shrub_share(slope_deg: np.ndarray, flat: float, steep: float, flat_share: float) -> np.ndarray:

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["GOLDEN_ANGLE_DEG", "TARGET_DIMENSION", "angle_offset_deg", "branches_per_level", "last_level",
+__all__ = ["variant_name", "GOLDEN_ANGLE_DEG", "TARGET_DIMENSION", "angle_offset_deg", "branches_per_level", "last_level",
            "VariantParams", "draw_whole", "draw_variant", "GrownVariant", "TURTLE_BATCH_MODULES", "grow_variants",
            "derive_variants", "VariantMeasures", "DerivedVariants", "SILHOUETTE_PIXELS", "silhouette_dimension"]
 
@@ -463,3 +463,22 @@ def silhouette_dimension(v: GrownVariant, *, pixels: int = SILHOUETTE_PIXELS) ->
     return {"dimension": float(result.dimension), "r_squared": float(result.r2),
             "box_px": [int(sizes[0]), int(sizes[-1])], "image_px": pixels,
             "target": TARGET_DIMENSION.get(v.params.kind)}
+
+
+def variant_name(params) -> str:
+    """A grown variant's name in the report.
+
+    Parameters
+    ----------
+    params : VariantParams
+        The variant's parameters (species, profile, angle class, variant).
+
+    Returns
+    -------
+    str
+        ``{species}_z{profile}_a{p|m}{|angle class|}_v{variant}``: ``p`` for an angle class ≥ 0,
+        ``m`` below; the ``_z{profile}`` part only for a zone profile other than 0.
+    """
+    sign = "p" if params.angle_class >= 0 else "m"
+    zone = f"_z{params.profile}" if params.profile else ""
+    return f"{params.species}{zone}_a{sign}{abs(params.angle_class)}_v{params.variant}"

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..kernels.ripple import ripple_body_frame
 
-__all__ = ["ripple_frame_on_grid"]
+__all__ = ["frame_count", "ripple_frame_on_grid"]
 
 
 def ripple_frame_on_grid(bodies: list, shape: tuple[int, int], time_s: float) -> np.ndarray:
@@ -43,3 +45,19 @@ def ripple_frame_on_grid(bodies: list, shape: tuple[int, int], time_s: float) ->
         ripple_body_frame(ripple["b_h"], ripple["phase"], body["mask"][block], ripple["amplitude_m"],
                           ripple["frequency_hz"], time_s, frame[block])
     return frame
+
+
+def frame_count(config) -> int:
+    """Frames of the ripple sequence: t = 0, 1/fps, … below duration_s (at least one).
+
+    Parameters
+    ----------
+    config : WaterConfig
+        Its ``duration_s`` (s) and ``fps`` are read.
+
+    Returns
+    -------
+    int
+        max(1, ⌊duration_s · fps⌋).
+    """
+    return max(1, int(math.floor(config.duration_s * config.fps + 1e-9)))

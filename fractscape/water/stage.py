@@ -30,11 +30,12 @@ import numpy as np
 
 from .._rng import derive_seed
 from ..stage_spec import StageSpec
+from .ripple import frame_count
 
 __all__ = ["BANK_BLEND_M", "LEVEE_WARN_M", "RS_LINES", "RS_LENGTH", "PHASE_WAVELENGTH_M", "water_level", "carve",
            "bounding_box", "carve_window", "shore_ring", "cells_inside", "ripple_warnings",
            "zone_template_frequency", "WaterStage", "ripple_field", "rs_increments", "NOMINAL_GRID",
-           "NOMINAL_SEEDS", "nominal_hurst", "frame_count"]
+           "NOMINAL_SEEDS", "nominal_hurst",]
 
 BANK_BLEND_M = 3.0
 #: ground moved by more than this (or water this much deeper than depth_m) warns: a far-off level
@@ -645,19 +646,3 @@ def nominal_hurst(target: float, levels: int, form: str = "standard") -> float:
     except ValueError:                   # too small a lattice for R/S: no correction
         return target
     return float(np.clip(np.interp(target, table, NOMINAL_GRID), NOMINAL_GRID[0], NOMINAL_GRID[-1]))
-
-
-def frame_count(config) -> int:
-    """Frames of the ripple sequence: t = 0, 1/fps, … below duration_s (at least one).
-
-    Parameters
-    ----------
-    config : WaterConfig
-        Its ``duration_s`` (s) and ``fps`` are read.
-
-    Returns
-    -------
-    int
-        max(1, ⌊duration_s · fps⌋).
-    """
-    return max(1, int(math.floor(config.duration_s * config.fps + 1e-9)))
