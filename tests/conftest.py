@@ -150,3 +150,13 @@ def cold_generate(tmp_path_factory):
                     "-q"], check=True, capture_output=True, timeout=600, env=env)
     return {"cold": cold, "first": json.loads((root / "o0" / "report.json").read_text()),
             "warm": json.loads((root / "o1" / "report.json").read_text()), "cache": root / "cache"}
+
+
+def run_declared(stage, ctx):
+    """Run one stage on ``ctx`` as the pipeline does: through its declared view, so a test that
+    drives a stage alone still fails on an input the stage's spec does not declare."""
+    from fractscape.stage_spec import declared_view
+
+    stage.run(declared_view(ctx, stage))
+    ctx.units.update(stage.channels)
+    return ctx

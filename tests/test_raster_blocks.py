@@ -14,6 +14,7 @@ from fractscape.colour import albedo_srgb_u8, encode_normals_u8, linear_to_srgb_
 from fractscape.io.png import _elevation_cmap, _rgba_bytes, _shaded_relief_u8
 from fractscape.io.raw import quantise_u16, quantised_samples, resample_to_samples, write_r16
 from fractscape.materials.palette import ALBEDO_LINEAR
+from tests.conftest import run_declared
 
 SHAPES = [(1, 1), (2, 3), (7, 5), (13, 11)]
 
@@ -230,7 +231,7 @@ def materials_on(output=""):
     rng = np.random.default_rng(7)
     ctx.grids["height"] = rng.normal(size=grid.shape).cumsum(axis=0).cumsum(axis=1) * 0.05
     ctx.grids["slope"] = slope_deg(ctx.grids["height"], grid.cell_size_m)
-    MaterialsStage().run(ctx)
+    run_declared(MaterialsStage(), ctx)
     return ctx
 
 

@@ -7,6 +7,7 @@ from fractscape.project import parse_project
 from fractscape.site.frame import SiteGrid
 from fractscape.pipeline import Context
 from fractscape.terrain.stage import TerrainStage
+from tests.conftest import run_declared
 
 GRID = SiteGrid(rows=10, columns=20, cell_size_m=0.5)   # 10 m wide, 5 m deep
 
@@ -43,7 +44,7 @@ terrain: {n_max: 100, h_min_m: 0.0, h_max_m: 2.0, smooth: false, window: {centre
 """)
     grid = SiteGrid.from_site(project.config.site)
     ctx = Context(project=project, grid=grid)
-    TerrainStage().run(ctx)
+    run_declared(TerrainStage(), ctx)
     height = ctx.grids["height"]
     # cell (row 20, col 20) spans x 10–10.5, y 9.5–10: its centre is c = -0.975 - 0.025i, inside.
     assert grid.cell_of(10.2, 9.8) == (20, 20)
@@ -71,7 +72,7 @@ terrain: {n_max: 100, h_min_m: 0.0, h_max_m: 2.0, smooth: false, window: {centre
 """)
     grid = SiteGrid.from_site(project.config.site)
     ctx = Context(project=project, grid=grid)
-    TerrainStage().run(ctx)
+    run_declared(TerrainStage(), ctx)
     height = ctx.grids["height"]
     south, north = grid.cell_of(20.1, 4.1), grid.cell_of(20.1, 16.1)
     assert south[0] > north[0]               # the southern point is on a later row

@@ -15,7 +15,7 @@ from fractscape.kernels.relax import terrace, thermal_relax
 from fractscape.kernels.slope import slope_deg
 from fractscape.pipeline import Context
 from fractscape.terrain.stage import TerrainStage, auto_octaves, resolve_layers
-from tests.conftest import with_threads
+from tests.conftest import run_declared, with_threads
 
 LAYERED = """
 name: layered
@@ -37,7 +37,7 @@ terrain:
 def run(text):
     project = parse_project(text)
     ctx = Context(project=project, grid=SiteGrid.from_site(project.config.site))
-    TerrainStage().run(ctx)
+    run_declared(TerrainStage(), ctx)
     return ctx
 
 

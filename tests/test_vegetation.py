@@ -20,7 +20,7 @@ from fractscape.site.rasterise import sample_bilinear
 from fractscape.vegetation import stage as vegetation
 from fractscape.vegetation.regions import reserve_species
 from fractscape.vegetation.stage import VegetationStage, shrub_share, variant_keys
-from tests.conftest import generate_once, gltf_validator, with_threads
+from tests.conftest import generate_once, gltf_validator, run_declared, with_threads
 
 SITE = """
 name: v
@@ -38,7 +38,7 @@ def stage_on(slope_deg, *, vegetation="", height=None, dimension=1.3, extra=""):
     ctx.grids["slope"] = np.broadcast_to(np.asarray(slope_deg, float), shape).copy()
     ctx.grids["height"] = np.zeros(shape) if height is None else height
     ctx.grids["dimension"] = np.full(shape, dimension)
-    VegetationStage().run(ctx)
+    run_declared(VegetationStage(), ctx)
     return ctx
 
 
@@ -105,7 +105,7 @@ def test_the_density_grid_sets_plants_per_area():
                          dimension=np.full(grid.shape, 1.3))
         ctx.grids["plant_density"] = np.ones(grid.shape)
         ctx.grids["plant_density"][:, :40] = 0.25       # the western half: a quarter of the density
-        VegetationStage().run(ctx)
+        run_declared(VegetationStage(), ctx)
         x = ctx.objects["plants"].x
         return np.count_nonzero(x < 20), np.count_nonzero(x >= 20)
 
@@ -126,7 +126,7 @@ def test_nothing_grows_on_excluded_ground():
     ctx.grids.update(slope=np.full(grid.shape, 5.0), height=np.zeros(grid.shape), dimension=np.full(grid.shape, 1.3))
     ctx.grids["exclusion"] = np.zeros(grid.shape)
     ctx.grids["exclusion"][:, :40] = 1.0          # the western 20 m
-    VegetationStage().run(ctx)
+    run_declared(VegetationStage(), ctx)
     assert ctx.objects["plants"].x.min() >= 20.0
 
 

@@ -20,7 +20,7 @@ from fractscape.vegetation.lsystem import PLANAR, LSystem, interpret_many
 from fractscape.pipeline import Context
 from fractscape.water.shoreline import fit_shoreline, fractal_shoreline, outline_cover, shoreline_detail, shoreline_dimension
 from fractscape.water.stage import WaterStage, carve, shore_ring
-from tests.conftest import generate_once, gltf_validator
+from tests.conftest import generate_once, gltf_validator, run_declared
 
 OUTLINE = np.array([[10.0, 8.0], [30.0, 7.0], [34.0, 18.0], [24.0, 25.0], [9.0, 20.0]])
 
@@ -187,7 +187,7 @@ def water_stage_on(height, bodies_yaml, site=None):
     ctx = Context(project=project, grid=grid)
     ctx.grids["height"] = height
     ctx.grids["slope"] = np.zeros(grid.shape)
-    WaterStage().run(ctx)
+    run_declared(WaterStage(), ctx)
     return ctx
 
 
@@ -358,7 +358,7 @@ def test_an_automatic_basin_sits_at_low_ground_and_ripple_ranges_warn():
     r, c = np.mgrid[0:grid.rows, 0:grid.columns]
     ctx.grids["height"] = 0.02 * (c - 60) ** 2 / 60 + 1.0        # a valley along x = 30 m
     ctx.grids["slope"] = np.zeros(grid.shape)
-    WaterStage().run(ctx)
+    run_declared(WaterStage(), ctx)
     mask = ctx.grids["water_mask"] > 0
     assert mask.any() and abs((np.flatnonzero(mask.any(axis=0)).mean() + 0.5) * 0.5 - 30) < 3
     assert any("amplitude_m 0.2 m is outside the paper's dynamic range 0.05–0.1 m" in w for w in ctx.warnings)
