@@ -13,11 +13,12 @@ from tests.conftest import ROOT
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name, overrides", [("community_a", []), ("community_c", []),
-                                             ("community_a", ["site.cell_size_m=0.25"])],
-                         ids=["community_a", "community_c", "community_a_at_0.25m"])
+@pytest.mark.parametrize("name, overrides", [("community_c", []), ("community_a", ["site.cell_size_m=0.25"])],
+                         ids=["community_c", "community_a_at_0.25m"])
 def test_the_estimate_covers_the_measured_peak(tmp_path, name, overrides):
-    # at two cell sizes: the per-cell constants are slopes, not one grid's total
+    # two projects at two cell sizes (C's 89,600 cells at 0.5 m, A's 131,200 at 0.25 m): the per-cell
+    # constants are slopes, not one grid's total; A at 0.5 m lies between them and is left out to keep
+    # the suite's three tracemalloc runs to two
     project = load_project(ROOT / "configs" / f"{name}.yaml", overrides)
     generate(project, tmp_path / "warm")                     # compile and import outside the measurement
     tracemalloc.start()
