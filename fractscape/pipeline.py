@@ -70,6 +70,19 @@ class Context:
     run: dict = field(default_factory=dict)             # run metadata for the report (not compared by check)
     _derived: dict = field(default_factory=dict)
 
+    def __post_init__(self):
+        # the project's inputs are the first grids: the existing ground (an EXR channel, m) and
+        # the distance inside the site boundary (0 outside it, where nothing is planted)
+        inputs = getattr(self.project, "site_inputs", None)
+        if inputs is None:
+            return
+        if inputs.existing is not None:
+            self.grids.setdefault("existing", inputs.existing)
+            self.units.setdefault("existing", "m")
+        if inputs.distance_m is not None:
+            self.grids.setdefault("boundary_distance", inputs.distance_m)
+            self.grids.setdefault("exclusion", (inputs.distance_m <= 0.0).astype(np.uint8))
+
     def derived(self, key: str, make: Callable[[], object]):
         """A value several writers need (albedo, quantised height), computed once."""
         if key not in self._derived:

@@ -33,9 +33,14 @@ class LoadedProject:
     sha256: str
     overrides: list = field(default_factory=list)
     warnings: list = field(default_factory=list)   # list[Problem]
+    #: what the project read from other files (the existing ground on the grid, the inputs'
+    #: sha256): set by :func:`fractscape.project.load_project`, None without such files
+    site_inputs: object = None
+    base_dir: str = "."                             # the folder relative input paths start from
 
 
-def parse_project(raw: bytes | str, file: str = "<string>", overrides=(), *, domain_rules=None) -> LoadedProject:
+def parse_project(raw: bytes | str, file: str = "<string>", overrides=(), *, domain_rules=None, expand=None,
+                  base_dir: str | Path = ".") -> LoadedProject:
     """Validate project-file content; raise :class:`ConfigError` listing every problem.
 
     Parameters
@@ -51,6 +56,13 @@ def parse_project(raw: bytes | str, file: str = "<string>", overrides=(), *, dom
         Model class → list of more cross-field rules (functions marked with
         :func:`fractscape.config.fields.domain_rule`) that the feature packages own; they run
         like the model's own rules (:func:`fractscape.config.validate.build`).
+    expand : callable, optional
+        ``expand(doc, base_dir)``, called on the parsed document (after the overrides) before
+        validation: it may add items read from other files (a site plan's features), recording
+        their places in ``doc.external`` so their problems name that file; it raises
+        :class:`ConfigError` for files it cannot read.
+    base_dir : str or Path, optional
+        The folder input paths of the project are relative to (the project file's folder).
 
     Returns
     -------
@@ -73,12 +85,14 @@ def parse_project(raw: bytes | str, file: str = "<string>", overrides=(), *, dom
     data = raw.encode("utf-8") if isinstance(raw, str) else raw
     doc = parse_document(data, file=file)
     applied = apply_overrides(doc, list(overrides))
+    if expand is not None:
+        expand(doc, Path(base_dir))
     config, warnings = build(ProjectConfig, doc, domain_rules)
     return LoadedProject(config=config, file=file, sha256=hashlib.sha256(data).hexdigest(),
-                         overrides=applied, warnings=warnings)
+                         overrides=applied, warnings=warnings, base_dir=str(base_dir))
 
 
-def load_project(path: str | Path, overrides=(), *, domain_rules=None) -> LoadedProject:
+def load_project(path: str | Path, overrides=(), *, domain_rules=None, expand=None) -> LoadedProject:
     """Read and validate a project file.
 
     Parameters
@@ -87,8 +101,8 @@ def load_project(path: str | Path, overrides=(), *, domain_rules=None) -> Loaded
         The project file; its path is the ``file`` of the result and of every problem.
     overrides : sequence of str, optional
         ``key.path=value`` assignments, as for :func:`parse_project`.
-    domain_rules : dict, optional
-        As for :func:`parse_project`.
+    domain_rules, expand : optional
+        As for :func:`parse_project`; input paths are relative to the file's folder.
 
     Returns
     -------
@@ -106,4 +120,5 @@ def load_project(path: str | Path, overrides=(), *, domain_rules=None) -> Loaded
         raw = path.read_bytes()
     except OSError as exc:
         raise ConfigError([Problem("", f"cannot read the file: {exc.strerror}", file=str(path))]) from None
-    return parse_project(raw, file=str(path), overrides=overrides, domain_rules=domain_rules)
+    return parse_project(raw, file=str(path), overrides=overrides, domain_rules=domain_rules, expand=expand,
+                         base_dir=path.parent)

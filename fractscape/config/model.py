@@ -18,7 +18,7 @@ from types import SimpleNamespace
 from .fields import option, optional_section, rule, section, section_list
 
 __all__ = ["MAX_GRID_CELLS", "MIN_GRID_SIDE", "MAX_DS_WAVELENGTH_FACTOR", "SiteConfig", "WindowConfig",
-           "SCALE_PRESETS", "MaskConfig", "LayerConfig", "PostConfig", "TerrainConfig", "MaterialsConfig",
+           "SCALE_PRESETS", "MaskConfig", "GROUND_KINDS", "COORDINATES", "DXF_UNITS", "GroundConfig", "PlanLayerConfig", "PlanConfig", "LayerConfig", "PostConfig", "TerrainConfig", "MaterialsConfig",
            "SPECIES_KINDS", "PAPER_RANGES", "PLANT_KINDS", "SpeciesConfig", "VegetationConfig", "RIPPLE_RANGES",
            "WaterBodyConfig", "WaterConfig", "ZONE_FUNCTIONS", "POPULATION_GROUPS", "PERCENTILES",
            "LOWER_PERCENTILES", "ZoneConfig", "BuildingConfig", "EntranceConfig", "PathConfig", "DesignConfig",
@@ -27,6 +27,91 @@ __all__ = ["MAX_GRID_CELLS", "MIN_GRID_SIDE", "MAX_DS_WAVELENGTH_FACTOR", "SiteC
 MAX_GRID_CELLS = 64_000_000  # 8000 x 8000; beyond it, and below it, fractscape.memory checks the estimate
 MIN_GRID_SIDE = 4            # cells per side: the smallest grid slope and dimension estimates work on
 MAX_DS_WAVELENGTH_FACTOR = 2.0  # diamond-square λ ≤ 2 × the longer site side (its lattice grows as λ²)
+
+
+ZONE_FUNCTIONS = ("leisure", "ecological", "social")
+POPULATION_GROUPS = ("children", "elderly", "youth")
+GROUND_KINDS = ("raster", "points")
+COORDINATES = ("site", "world")
+DXF_UNITS = ("m", "cm", "mm", "km", "in", "ft", "us_ft", "yd")
+
+
+@dataclass(frozen=True)
+class GroundConfig:
+    """The existing ground: a raster (bilinear at the cell centres) or survey points (a linear TIN)."""
+
+    file: str = option("str", "The file, relative to the project file: a raster GDAL reads (.tif, .asc, .vrt, "
+                       "…), survey points as CSV (header x, y, z and an optional code) or LAS/LAZ (ground class "
+                       "2 only).")
+    kind: str = option("choice", "raster or points; null: from the file's extension (.csv, .las, .laz: points).",
+                       default=None, nullable=True, choices=GROUND_KINDS)
+    coordinates: str = option("choice", "Survey points' frame: site metres or world (site.crs). A raster is "
+                              "placed by its own georeference. Null: world when site.crs is given.",
+                              default=None, nullable=True, choices=COORDINATES)
+    band: int = option("int", "Raster band holding the heights.", default=1, minimum=1)
+    reproject: bool = option("bool", "Accept a raster (or LAS file) in another CRS than site.crs and sample it "
+                             "through the transformation (heights unchanged); otherwise a mismatch is an error.",
+                             default=False)
+    breaklines: str = option("str", "Breaklines for the TIN, relative to the project file: a GeoPackage, GeoJSON "
+                             "or DXF of 3D polylines (kerbs, walls, ridges) the triangulation keeps as edges "
+                             "(a constrained Delaunay triangulation). Null: none.", default=None, nullable=True)
+    max_gap_m: float = option("float", "Survey points: a site cell farther than this from every point is "
+                              "an error (the survey is too sparse there). Null: the larger of 20 m and 20 cells.",
+                              default=None, nullable=True, unit="m", exclusive_minimum=0.0)
+    tie_in_m: float = option("float", "Width of the band inside the boundary over which the design's offset "
+                             "on the existing ground fades to zero.", default=5.0, unit="m", minimum=0.0,
+                             maximum=500.0)
+    tie_in_grade: float = option("float", "Steepest cut or fill slope (rise/run) at the tie-in: the offset "
+                                 "never exceeds this times the distance to the boundary.", default=1 / 3,
+                                 exclusive_minimum=0.0, maximum=10.0, recommended=(0.0, 0.5),
+                                 source="earthworks practice: 1:3 for mown banks, 1:2 for stable unmown fill")
+
+
+@dataclass(frozen=True)
+class PlanLayerConfig:
+    """Which features of the plan file make one kind of site-plan item, and which attributes hold its keys."""
+
+    layer: str = option("str", "Layer name (GeoPackage, GeoJSON: the layer; DXF: the layer of the closed "
+                        "LWPOLYLINEs, polylines or POINTs).")
+    name_field: str = option("str", "Attribute with the item's name (DXF: the TEXT or MTEXT on the layer inside "
+                             "the outline, or at the point). Missing: <layer>_<n>.", default="name")
+    function: str = option("choice", "Zones: the function of every feature of the layer (a DXF layer per "
+                           "function); null: the attribute function_field.", default=None, nullable=True,
+                           choices=ZONE_FUNCTIONS)
+    function_field: str = option("str", "Zones: attribute with the function.", default="function")
+    group: str = option("choice", "Zones: the population group of every feature; null: the attribute "
+                        "group_field (empty: everyone).", default=None, nullable=True, choices=POPULATION_GROUPS)
+    group_field: str = option("str", "Zones: attribute with the group.", default="group")
+    kind: str = option("choice", "Buildings: building or hard for every feature; null: the attribute "
+                       "kind_field (missing: building).", default=None, nullable=True, choices=("building", "hard"))
+    kind_field: str = option("str", "Buildings: attribute with the kind.", default="kind")
+    height_field: str = option("str", "Buildings: attribute with the height in metres.", default="height_m")
+    width_field: str = option("str", "Paths: attribute with the width in metres.", default="width_m")
+
+
+@dataclass(frozen=True)
+class PlanConfig:
+    """A site plan drawn in GIS or CAD. Each kind reads the layers its list names; an empty list reads the
+    layer of fractscape's own design files (zones, buildings, entrances, paths, water, boundary; DXF: the
+    L-SITE-… layers of design.dxf), when the file has it."""
+
+    file: str = option("str", "GeoPackage (.gpkg), GeoJSON (.geojson, .json) or DXF (.dxf), relative to the "
+                       "project file.")
+    coordinates: str = option("choice", "The plan's frame: site metres or world (site.crs). Null: world when "
+                              "site.crs is given.", default=None, nullable=True, choices=COORDINATES)
+    units: str = option("choice", "DXF drawing units when the file's $INSUNITS is unset (0); null: the file's "
+                        "own.", default=None, nullable=True, choices=DXF_UNITS)
+    reproject: bool = option("bool", "Accept a GIS file in another CRS than site.crs and transform its "
+                             "coordinates; otherwise a mismatch is an error.", default=False)
+    zones: tuple = section_list(PlanLayerConfig, "Layers of zones (polygons).", max_items=16)
+    buildings: tuple = section_list(PlanLayerConfig, "Layers of buildings and hard areas (polygons).",
+                                    max_items=16)
+    entrances: tuple = section_list(PlanLayerConfig, "Layers of entrances (points).", max_items=16)
+    paths: tuple = section_list(PlanLayerConfig, "Layers of fixed paths (lines: centre lines).", max_items=16)
+    water: tuple = section_list(PlanLayerConfig, "Layers of water outlines (polygons; a water body each, "
+                                "with the water section's defaults).", max_items=16)
+    boundary: tuple = section_list(PlanLayerConfig, "The layer of the site boundary (one polygon).",
+                                   max_items=1)
 
 
 @dataclass(frozen=True)
@@ -47,12 +132,46 @@ class SiteConfig:
         exclusive_minimum=0.0, recommended=(0.1, 1.0),
         source="paper II.B: 1 pixel = 1 m at 1:100")
     origin_m: tuple = option(
-        "vec2", "World coordinates (easting, northing) of the site's south-west corner, "
-        "e.g. in a projected CRS. Recorded in EXR headers and the report; the site frame "
-        "itself always starts at (0, 0).", default=(0.0, 0.0), unit="m")
+        "vec2", "Georeference: world coordinates (easting, northing) in site.crs of the site frame's origin, "
+        "its south-west corner. GeoTIFF, GeoPackage, GeoJSON and DXF are written in world coordinates; "
+        "glTF and EXR stay in the site frame (float32 cannot hold eastings to the centimetre) and record "
+        "this offset. Heights are never offset.", default=(0.0, 0.0), unit="m")
     crs: str = option(
-        "str", "Coordinate reference system of origin_m (e.g. 'EPSG:4547'); recorded only.",
+        "str", "Georeference: the projected CRS (in metres) of origin_m, as 'EPSG:<code>' (e.g. 'EPSG:25832'). "
+        "Empty: no georeference; GIS outputs carry a local engineering CRS in metres (never none).",
         default="")
+    vertical_crs: str = option(
+        "str", "Georeference: the vertical CRS of the heights, as 'EPSG:<code>' (e.g. 'EPSG:7837' DHHN2016); "
+        "GIS outputs then carry the compound CRS. Needs crs.", default="")
+    rotation_deg: float = option(
+        "float", "Georeference: the site's x axis measured counter-clockwise from east (a grid laid along a "
+        "street). GeoTIFF output is resampled to north-up (bilinear); vector outputs are rotated exactly.",
+        default=0.0, unit="deg", minimum=-180.0, maximum=180.0)
+    boundary: tuple = option(
+        "points", "The site boundary [x, y] in site metres, inside the grid: the design (zones, shaping, planting, "
+        "paths) stays inside it and outside it the ground is the existing ground, unchanged. The grid covers "
+        "the boundary plus a margin. Null: the whole grid is the site (or the plan's boundary layer).",
+        default=None, nullable=True, unit="m", max_items=5_000)
+    ground: GroundConfig = optional_section(
+        GroundConfig, "Existing ground from a raster (GeoTIFF or any format GDAL reads) or from survey points "
+        "(CSV, LAS/LAZ); the design becomes an offset on it. Null: fractal terrain only.")
+    plan: PlanConfig = optional_section(
+        PlanConfig, "The site plan from a GIS or CAD file (GeoPackage, GeoJSON, DXF): zones, buildings, "
+        "entrances, fixed paths, water outlines and the boundary, combined with the ones this file gives.")
+
+    @rule("crs", "vertical_crs")
+    def _vertical_needs_horizontal(v):
+        if v.vertical_crs and not v.crs:
+            return [(("vertical_crs",), "needs site.crs: a compound CRS is a horizontal plus a vertical one")]
+        return []
+
+    @rule("boundary", "width_m", "depth_m")
+    def _boundary_on_grid(v):
+        from .polygons import polygon_problems
+
+        if v.boundary is None:
+            return []
+        return [(("boundary",), message) for message in polygon_problems(v.boundary, v.width_m, v.depth_m)]
 
     @rule("width_m", "depth_m", "cell_size_m")
     def _whole_cells(v):
@@ -535,8 +654,6 @@ class WaterConfig:
         default=False)
 
 
-ZONE_FUNCTIONS = ("leisure", "ecological", "social")
-POPULATION_GROUPS = ("children", "elderly", "youth")
 PERCENTILES = ("p90", "p95", "p99", "max")
 LOWER_PERCENTILES = ("min", "p5", "p10", "p25", "p50")
 

@@ -73,10 +73,17 @@ class Document:
     positions: dict = field(default_factory=dict)       # path -> (line, col) of the value
     key_positions: dict = field(default_factory=dict)   # path -> (line, col) of the key
     sources: dict = field(default_factory=dict)         # path -> "--set" for overrides
+    external: dict = field(default_factory=dict)        # path -> (file, place): items read from another
+                                                        # file (a site plan's features)
 
     def problem(self, path: Path, message: str, *, at_key: bool = False) -> Problem:
-        """A Problem located at ``path``, or at its nearest located ancestor."""
+        """A Problem located at ``path``, or at its nearest located ancestor; an item read from
+        another file (``external``) names that file and the place in it."""
         probe = tuple(path)
+        for cut in range(len(probe), 0, -1):
+            if probe[:cut] in self.external:
+                file, place = self.external[probe[:cut]]
+                return Problem(format_path(path), message, file=file, source=place)
         for cut in range(len(probe), 0, -1):   # a value set (or inside a section set) by --set
             if probe[:cut] in self.sources:
                 return Problem(format_path(path), message, file=self.file, source=self.sources[probe[:cut]])

@@ -109,7 +109,7 @@ class Network:
     moved_entrances: list   # indices of entrances whose cell was blocked (water): routes start at the nearest open cell
 
 
-def build_network(height, grid, config, layout, water) -> Network:
+def build_network(height, grid, config, layout, water, outside=None) -> Network:
     """Routes from the entrances to every zone, then spurs into each zone, as a walkable network.
 
     Parameters
@@ -126,6 +126,8 @@ def build_network(height, grid, config, layout, water) -> Network:
         The zones, buildings and hard areas on the grid; None: no zones, buildings or hard areas.
     water : (rows, cols) bool array
         Water cells.
+    outside : (rows, cols) bool array, optional
+        Cells beyond the site boundary, blocked like water (the design stays inside).
 
     Returns
     -------
@@ -155,6 +157,8 @@ def build_network(height, grid, config, layout, water) -> Network:
     cell = grid.cell_size_m
     buildings = layout.buildings if layout is not None else np.zeros(grid.shape, dtype=bool)
     blocked = buildings | water
+    if outside is not None:             # beyond the site boundary: not the design's ground
+        blocked = blocked | outside
     fixed = np.zeros(grid.shape, dtype=bool)
     for p in config.paths:
         fixed |= polyline_cells(grid, p.points, p.width_m or design.path_width_m)

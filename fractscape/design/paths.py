@@ -26,7 +26,8 @@ class PathsStage:
     name = "paths"
     channels = {"path": "1 on a path, 0 off"}
     spec = StageSpec(config=("design", "entrances", "paths"),
-                     reads=("height", "water_mask", "exclusion"), writes=("path", "exclusion"), reads_objects=("layout",),
+                     reads=("height", "water_mask", "exclusion", "boundary_distance"), writes=("path", "exclusion"),
+                     reads_objects=("layout",),
                      writes_objects=("paths",), writes_metrics=("paths",), kind="non-local")
 
     def enabled(self, config) -> bool:
@@ -43,7 +44,9 @@ class PathsStage:
         grid = ctx.grid
         cell = grid.cell_size_m
         water = ctx.grids.get("water_mask", np.zeros(grid.shape)) > 0.5
-        net = build_network(ctx.grids["height"], grid, config, ctx.objects.get("layout"), water)
+        boundary = ctx.grids.get("boundary_distance")
+        net = build_network(ctx.grids["height"], grid, config, ctx.objects.get("layout"), water,
+                            outside=None if boundary is None else boundary <= 0.0)
         ctx.grids["path"] = net.path.view(np.uint8)          # 0/1, sharing the mask's bytes
         ctx.grids["exclusion"] = excluded(ctx.grids.get("exclusion"), net.path)
         ctx.objects["paths"] = {"network": net, "mask": net.path, "reach_m": net.reach, "blocked": net.blocked}

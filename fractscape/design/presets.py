@@ -231,14 +231,31 @@ def site_plan_problems(v) -> list:
         if zone.name in seen:
             out.append((("zones", i, "name"), f"{zone.name!r} is already the name of zones[{seen[zone.name]}]"))
         seen.setdefault(zone.name, i)
-    edge = box(0.0, 0.0, width, depth).exterior
+    boundary = Polygon(v.site.boundary) if v.site.boundary is not None else None
+    if boundary is not None and not boundary.is_valid:
+        boundary = None                 # reported by the boundary's own rule
+    area = boundary if boundary is not None else box(0.0, 0.0, width, depth)
+    what = "site boundary" if boundary is not None else "site"
+    if boundary is not None:
+        for i, (name, poly) in enumerate(shapes):
+            outside = poly.difference(boundary).area
+            if outside > 0.5:
+                out.append((("zones", i, "polygon"), f"zone {name!r} reaches {outside:.1f} m² beyond the site "
+                            "boundary; the design stays inside it"))
+        for i, body in enumerate(v.water.bodies if v.water is not None else ()):
+            if body.outline is not None and Polygon(body.outline).is_valid:
+                outside = Polygon(body.outline).difference(boundary).area
+                if outside > 0.5:
+                    out.append((("water", "bodies", i, "outline"), f"reaches {outside:.1f} m² beyond the site "
+                                "boundary"))
+    edge = area.exterior
     for i, entrance in enumerate(v.entrances):
         x, y = entrance.point
         if not (0.0 <= x <= width and 0.0 <= y <= depth):
             out.append((("entrances", i, "point"), f"({x:g}, {y:g}) lies outside the {width:g} × {depth:g} m site"))
         elif edge.distance(Point(x, y)) > ENTRANCE_EDGE_M:
             out.append((("entrances", i, "point"), f"({x:g}, {y:g}) is {edge.distance(Point(x, y)):.1f} m from the "
-                        f"site's edge; an entrance lies on it (within {ENTRANCE_EDGE_M:g} m)"))
+                        f"{what}'s edge; an entrance lies on it (within {ENTRANCE_EDGE_M:g} m)"))
         else:
             # the entrance's grid cell (its centre) must not lie in a building: routes start there
             col = min(int(x / cell), int(round(width / cell)) - 1)
@@ -251,8 +268,20 @@ def site_plan_problems(v) -> list:
                                 "move it to open ground"))
     for i, path in enumerate(v.paths):
         line = LineString(path.points)
-        if not box(0.0, 0.0, width, depth).buffer(1e-9).contains(line):
-            out.append((("paths", i, "points"), f"leaves the {width:g} × {depth:g} m site"))
+        if not area.buffer(ENTRANCE_EDGE_M if boundary is not None else 1e-9).contains(line):
+            out.append((("paths", i, "points"), f"leaves the {width:g} × {depth:g} m site" if boundary is None
+                        else "leaves the site boundary"))
+    for key, items in (("buildings", v.buildings), ("entrances", v.entrances), ("paths", v.paths),
+                       ("water", v.water.bodies if v.water is not None else ())):
+        named = {}
+        for i, item in enumerate(items):
+            if item.name is None:
+                continue
+            if item.name in named:
+                path = ("water", "bodies", i, "name") if key == "water" else (key, i, "name")
+                where = f"water.bodies[{named[item.name]}]" if key == "water" else f"{key}[{named[item.name]}]"
+                out.append((path, f"{item.name!r} is already the name of {where}"))
+            named.setdefault(item.name, i)
     if v.zones and not v.entrances:
         out.append((("entrances",), "zones are given but no entrance: paths and accessibility start at an "
                                     "entrance on the site's edge"))
@@ -395,7 +424,7 @@ def _limits_meet(v):
     return limit_conflicts(v)
 
 
-@domain_rule("site", "zones", "buildings", "entrances", "paths")
+@domain_rule("site", "zones", "buildings", "entrances", "paths", "water")
 def _site_plan_fits(v):
     return site_plan_problems(v)
 

@@ -29,6 +29,7 @@ import math
 import numpy as np
 
 from .._rng import derive_seed
+from ..site.ground import TIE_IN_GRADE, tie_in
 from ..site.layout import excluded
 from .network import design_layer_bytes
 from .presets import terrain_checks
@@ -159,7 +160,8 @@ class ZonesStage:
 
     name = "zones"
     channels = {"zone": "zone index + 1 (0: no zone; names in the report)"}
-    spec = StageSpec(config=("seed", "design", "buildings"), reads=("height", "exclusion"),
+    spec = StageSpec(config=("seed", "site", "design", "buildings"),
+                     reads=("height", "exclusion", "existing", "boundary_distance"),
                      writes=("height", "slope", "zone", "exclusion"), reads_objects=("layout",),
                      writes_objects=("layout",), writes_metrics=("terrain", "zones"), kind="non-local")
 
@@ -205,6 +207,9 @@ class ZonesStage:
                                    seed=derive_seed(config.seed, 0x40D, i))
                 mounds[i] = {"slope_deg": s, "pitch_m": pitch, "shape": f1.max() - f1}
 
+        boundary = ctx.grids.get("boundary_distance")
+        reference = ctx.grids.get("existing", base)
+        grade = config.site.ground.tie_in_grade if config.site.ground is not None else TIE_IN_GRADE
         k = [float(z.elevation_coefficient) for z in zones]
         previous = [None] * len(zones)
         stuck = [False] * len(zones)
@@ -223,6 +228,8 @@ class ZonesStage:
                 height += weight * (level - height)
             height, sweeps, converged = thermal_relax(height, cell_size_m=cell, talus_deg=talus,
                                                       iterations=design.relax_sweeps, tolerance_m=RELAX_TOLERANCE_M)
+            if boundary is not None:        # outside the boundary the ground stays as it was
+                height = tie_in(height, reference, boundary, band_m=0.0, grade=grade)
             slope = slope_deg(height, cell)
             checks = [terrain_checks(z, height, slope, m) for z, m in zip(zones, ground)]
             failing = [i for i, c in enumerate(checks) if not all(x["passed"] for x in c)]

@@ -255,6 +255,37 @@ def apply_post(height: np.ndarray, post, grid, *, base_m: float,
     return height, records
 
 
+def on_existing_ground(fractal: np.ndarray, existing: np.ndarray, distance_m: np.ndarray | None,
+                       ground) -> tuple[np.ndarray, dict]:
+    """The fractal terrain as an offset on the existing ground, tied in along the boundary.
+
+    The offset is the fractal height less its mean over the site (inside the boundary; the whole
+    grid without one), o = h − mean(h), so the relief ``h_max_m − h_min_m`` is centred on the
+    existing ground and cut and fill roughly balance; it is tied in by
+    :func:`fractscape.site.ground.tie_in` (faded over ``site.ground.tie_in_m``, never steeper than
+    ``site.ground.tie_in_grade`` from the boundary; zero outside it).
+
+    Returns
+    -------
+    height : (rows, cols) float64 array
+        The proposed ground.
+    record : dict
+        The offset's statistics for the report (``metrics.terrain.ground``).
+    """
+    from ..site.ground import tie_in
+
+    inside = distance_m > 0.0 if distance_m is not None else np.ones(existing.shape, dtype=bool)
+    offset = fractal - float(fractal[inside].mean())
+    proposed = existing + offset
+    if distance_m is not None:
+        proposed = tie_in(proposed, existing, distance_m, band_m=ground.tie_in_m, grade=ground.tie_in_grade)
+    depth = proposed - existing
+    return proposed, {"offset_m": {"min": float(depth.min()), "mean": float(depth[inside].mean()),
+                                   "max": float(depth.max())},
+                      "tie_in_m": ground.tie_in_m if distance_m is not None else None,
+                      "tie_in_grade": ground.tie_in_grade if distance_m is not None else None}
+
+
 class TerrainStage:
     """Adds grids ``height`` (m), ``slope`` (deg) and ``dimension`` (local profile D),
     and the ``terrain`` metrics."""
@@ -262,8 +293,9 @@ class TerrainStage:
     name = "terrain"
     #: grids this stage adds, with their units (each becomes an EXR channel)
     channels = {"height": "m", "slope": "deg", "dimension": "1"}
-    spec = StageSpec(config=("seed", "terrain", "zones"), writes=("height", "slope", "dimension"),
-                     reads_objects=("layout",), writes_metrics=("terrain",), kind="non-local")
+    spec = StageSpec(config=("seed", "site", "terrain", "zones"), reads=("existing", "boundary_distance"),
+                     writes=("height", "slope", "dimension"), reads_objects=("layout",), writes_metrics=("terrain",),
+                     kind="non-local")
 
     def enabled(self, config) -> bool:
         return True
@@ -314,6 +346,10 @@ class TerrainStage:
         relief_m = t.elevation_coefficient * (t.h_max_m - t.h_min_m)
         height = t.h_min_m + relief_m * np.clip(blend, 0.0, 1.0)
         height, post_records = apply_post(height, t.post, grid, base_m=t.h_min_m, warn=ctx.warnings.append)
+        ground = None
+        if "existing" in ctx.grids:
+            height, ground = on_existing_ground(height, ctx.grids["existing"], ctx.grids.get("boundary_distance"),
+                                                ctx.config.site.ground)
         slope = slope_deg(height, grid.cell_size_m)
         dimension_map = local_dimension_map(height)
         global_d = hurst_from_variogram(height)
@@ -339,4 +375,6 @@ class TerrainStage:
         }
         if inside_share is not None:
             metrics["escape"] = {"inside_share": inside_share}
+        if ground is not None:
+            metrics["ground"] = ground
         ctx.metrics["terrain"] = metrics

@@ -327,7 +327,7 @@ class WaterStage:
 
     name = "water"
     channels = {"water_mask": "1 on water, 0 dry", "water_depth": "m"}
-    spec = StageSpec(config=("seed", "water", "design"), reads=("height", "exclusion"),
+    spec = StageSpec(config=("seed", "water", "design"), reads=("height", "exclusion", "boundary_distance"),
                      writes=("height", "slope", "water_mask", "water_depth", "exclusion"), reads_objects=("layout",),
                      writes_objects=("water",), writes_metrics=("terrain", "water"), kind="non-local")
 
@@ -399,6 +399,8 @@ class WaterStage:
                 rough = body.roughness_m or DEFAULT_ROUGHNESS_SHARE * radius
                 layout = ctx.objects.get("layout")
                 avoid = mask_all if layout is None else mask_all | layout.no_water
+                if "boundary_distance" in ctx.grids:        # a basin is placed inside the site boundary
+                    avoid = avoid | (ctx.grids["boundary_distance"] <= 0.0)
                 outline = basin_outline(height, cell, body.area_m2, margin_m=3.0 * rough, avoid=avoid)
             try:
                 fit = functools.partial(fit_shoreline, dimension=body.dimension, roughness_m=body.roughness_m,
