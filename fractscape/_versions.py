@@ -11,11 +11,11 @@ from ._version import __version__
 __all__ = ["DEPENDENCIES", "versions", "show_versions"]
 
 #: every installed distribution whose release can change an output's bytes (array maths, JIT,
-#: geometry, triangulation, contouring, layout, image and EXR encoding), and the two that parse the
-#: project; ``fractscape check`` compares byte for byte only where all of them are equal
+#: geometry, triangulation, contouring, layout, image and EXR encoding, GeoTIFF, GeoPackage and DXF
+#: writing with their bundled GDAL and PROJ, survey reading), and the two that parse the project; ``fractscape check`` compares byte for byte only where all of them are equal
 DEPENDENCIES = ("numpy", "numba", "llvmlite", "scipy", "shapely", "contourpy", "mapbox-earcut", "OpenEXR",
                 "trimesh", "fast-simplification", "matplotlib", "kiwisolver", "pyparsing", "fonttools", "Pillow",
-                "PyYAML", "click", "platformdirs")
+                "PyYAML", "click", "platformdirs", "rasterio", "pyogrio", "pyproj", "ezdxf", "laspy", "pythoncdt")
 
 
 def versions() -> dict[str, str]:

@@ -18,6 +18,8 @@ import numpy as np
 from ._version import __version__
 from .analysis.slope_stats import SLOPE_CLASSES, slope_class_index
 from .config.model import UNITY_SIZES, UNREAL_SIZES
+from .gis_outputs import (site_is_real, write_design_dxf, write_design_geojson, write_design_gpkg,
+                          write_terrain_tif)
 from .io.exr import write_exr
 from .io.png import write_png8, write_png16, write_preview
 from .io.raw import quantise_u16, quantised_samples, smallest_covering, unreal_scales, write_r16
@@ -37,10 +39,17 @@ __all__ = ["OUTPUTS", "Output", "planned_outputs", "ripple_outputs"]
 PREVIEW_BYTES_PER_CELL = 48
 EXR_BYTES_PER_CHANNEL = 4
 MESH_BYTES_PER_CELL = 8
+#: terrain.tif: a float32 copy per band (three at most) and the cut/fill difference in float64
+GEOTIFF_BYTES_PER_CELL = 3 * 4 + 8
 
 
 def _cells(config) -> int:
     return config.site.rows * config.site.columns
+
+
+def _gis(config, flag) -> bool:
+    """A GIS output's switch: as set, or (null) on for a real site."""
+    return site_is_real(config) if flag is None else bool(flag)
 
 
 def exr_channels(config) -> int:
@@ -66,6 +75,8 @@ def _exr_attributes(ctx: Context) -> dict[str, str]:
         "fractscape.depth_m": repr(float(g.depth_m)),
         "fractscape.origin_m": f"{float(g.origin_m[0])!r} {float(g.origin_m[1])!r}",
         "fractscape.crs": c.site.crs,
+        **({"fractscape.vertical_crs": c.site.vertical_crs} if c.site.vertical_crs else {}),
+        **({"fractscape.rotation_deg": repr(float(c.site.rotation_deg))} if c.site.rotation_deg else {}),
         "fractscape.units": ";".join(f"{k}={v}" for k, v in ctx.units.items()),
         "fractscape.frame": "x east, y north, origin south-west corner; "
                             "row 0 = north edge; values at cell centres",
@@ -103,7 +114,7 @@ def _preview_site_plan(ctx: Context) -> dict:
     """The site plan layers of the preview: zones, buildings, paths, entrances."""
     c = ctx.config
     if not (c.zones or c.buildings or c.entrances):
-        return {}
+        return {"boundary": np.asarray(c.site.boundary)} if c.site.boundary is not None else {}
     return {
         "zones": [{"name": z.name, "function": z.function, "group": z.group, "polygon": np.asarray(z.polygon)}
                   for z in c.zones] or None,
@@ -112,6 +123,7 @@ def _preview_site_plan(ctx: Context) -> dict:
         "paths": (ctx.grids["path"] > 0.5) if "path" in ctx.grids else None,
         "entrances": [(e.name or f"entrance_{i + 1}", e.point[0], e.point[1]) for i, e in enumerate(c.entrances)]
                      or None,
+        "boundary": np.asarray(c.site.boundary) if c.site.boundary is not None else None,
     }
 
 
@@ -233,7 +245,9 @@ def _glb_extras(ctx: Context) -> dict:
     c = ctx.config
     return {"fractscape_version": __version__, "project": c.name, "seed": str(c.seed),
             "config_sha256": ctx.project.sha256, "frame": "X east, Y up, Z south; metres",
-            "origin_m": list(ctx.grid.origin_m), "crs": c.site.crs}
+            "origin_m": list(ctx.grid.origin_m), "crs": c.site.crs,
+            **({"vertical_crs": c.site.vertical_crs} if c.site.vertical_crs else {}),
+            **({"rotation_deg": c.site.rotation_deg} if c.site.rotation_deg else {})}
 
 
 def _write_vegetation_glb(ctx: Context, path: Path) -> dict:
@@ -313,12 +327,27 @@ PLANT_COLUMNS = ["id", "species", "x_m", "y_m", "z_m", "height_m", "canopy_radiu
                  "variant", "slope_deg", "delta_theta_deg"]
 
 
+#: with a georeference (site.crs), beside the site x/y
+WORLD_COLUMNS = ["easting_m", "northing_m"]
+
+
 def _write_plants_csv(ctx: Context, path: Path) -> dict:
     from .io.tables import write_csv
+    from .site.georef import Georef
 
-    write_csv(path, ctx.objects["plants"].table(), PLANT_COLUMNS)
-    return {"rows": len(ctx.objects["plants"]), "frame": "site metres: x east, y north; z terrain height at the base",
+    rows = ctx.objects["plants"].table()
+    columns = PLANT_COLUMNS
+    info = {"rows": len(rows), "frame": "site metres: x east, y north; z terrain height at the base",
             "rotation": "degrees counter-clockwise from east, seen from above"}
+    georef = Georef.from_site(ctx.config.site)
+    if georef.is_real:
+        e, n = georef.to_world([r["x_m"] for r in rows], [r["y_m"] for r in rows])
+        for row, east, north in zip(rows, np.atleast_1d(e), np.atleast_1d(n)):
+            row["easting_m"], row["northing_m"] = round(float(east), 3), round(float(north), 3)
+        columns = PLANT_COLUMNS[:4] + WORLD_COLUMNS + PLANT_COLUMNS[4:]
+        info["world"] = f"easting_m, northing_m in {georef.crs}"
+    write_csv(path, rows, columns)
+    return info
 
 
 def _write_schedule(ctx: Context, path: Path) -> dict:
@@ -375,6 +404,17 @@ OUTPUTS = (
     Output("scene.glb", "scene",
            "glTF 2.0 of the whole design: terrain, water, vegetation and buildings in the site frame",
            _write_scene, enabled=lambda config: config.output.mesh and config.output.scene),
+    Output("terrain.tif", "geotiff",
+           "float32 GeoTIFF of the proposed ground (and existing ground, cut/fill) in site.crs, north-up",
+           write_terrain_tif, enabled=lambda config: _gis(config, config.output.geotiff),
+           peak_bytes=lambda config: _cells(config) * GEOTIFF_BYTES_PER_CELL),
+    Output("design.gpkg", "geopackage",
+           "GeoPackage: contours, zones, paths, buildings, water, plants, entrances in site.crs",
+           write_design_gpkg, enabled=lambda config: _gis(config, config.output.gpkg)),
+    Output("design.geojson", "geojson", "RFC 7946 GeoJSON (WGS 84) of the site plan and plants",
+           write_design_geojson, enabled=lambda config: bool(config.site.crs) and config.output.geojson is not False),
+    Output("design.dxf", "dxf", "DXF drawing in metres: contours, outlines, paths, plant blocks (world coordinates)",
+           write_design_dxf, enabled=lambda config: _gis(config, config.output.dxf)),
     Output("height16.png", "heightmap_png16", "16-bit greyscale heightmap, range in the report",
            _write_png16, enabled=lambda config: config.output.heightmap_png16),
     Output("height.r16", "heightmap_raw", "raw little-endian uint16 heightmap, range in the report",

@@ -79,6 +79,7 @@ class Context:
         if inputs.existing is not None:
             self.grids.setdefault("existing", inputs.existing)
             self.units.setdefault("existing", "m")
+            self.metrics.setdefault("ground", dict(inputs.ground))
         if inputs.distance_m is not None:
             self.grids.setdefault("boundary_distance", inputs.distance_m)
             self.grids.setdefault("exclusion", (inputs.distance_m <= 0.0).astype(np.uint8))
@@ -250,7 +251,8 @@ def build_report(ctx: Context, outputs: list[dict], threads: int) -> dict:
         "report_format": REPORT_FORMAT_VERSION,
         "fractscape_version": __version__,
         "generated_at": datetime.now(timezone.utc).replace(microsecond=0).isoformat().replace("+00:00", "Z"),
-        "project": {"name": c.name, "file": ctx.project.file, "sha256": ctx.project.sha256},
+        "project": {"name": c.name, "file": ctx.project.file, "sha256": ctx.project.sha256,
+                    **({"inputs": ctx.project.site_inputs.files} if ctx.project.site_inputs is not None else {})},
         "seed": c.seed,
         "parameters": config_to_dict(c),
         "overrides": ctx.project.overrides,
@@ -259,7 +261,9 @@ def build_report(ctx: Context, outputs: list[dict], threads: int) -> dict:
         "grid": {
             "rows": g.rows, "columns": g.columns, "cell_size_m": g.cell_size_m,
             "width_m": g.width_m, "depth_m": g.depth_m, "origin_m": list(g.origin_m),
-            "crs": c.site.crs,
+            "crs": c.site.crs, "vertical_crs": c.site.vertical_crs, "rotation_deg": c.site.rotation_deg,
+            "world_from_site": "E = E0 + x cos(r) - y sin(r), N = N0 + x sin(r) + y cos(r), (E0, N0) = origin_m, "
+                               "r = rotation_deg; heights unchanged",
             "frame": "x east, y north, origin south-west corner; row 0 north; values at cell centres",
         },
         "channels": dict(ctx.units),

@@ -27,7 +27,8 @@ def test_minimal_project_fills_in_defaults():
 def test_shipped_configs_are_valid_without_warnings(path):
     project = load_project(path)
     assert project.warnings == []
-    assert project.config.site.width_m * project.config.site.depth_m in (8200.0, 15600.0, 22400.0)
+    if path.stem.startswith("community_"):       # the paper's communities A, B, C (Table 2)
+        assert project.config.site.width_m * project.config.site.depth_m in (8200.0, 15600.0, 22400.0)
 
 
 def test_unknown_key_names_line_and_suggests():

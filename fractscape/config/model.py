@@ -22,7 +22,7 @@ __all__ = ["MAX_GRID_CELLS", "MIN_GRID_SIDE", "MAX_DS_WAVELENGTH_FACTOR", "SiteC
            "SPECIES_KINDS", "PAPER_RANGES", "PLANT_KINDS", "SpeciesConfig", "VegetationConfig", "RIPPLE_RANGES",
            "WaterBodyConfig", "WaterConfig", "ZONE_FUNCTIONS", "POPULATION_GROUPS", "PERCENTILES",
            "LOWER_PERCENTILES", "ZoneConfig", "BuildingConfig", "EntranceConfig", "PathConfig", "DesignConfig",
-           "UNITY_SIZES", "UNREAL_SIZES", "OutputConfig", "ProjectConfig"]
+           "UNITY_SIZES", "UNREAL_SIZES", "DxfLayersConfig", "OutputConfig", "ProjectConfig"]
 
 MAX_GRID_CELLS = 64_000_000  # 8000 x 8000; beyond it, and below it, fractscape.memory checks the estimate
 MIN_GRID_SIDE = 4            # cells per side: the smallest grid slope and dimension estimates work on
@@ -797,6 +797,29 @@ class DesignConfig:
         return []
 
 
+@dataclass(frozen=True)
+class DxfLayersConfig:
+    """design.dxf's layer names (AIA/NCS CAD layer guidelines: discipline, major group, minor group)."""
+
+    contours_major: str = option("str", "Major contours of the proposed ground.", default="C-TOPO-MAJR")
+    contours_minor: str = option("str", "Minor contours of the proposed ground.", default="C-TOPO-MINR")
+    existing_major: str = option("str", "Major contours of the existing ground.", default="V-TOPO-MAJR")
+    existing_minor: str = option("str", "Minor contours of the existing ground.", default="V-TOPO-MINR")
+    zones: str = option("str", "Prefix of the zone layers: <prefix>-LEIS, -ECOL, -SOCL, with -CHLD, -ELDR or "
+                        "-YUTH for a group (so a CAD drawing carries each zone's function and group).",
+                        default="L-ZONE")
+    buildings: str = option("str", "Building footprints.", default="A-BLDG-OTLN")
+    hard: str = option("str", "Hard areas (paving).", default="L-PAVE-OTLN")
+    paths: str = option("str", "Path centre lines.", default="L-WALK-CNTR")
+    path_edges: str = option("str", "Path edges (the centre line offset by half the width each side).",
+                             default="L-WALK-EDGE")
+    water: str = option("str", "Water outlines.", default="L-WATR-OTLN")
+    trees: str = option("str", "Arbor inserts (one block per species, scaled to the canopy).", default="L-PLNT-TREE")
+    shrubs: str = option("str", "Shrub inserts.", default="L-PLNT-SHRB")
+    entrances: str = option("str", "Entrances (points and labels).", default="L-SITE-ENTR")
+    boundary: str = option("str", "The site boundary.", default="L-SITE-BNDY")
+
+
 UNITY_SIZES = tuple(2 ** n + 1 for n in range(5, 13))            # 33 … 4097 (Unity's heightmap resolutions)
 UNREAL_SIZES = (127, 253, 505, 1009, 2017, 4033, 8129)            # Unreal's recommended landscape sizes
 
@@ -840,6 +863,29 @@ class OutputConfig:
     unreal_size: int = option(
         "choice", "Unreal landscape size; null: the smallest recommended size covering the grid.",
         default=None, nullable=True, choices=UNREAL_SIZES)
+    geotiff: bool = option(
+        "bool", "Write terrain.tif: the proposed ground as a float32 GeoTIFF (tiled, DEFLATE, NaN nodata, north-up) "
+        "in site.crs, with the existing ground and the cut/fill depth as bands 2 and 3 when site.ground is given. "
+        "Null: when the site is real (site.crs, site.ground, site.plan or site.boundary given).",
+        default=None, nullable=True)
+    cog: bool = option("bool", "Write terrain.tif as a Cloud-Optimized GeoTIFF (GDAL's COG driver: overviews, "
+                       "header first).", default=False)
+    gpkg: bool = option(
+        "bool", "Write design.gpkg: contours, zones, paths, buildings, water, plants and entrances as GeoPackage "
+        "layers in site.crs. Null: when the site is real.", default=None, nullable=True)
+    dxf: bool = option(
+        "bool", "Write design.dxf: the same in a DXF drawing in metres (contours with elevation, outlines, path "
+        "centre lines and edges, a block per species). Null: when the site is real.", default=None, nullable=True)
+    geojson: bool = option(
+        "bool", "Write design.geojson: the site plan and plants as RFC 7946 GeoJSON (WGS 84 longitude/latitude). "
+        "Needs site.crs (site metres in a GeoJSON are read as degrees). Null: when site.crs is given.",
+        default=None, nullable=True)
+    contour_interval_m: float = option("float", "Vertical interval of the contours in design.gpkg and design.dxf.",
+                                       default=0.25, unit="m", exclusive_minimum=0.0, maximum=100.0,
+                                       recommended=(0.1, 5.0), source="site plans at 1:200–1:1000")
+    contour_major_every: int = option("int", "Every n-th contour is a major one (labelled, heavier).", default=5,
+                                      minimum=1, maximum=100)
+    dxf_layers: DxfLayersConfig = section(DxfLayersConfig, "design.dxf's layer names.")
 
 
 @dataclass(frozen=True)
@@ -863,6 +909,13 @@ class ProjectConfig:
                                 max_items=64)
     design: DesignConfig = section(DesignConfig, "Design layer: shaping, verification, paths, accessibility.")
     output: OutputConfig = section(OutputConfig, "Output files.")
+
+    @rule("site", "output")
+    def _geojson_needs_a_crs(v):
+        if v.output.geojson and not v.site.crs:
+            return [(("output", "geojson"), "needs site.crs: GeoJSON is WGS 84 longitude/latitude (RFC 7946), and "
+                                            "site metres in it would be read as degrees")]
+        return []
 
     @rule("name")
     def _name_not_blank(v):

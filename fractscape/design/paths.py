@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..stage_spec import StageSpec
-from .network import build_network, design_layer_bytes
+from .network import build_network, design_layer_bytes, entrance_cell
 
 __all__ = ["PathsStage"]
 
@@ -52,8 +52,10 @@ class PathsStage:
         ctx.objects["paths"] = {"network": net, "mask": net.path, "reach_m": net.reach, "blocked": net.blocked}
         names = [e.name or f"entrance_{i + 1}" for i, e in enumerate(config.entrances)]
         for i in net.moved_entrances:
-            ctx.warnings.append(f"entrances[{i}] ({names[i]}): its cell is under water; paths start at the nearest "
-                                "open cell")
+            # an entrance on the boundary's edge whose cell lies just beyond it is where it should be
+            if water[entrance_cell(grid, config.entrances[i].point)]:
+                ctx.warnings.append(f"entrances[{i}] ({names[i]}): its cell is under water; paths start at the "
+                                    "nearest open cell")
         for name in net.unreachable:
             ctx.warnings.append(f"paths: no walkable route (grades ≤ {design.ramp_grade:.2%}) reaches zone {name!r} "
                                 "from any entrance")

@@ -25,6 +25,7 @@ PREVIEW_DETAIL = 0.002
 BUILDING_COLOUR, BUILDING_EDGE = "#8c8c8c", "#262626"
 PATH_COLOUR = "#b9894a"
 HARD_COLOUR, HARD_EDGE = "#e3ddd0", "#6b6358"
+BOUNDARY_COLOUR = "#c0392b"             # the site boundary: dashed, as a red line on a plan
 ZONE_FILL_ALPHA = 0.42
 _LIGHTEN = 0.55          # share of white blended into the hillshade under a site plan
 _NICE_LENGTHS = (1, 2, 2.5, 5)
@@ -232,7 +233,7 @@ def _preview_figure(*, height: np.ndarray, classes: np.ndarray, class_labels: li
                     class_colours: list[str], cell_size_m: float, title: str, subtitle: str = "",
                     vertical_exaggeration: float = 2.0, plants: dict | None = None, water: list | None = None,
                     zones: list | None = None, buildings: list | None = None, paths: np.ndarray | None = None,
-                    entrances: list | None = None, hard_areas: list | None = None):
+                    entrances: list | None = None, hard_areas: list | None = None, boundary=None):
     """The preview as a matplotlib Figure (Agg): what write_preview saves, open for inspection."""
     import matplotlib
 
@@ -279,6 +280,9 @@ def _preview_figure(*, height: np.ndarray, classes: np.ndarray, class_labels: li
     if entrances:
         handles.append(Line2D([], [], linestyle="none", marker="^", markersize=7, markerfacecolor="black",
                               markeredgecolor="white", label="entrance"))
+    if boundary is not None:
+        handles.append(Line2D([], [], color=BOUNDARY_COLOUR, linestyle=(0, (5, 2)), linewidth=1.4,
+                              label="site boundary"))
     if has_plants:
         handles += [Patch(facecolor=c, edgecolor="0.3", label=label) for label, c in plants["legend"].items()]
     legend_rows = -(-len(handles) // 3)
@@ -355,6 +359,18 @@ def _preview_figure(*, height: np.ndarray, classes: np.ndarray, class_labels: li
             point = area.representative_point() if not area.is_empty else shapely.Point(ring.mean(axis=0))
             labels.append(ax_h.text(point.x, point.y, _zone_label(zone), ha="center", va="center", fontsize=7.5,
                                     linespacing=1.1, color="0.05", zorder=7, path_effects=_halo()))
+    if boundary is not None:
+        from matplotlib.path import Path as MplPath
+        from matplotlib.patches import PathPatch
+
+        ring = np.asarray(boundary, dtype=float)
+        frame = np.array([(0.0, 0.0), (width_m, 0.0), (width_m, depth_m), (0.0, depth_m)])
+        # the existing ground beyond the boundary, veiled: the frame with the boundary as its hole
+        veil = MplPath.make_compound_path(MplPath(frame, closed=True), MplPath(ring[::-1], closed=True))
+        ax_h.add_patch(PathPatch(veil, facecolor=to_rgba("white", 0.45), edgecolor="none", zorder=5.8))
+        for ax in (ax_h, ax_c):
+            ax.add_patch(PolygonPatch(ring, closed=True, fill=False, edgecolor=BOUNDARY_COLOUR, linewidth=1.4,
+                                      linestyle=(0, (5, 2)), zorder=6.5))
     entrance_labels = []
     for name, x, y in entrances:
         ax_h.plot([x], [y], marker="^", markersize=9, markerfacecolor="black", markeredgecolor="white",
@@ -401,7 +417,7 @@ def write_preview(path: str | Path, *, height: np.ndarray, classes: np.ndarray,
                   title: str, subtitle: str = "", vertical_exaggeration: float = 2.0,
                   plants: dict | None = None, water: list | None = None, zones: list | None = None,
                   buildings: list | None = None, paths: np.ndarray | None = None,
-                  entrances: list | None = None, hard_areas: list | None = None) -> None:
+                  entrances: list | None = None, hard_areas: list | None = None, boundary=None) -> None:
     """Write a two-panel preview PNG: the left panel a map (a site plan when zones are given),
     the right one the slope classes.
 
@@ -431,6 +447,9 @@ def write_preview(path: str | Path, *, height: np.ndarray, classes: np.ndarray,
         Marked with a black triangle and the name on the map.
     hard_areas : list of (n, 2) arrays, optional
         Paving (plazas, courts) in site metres, light stone with a thin edge on both panels.
+    boundary : (n, 2) array, optional
+        The site boundary in site metres: a dashed red line on both panels, the ground beyond it
+        veiled on the map.
 
     The map always carries a scale bar in metres and a north arrow, and one legend below it
     of everything drawn (zones, groups, water, buildings, paths, entrances, plant species).
@@ -440,7 +459,8 @@ def write_preview(path: str | Path, *, height: np.ndarray, classes: np.ndarray,
     fig = _preview_figure(height=height, classes=classes, class_labels=class_labels,
                           class_colours=class_colours, cell_size_m=cell_size_m, title=title, subtitle=subtitle,
                           vertical_exaggeration=vertical_exaggeration, plants=plants, water=water, zones=zones,
-                          buildings=buildings, paths=paths, entrances=entrances, hard_areas=hard_areas)
+                          buildings=buildings, paths=paths, entrances=entrances, hard_areas=hard_areas,
+                          boundary=boundary)
     try:
         fig.savefig(str(path), format="png", metadata={"Software": None})
     finally:
