@@ -15,27 +15,20 @@ import numpy as np
 
 from ._version import __version__
 from .site.georef import Georef
+from .site.plan import zone_layer
 
 if TYPE_CHECKING:
     from .pipeline import Context
 
 __all__ = ["site_is_real", "contour_lines", "write_terrain_tif", "write_design_gpkg", "write_design_geojson",
-           "write_design_dxf", "ZONE_CODES", "GROUP_CODES", "zone_layer"]
+           "write_design_dxf"]
 
-ZONE_CODES = {"leisure": "LEIS", "ecological": "ECOL", "social": "SOCL"}
-GROUP_CODES = {"children": "CHLD", "elderly": "ELDR", "youth": "YUTH"}
 
 
 def site_is_real(config) -> bool:
     """Whether the project places a real site: a CRS, existing ground, a plan file or a boundary."""
     s = config.site
     return bool(s.crs or s.ground is not None or s.plan is not None or s.boundary is not None)
-
-
-def zone_layer(prefix: str, function: str, group: str | None) -> str:
-    """design.dxf's layer of a zone: ``<prefix>-<FUNCTION>[-<GROUP>]`` (e.g. ``L-ZONE-LEIS-CHLD``)."""
-    name = f"{prefix}-{ZONE_CODES[function]}"
-    return f"{name}-{GROUP_CODES[group]}" if group else name
 
 
 def _georef(ctx: Context) -> Georef:
@@ -145,7 +138,7 @@ def _routes(ctx: Context) -> list[dict]:
             continue
         x, y = ctx.grid.cell_centre(route.cells[:, 0], route.cells[:, 1])
         line = LineString(np.column_stack([x, y])).simplify(0.25 * ctx.grid.cell_size_m)
-        name = f"to {zone}" if spur is None else f"spur {spur + 1} in {zone}"
+        name = f"to {zone}" if spur is None else f"spur {spur} in {zone}"
         out.append({"name": name, "kind": "routed", "width_m": c.design.path_width_m,
                     "points": np.asarray(line.coords)})
     return out
@@ -280,7 +273,8 @@ def write_design_dxf(ctx: Context, path) -> dict:
     styles = {names.contours_major: (8, 35, "proposed ground, major contours"),
               names.contours_minor: (9, 18, "proposed ground, minor contours"),
               names.buildings: (7, 50, "building footprints"), names.hard: (8, 25, "hard areas (paving)"),
-              names.paths: (1, 25, "path centre lines"), names.path_edges: (8, 25, "path edges"),
+              names.paths: (1, 25, "fixed path centre lines"), names.routed_paths: (1, 25, "routed path centre lines"),
+              names.path_edges: (8, 25, "path edges"),
               names.water: (5, 35, "water outlines"), names.trees: (3, 18, "trees (blocks per species)"),
               names.shrubs: (92, 18, "shrubs (blocks per species)"), names.entrances: (6, 35, "entrances")}
     grids = [(ctx.grids["height"], names.contours_major, names.contours_minor)]
@@ -314,7 +308,10 @@ def write_design_dxf(ctx: Context, path) -> dict:
             drawing.labels.append((layer, _world_points(g, [(label.x, label.y)])[0], b.name, 1.0))
     for r in _routes(ctx):
         line = LineString(r["points"])
-        drawing.polylines.append((names.paths, _world_points(g, r["points"]), False, None))
+        layer = names.paths if r["kind"] == "fixed" else names.routed_paths
+        drawing.polylines.append((layer, _world_points(g, r["points"]), False, None))
+        if r["kind"] == "fixed":
+            drawing.labels.append((layer, _world_points(g, r["points"][:1])[0], r["name"], 0.8))
         for side in (0.5, -0.5):
             edge = line.offset_curve(side * r["width_m"])
             parts = getattr(edge, "geoms", [edge])

@@ -127,7 +127,7 @@ def write_plan_dxf(path: Path, *, units: int = 6, scale: float = 1.0, open_zone:
     import ezdxf
     from shapely.geometry import Polygon
 
-    from fractscape.gis_outputs import zone_layer
+    from fractscape.site.plan import zone_layer
 
     doc = ezdxf.new("R2010")
     doc.header["$INSUNITS"] = units

@@ -810,7 +810,9 @@ class DxfLayersConfig:
                         default="L-ZONE")
     buildings: str = option("str", "Building footprints.", default="A-BLDG-OTLN")
     hard: str = option("str", "Hard areas (paving).", default="L-PAVE-OTLN")
-    paths: str = option("str", "Path centre lines.", default="L-WALK-CNTR")
+    paths: str = option("str", "Fixed path centre lines (site.plan reads this layer back).", default="L-WALK-CNTR")
+    routed_paths: str = option("str", "Routed path centre lines (new work: not read back as fixed paths).",
+                               default="L-WALK-CNTR-NEWW")
     path_edges: str = option("str", "Path edges (the centre line offset by half the width each side).",
                              default="L-WALK-EDGE")
     water: str = option("str", "Water outlines.", default="L-WATR-OTLN")

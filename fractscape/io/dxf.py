@@ -8,6 +8,8 @@ units the caller states for a drawing without them). Writing makes an R2010 draw
 
 from __future__ import annotations
 
+import io
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -16,6 +18,8 @@ __all__ = ["INSUNITS_METRES", "UNIT_CODES", "DxfBlock", "DxfDrawing", "DxfEntity
 
 #: $INSUNITS code -> metres per drawing unit (the codes a site plan uses)
 INSUNITS_METRES = {1: 0.0254, 2: 0.3048, 4: 0.001, 5: 0.01, 6: 1.0, 7: 1000.0, 10: 0.9144, 21: 1200.0 / 3937.0}
+#: ezdxf's "written by" marker: its version, then " @ " and the time of writing
+_MARKER_TIME = re.compile(r"^(\d+\.\d+\.\d+\S*) @ \d{4}-\d\d-\d\dT[0-9:.+\-]+$", re.MULTILINE)
 #: the names a project file gives units by -> their $INSUNITS code
 UNIT_CODES = {"in": 1, "ft": 2, "mm": 4, "cm": 5, "m": 6, "km": 7, "yd": 10, "us_ft": 21}
 
@@ -183,5 +187,21 @@ def write_dxf(path: str | Path, drawing: DxfDrawing) -> dict:
                                            "color": colours.get(name, 256)})
         ref.add_auto_attribs(values)
     auditor = doc.audit()
-    doc.saveas(str(path))
+    # The same drawing gives the same bytes: the CLASS entries in a fixed order (ezdxf adds those of
+    # the entity types in use from a set, whose order changes with Python's string hashing), fixed
+    # creation dates and GUIDs instead of now and random ones (ezdxf's option for reproducible
+    # files), and ezdxf's "written by" marker without its time stamp.
+    doc.classes.add_required_classes(doc.dxfversion)
+    for dxftype in sorted(doc.entitydb.dxf_types_in_use()):
+        doc.classes.add_class(dxftype)
+    fixed = ezdxf.options.write_fixed_meta_data_for_testing
+    ezdxf.options.write_fixed_meta_data_for_testing = True
+    try:
+        stream = io.StringIO()
+        doc.write(stream)
+    finally:
+        ezdxf.options.write_fixed_meta_data_for_testing = fixed
+    text = _MARKER_TIME.sub(r"\1", stream.getvalue())
+    with open(path, "w", encoding=doc.output_encoding, errors="strict", newline="") as f:
+        f.write(text)
     return {"audit_errors": len(auditor.errors), "audit_fixes": len(auditor.fixes)}

@@ -13,7 +13,10 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["Feature", "VectorLayer", "layer_names", "read_layer", "write_layers"]
+__all__ = ["REPRODUCIBLE_DATE", "Feature", "VectorLayer", "layer_names", "read_layer", "write_layers"]
+
+#: the change date a GeoPackage records (gpkg_contents.last_change): fixed, for byte-identical files
+REPRODUCIBLE_DATE = "2000-01-01T00:00:00.000Z"
 
 
 @dataclass
@@ -113,6 +116,8 @@ def write_layers(path: str | Path, layers: list[VectorLayer], *, crs_wkt: str, d
     import shapely
 
     options = {"RFC7946": "YES", "WRITE_NAME": "NO"} if driver == "GeoJSON" else {}
+    # a GeoPackage records when each layer changed: a fixed date, so the same layers give the same bytes
+    pyogrio.set_gdal_config_options({"OGR_CURRENT_DATE": REPRODUCIBLE_DATE})
     for index, layer in enumerate(layers):
         geometry = np.asarray([shapely.to_wkb(g) for g in layer.geometries], dtype=object)
         names = list(layer.fields)

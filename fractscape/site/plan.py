@@ -16,19 +16,28 @@ from pathlib import Path
 
 from ..errors import ConfigError, Problem
 
-__all__ = ["DEFAULT_LAYERS", "DXF_LAYERS", "expand_plan", "file_sha256"]
+__all__ = ["DEFAULT_LAYERS", "DXF_LAYERS", "ZONE_CODES", "GROUP_CODES", "expand_plan", "file_sha256", "zone_layer"]
 
 #: the project lists a plan fills, and the layer of fractscape's own design.gpkg for each
 DEFAULT_LAYERS = {"zones": "zones", "buildings": "buildings", "entrances": "entrances", "paths": "paths",
                   "water": "water", "boundary": "boundary"}
 #: design.dxf's layers (AIA/NCS names) for each
-DXF_LAYERS = {"zones": "L-SITE-ZONE", "buildings": "A-BLDG-OTLN", "entrances": "L-SITE-ENTR",
+DXF_LAYERS = {"zones": "L-ZONE", "buildings": "A-BLDG-OTLN", "entrances": "L-SITE-ENTR",
               "paths": "L-WALK-CNTR", "water": "L-WATR-OTLN", "boundary": "L-SITE-BNDY"}
+#: a zone's function and group in its CAD layer's name (design.dxf writes them, a plan DXF is read by them)
+ZONE_CODES = {"leisure": "LEIS", "ecological": "ECOL", "social": "SOCL"}
+GROUP_CODES = {"children": "CHLD", "elderly": "ELDR", "youth": "YUTH"}
 _GEOMETRY = {"zones": "polygon", "buildings": "polygon", "water": "polygon", "boundary": "polygon",
              "entrances": "point", "paths": "line"}
 _RULE_DEFAULTS = {"name_field": "name", "function": None, "function_field": "function", "group": None,
                   "group_field": "group", "kind": None, "kind_field": "kind", "height_field": "height_m",
                   "width_field": "width_m"}
+
+
+def zone_layer(prefix: str, function: str, group: str | None) -> str:
+    """A zone's CAD layer: ``<prefix>-<FUNCTION>[-<GROUP>]`` (e.g. ``L-ZONE-LEIS-CHLD``)."""
+    name = f"{prefix}-{ZONE_CODES[function]}"
+    return f"{name}-{GROUP_CODES[group]}" if group else name
 
 
 def file_sha256(path: Path) -> str:
@@ -53,12 +62,26 @@ def _raw_georef(site: dict):
         return None
 
 
-def _rules(plan: dict, kind: str, dxf: bool) -> list[dict] | None:
+def _dxf_default_rules(kind: str, available: set) -> list[dict]:
+    """design.dxf's layers for ``kind``: zones by function and group (``L-ZONE-LEIS-CHLD`` …),
+    footprints and paving (``A-BLDG-OTLN``, ``L-PAVE-OTLN``), one layer for the rest."""
+    if kind == "zones":
+        return [{**_RULE_DEFAULTS, "layer": zone_layer("L-ZONE", f, g), "function": f, "group": g, "default": True}
+                for f in ZONE_CODES for g in (None, *GROUP_CODES) if zone_layer("L-ZONE", f, g) in available]
+    if kind == "buildings":
+        return [{**_RULE_DEFAULTS, "layer": DXF_LAYERS["buildings"], "kind": "building", "default": True},
+                {**_RULE_DEFAULTS, "layer": "L-PAVE-OTLN", "kind": "hard", "default": True}]
+    return [{**_RULE_DEFAULTS, "layer": DXF_LAYERS[kind], "default": True}]
+
+
+def _rules(plan: dict, kind: str, dxf: bool, available: set) -> list[dict] | None:
     given = plan.get(kind) or []
     if not isinstance(given, list) or not all(isinstance(r, dict) and isinstance(r.get("layer"), str) for r in given):
         return None
     if not given:
-        return [{**_RULE_DEFAULTS, "layer": (DXF_LAYERS if dxf else DEFAULT_LAYERS)[kind], "default": True}]
+        if dxf:
+            return _dxf_default_rules(kind, available)
+        return [{**_RULE_DEFAULTS, "layer": DEFAULT_LAYERS[kind], "default": True}]
     return [{**_RULE_DEFAULTS, **r} for r in given]
 
 
@@ -300,7 +323,7 @@ def expand_plan(doc, base_dir: Path) -> None:
     except ValueError as exc:
         raise ConfigError([Problem("site.plan.file", str(exc), file=shown)]) from None
     for kind in DEFAULT_LAYERS:
-        rules = _rules(plan, kind, reader.dxf)
+        rules = _rules(plan, kind, reader.dxf, available)
         if rules is None:
             continue            # malformed: the validator says so
         for rule in rules:
@@ -315,6 +338,8 @@ def expand_plan(doc, base_dir: Path) -> None:
                 problems.append(Problem(f"site.plan.{kind}", str(exc), file=shown))
                 continue
             for n, (place, points, attributes) in enumerate(features, start=1):
+                if kind == "paths" and rule.get("default") and attributes.get("kind") == "routed":
+                    continue        # design.gpkg's routed paths are the design's, not the plan's
                 if kind == "boundary":
                     if site.get("boundary") is not None or n > 1:
                         problems.append(Problem("site.boundary", "the site boundary is given twice (the "
