@@ -321,6 +321,8 @@ def write_design_dxf(ctx: Context, path) -> dict:
                                               None))
     for b in (ctx.objects.get("water") or {}).get("bodies", []):
         drawing.polylines.append((names.water, _world_points(g, b["polygon"]), True, float(b["level_m"])))
+        label = Polygon(b["polygon"]).representative_point()
+        drawing.labels.append((names.water, _world_points(g, [(label.x, label.y)])[0], b["name"], 1.0))
     for i, e in enumerate(c.entrances):
         point = _world_points(g, [e.point])[0]
         drawing.points.append((names.entrances, (point[0], point[1], 0.0)))

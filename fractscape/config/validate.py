@@ -80,7 +80,8 @@ class _Validator:
             if all(values[f] is not INVALID for f in check.rule_fields):
                 for subpath, message in check(SimpleNamespace(**values)):
                     target = path + tuple(subpath)
-                    if target not in self.doc.positions:   # e.g. a default: point at a key that is there
+                    external = any(target[:k] in self.doc.external for k in range(1, len(target) + 1))
+                    if target not in self.doc.positions and not external:   # e.g. a default: point at a key that is there
                         given = [path + (f,) for f in check.rule_fields if path + (f,) in self.doc.positions]
                         target = given[0] if given else target
                     located = self.doc.problem(target, message)

@@ -215,8 +215,11 @@ def site_plan_problems(v) -> list:
         if not poly.is_valid:          # reported by the polygon rule
             shapes.append(None)
             continue
-        for j, (other, earlier) in enumerate(shapes):
-            if earlier is not None and poly.intersection(earlier).area > 0.5:
+        for j, shape in enumerate(shapes):
+            if shape is None:
+                continue
+            other, earlier = shape
+            if poly.intersection(earlier).area > 0.5:
                 out.append((("zones", i, "polygon"), f"overlaps zone {other!r} (zones[{j}]) by "
                             f"{poly.intersection(earlier).area:.1f} m²; zones may touch but not overlap"))
         shapes.append((zone.name, poly))
@@ -225,7 +228,6 @@ def site_plan_problems(v) -> list:
         if shapes[i] is not None and not _holds_a_cell_centre(shapes[i][1], cell, depth):
             out.append((("zones", i, "polygon"), f"covers no cell centre of the {cell:g} m grid "
                         f"({shapes[i][1].area:.2g} m²); enlarge it or remove the zone"))
-    shapes = [s for s in shapes if s is not None]
     seen = {}
     for i, zone in enumerate(v.zones):
         if zone.name in seen:
@@ -237,7 +239,10 @@ def site_plan_problems(v) -> list:
     area = boundary if boundary is not None else box(0.0, 0.0, width, depth)
     what = "site boundary" if boundary is not None else "site"
     if boundary is not None:
-        for i, (name, poly) in enumerate(shapes):
+        for i, shape in enumerate(shapes):
+            if shape is None:
+                continue
+            name, poly = shape
             outside = poly.difference(boundary).area
             if outside > 0.5:
                 out.append((("zones", i, "polygon"), f"zone {name!r} reaches {outside:.1f} m² beyond the site "

@@ -15,6 +15,7 @@ import hashlib
 from pathlib import Path
 
 from ..errors import ConfigError, Problem
+from .georef import crs_problem
 
 __all__ = ["DEFAULT_LAYERS", "DXF_LAYERS", "ZONE_CODES", "GROUP_CODES", "expand_plan", "file_sha256", "zone_layer"]
 
@@ -314,8 +315,8 @@ def expand_plan(doc, base_dir: Path) -> None:
         raise ConfigError([doc.problem(("site", "plan", "file"), f"{shown}: expected a GeoPackage (.gpkg), "
                                        "GeoJSON (.geojson) or DXF (.dxf) file")])
     georef = _raw_georef(site)
-    if georef is None:
-        return
+    if georef is None or (georef.crs and crs_problem(georef.crs)):
+        return                  # the validator reports the site's georeference first
     problems: list[Problem] = []
     reader = _Reader(path, shown, plan, georef, problems)
     try:
