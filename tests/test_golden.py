@@ -1,4 +1,5 @@
-"""Golden reports: the shipped communities still give the landscapes recorded in tests/golden/.
+"""Golden reports: the shipped configs (communities A, B, C and the real site) still give the
+landscapes recorded in tests/golden/.
 
 Regenerate them after an intended change with `python tests/golden/update.py`.
 """
@@ -16,11 +17,11 @@ from fractscape.check import compare_runs
 from fractscape.config.export import config_to_dict
 from tests.conftest import ROOT
 
-GOLDEN = sorted((ROOT / "tests" / "golden").glob("community_*/report.json"))
+GOLDEN = sorted((ROOT / "tests" / "golden").glob("*/report.json"))
 
 
-def test_every_shipped_community_has_a_golden_report():
-    assert [p.parent.name for p in GOLDEN] == sorted(p.stem for p in (ROOT / "configs").glob("community_*.yaml"))
+def test_every_shipped_config_has_a_golden_report():
+    assert [p.parent.name for p in GOLDEN] == sorted(p.stem for p in (ROOT / "configs").glob("*.yaml"))
 
 
 @pytest.mark.slow
@@ -34,6 +35,9 @@ def test_golden_report_still_holds(report, shipped_runs):
     assert saved["parameters"] == json.loads(json.dumps(config_to_dict(config))), \
         "the shipped config changed: run python tests/golden/update.py"
     assert saved["project"]["sha256"] == hashlib.sha256(config_file.read_bytes()).hexdigest()
+    for item in saved["project"].get("inputs", ()):      # a real site's survey, raster and plan files
+        assert item["sha256"] == hashlib.sha256((config_file.parent / item["file"]).read_bytes()).hexdigest(), \
+            f"{item['file']} changed: run python tests/golden/update.py"
     out, run = shipped_runs[report.parent.name]
     assert run.exit_code == 0, run.output
     result = compare_runs(saved, report.parent, json.loads((out / "report.json").read_text()), out)

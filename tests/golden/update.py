@@ -1,8 +1,8 @@
-"""Regenerate the golden reports of the shipped communities (run after an intended change).
+"""Regenerate the golden reports of the shipped configs (run after an intended change).
 
     python tests/golden/update.py
 
-For each configs/community_*.yaml it generates into a temporary folder and keeps
+For each configs/*.yaml (the communities, the real site) it generates into a temporary folder and keeps
 report.json and terrain.exr in tests/golden/<name>/. tests/test_golden.py then checks,
 on every CI run, that regenerating each golden report's project gives the same outputs
 (`fractscape check`) and that the golden parameters are still those of the shipped config.
@@ -22,7 +22,7 @@ KEEP = ("report.json", "terrain.exr")
 
 
 def main() -> None:
-    for config in sorted((ROOT / "configs").glob("community_*.yaml")):
+    for config in sorted((ROOT / "configs").glob("*.yaml")):
         target = Path(__file__).resolve().parent / config.stem
         with tempfile.TemporaryDirectory() as tmp:
             generate(load_project(config.relative_to(ROOT)), Path(tmp) / "out")
