@@ -23,7 +23,7 @@ import re
 
 from .errors import ResourceError
 
-__all__ = ["FIXED_BYTES", "GRID_BYTES_PER_CELL", "estimate_peak_bytes", "available_bytes", "parse_size",
+__all__ = ["FIXED_BYTES", "GRID_BYTES_PER_CELL", "INPUT_GRID_BYTES", "estimate_peak_bytes", "available_bytes", "parse_size",
            "format_bytes", "check_memory"]
 
 #: the preview's figure and canvas (16.7–20.2 MiB above its grid on A and C), the grown variants
@@ -31,6 +31,8 @@ __all__ = ["FIXED_BYTES", "GRID_BYTES_PER_CELL", "estimate_peak_bytes", "availab
 FIXED_BYTES = 40 * 2 ** 20
 #: kept to the end of the stages: measured 94.8 (A) and 107.3 (C) B a cell
 GRID_BYTES_PER_CELL = 112
+#: a real site's input grid (float64): the existing ground, the distance inside the boundary
+INPUT_GRID_BYTES = 8
 
 
 def estimate_peak_bytes(config, stages, outputs) -> dict:
@@ -39,8 +41,8 @@ def estimate_peak_bytes(config, stages, outputs) -> dict:
     Returns
     -------
     dict
-        ``{"total": bytes, "fixed": …, "grids": …, <step name>: …}``, with
-        total = fixed + grids + max over the steps.
+        ``{"total": bytes, "fixed": …, "grids": …, ["inputs": …,] <step name>: …}``, with
+        total = fixed + grids + inputs (a real site's existing ground and boundary) + max over the steps.
 
     Notes
     -----
@@ -50,10 +52,15 @@ def estimate_peak_bytes(config, stages, outputs) -> dict:
     """
     cells = config.site.rows * config.site.columns
     parts = {"fixed": FIXED_BYTES, "grids": cells * GRID_BYTES_PER_CELL}
+    site = config.site
+    inputs = (INPUT_GRID_BYTES if site.ground is not None else 0) + (INPUT_GRID_BYTES if site.boundary is not None
+                                                                     else 0)
+    if inputs:      # the existing ground and the boundary's distance, kept from the start
+        parts["inputs"] = cells * inputs
     for step in list(stages) + list(outputs):
         parts[step.name] = int(step.peak_bytes(config))
-    transient = max((v for k, v in parts.items() if k not in ("fixed", "grids")), default=0)
-    parts["total"] = parts["fixed"] + parts["grids"] + transient
+    transient = max((v for k, v in parts.items() if k not in ("fixed", "grids", "inputs")), default=0)
+    parts["total"] = parts["fixed"] + parts["grids"] + parts.get("inputs", 0) + transient
     return parts
 
 

@@ -247,7 +247,8 @@ def _plan_grids(project):
     zones = {z.name: (layout.zone_id == i + 1) for i, z in enumerate(c.zones)}
     return {"zones": zones, "buildings": layout.buildings,
             "hard": layout.hard, "entrances": sorted((e.name, e.point) for e in c.entrances),
-            "paths": paths, "inside": project.site_inputs.distance_m > 0,
+            "paths": paths,
+            "inside": None if project.site_inputs.distance_m is None else project.site_inputs.distance_m > 0,
             "water": [(b.name, b.outline) for b in c.water.bodies]}
 
 
@@ -299,6 +300,33 @@ def test_design_files_read_back_as_a_plan_give_the_same_grids(shipped, site_file
         back = _plan_grids(load(tmp_path, project_text(plan=name)))
         _assert_same_plan(original, back)
         assert [n for n, _ in back["water"]] == ["pond"]
+
+
+def test_a_geojson_plan_in_longitude_latitude_is_transformed(site_files, tmp_path):
+    """A zones layer from a web map (RFC 7946 GeoJSON, WGS 84) on a site in UTM: refused unless
+    reproject, then the same zones as the GeoPackage's."""
+    import pyogrio
+    import shapely
+    from pyproj import Transformer
+    from shapely.geometry import Polygon
+
+    to_wgs84 = Transformer.from_crs(real_site.CRS, "EPSG:4326", always_xy=True)
+    polygons = [shapely.transform(Polygon(real_site.world(z["polygon"])),
+                                  lambda xy: np.column_stack(to_wgs84.transform(xy[:, 0], xy[:, 1])))
+                for z in real_site.ZONES]
+    pyogrio.raw.write(tmp_path / "zones.geojson", np.array([shapely.to_wkb(p) for p in polygons], dtype=object),
+                      [np.array([z[k] or "" for z in real_site.ZONES], dtype=object) for k in ("name", "function", "group")],
+                      ["name", "function", "group"], layer="zones", driver="GeoJSON", crs="EPSG:4326",
+                      geometry_type="Polygon", layer_options={"RFC7946": "YES"})
+    (tmp_path / "survey.csv").write_bytes((site_files / "survey.csv").read_bytes())
+    text = project_text(plan="zones.geojson", rest="entrances: [{name: gate, point: [39, 0]}]\n")
+    with pytest.raises(ConfigError, match=r"zones.geojson \(layer 'zones'\): site.plan: is in WGS 84"):
+        load(tmp_path, text)
+    web = _plan_grids(load(tmp_path, text.replace("plan: {file: zones.geojson}",
+                                                  "plan: {file: zones.geojson, reproject: true}")))
+    gpkg = _plan_grids(load(site_files, project_text(plan="plan.gpkg")))
+    for name in gpkg["zones"]:                    # RFC 7946's 7 decimals: about a centimetre
+        assert (web["zones"][name] != gpkg["zones"][name]).sum() <= 0.002 * gpkg["zones"][name].sum(), name
 
 
 def test_raster_and_survey_give_the_same_existing_ground(site_files):
@@ -432,11 +460,12 @@ def test_without_a_crs_gis_files_carry_a_local_engineering_crs(tmp_path):
                boundary: [[3, 3], [27, 3], [27, 17], [3, 17]]}
         terrain: {n_max: 40}
         vegetation: {enabled: false}
-        output: {mesh: false, preview: false, maps: false}
+        output: {mesh: false, preview: false, maps: false, cog: true}
         """)
     result, out = generate(tmp_path, text)
     assert result.exit_code == 0, result.output
     with rasterio.open(out / "terrain.tif") as ds:
+        assert ds.tags(ns="IMAGE_STRUCTURE").get("LAYOUT") == "COG"         # GDAL's COG driver
         assert ds.crs is not None and "LOCAL_CS" in ds.crs.to_wkt()
         assert tuple(ds.transform)[:6] == (1.0, 0.0, 1000.0, 0.0, -1.0, 2020.0)
     assert "LOCAL_CS" in pyogrio.read_info(out / "design.gpkg", layer="contours")["crs"]
