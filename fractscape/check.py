@@ -89,13 +89,18 @@ def check_report(report_path: str | Path, *, threads: int | None = None) -> Chec
     -------
     CheckResult
         As :func:`compare_runs`; the project is rebuilt from the report's ``parameters`` and keeps
-        the original file's sha256, which the outputs record.
+        the original file's sha256, which the outputs record; a real site's input files are read
+        relative to the original project file (``project.file``, as given on the command line, so
+        run the check from the same folder) and must still have the sha256 the report records (the
+        plan's features are in the parameters themselves: :func:`fractscape.config.export.resolved_parameters`).
     """
     from .pipeline import generate
 
     report_path = Path(report_path)
     saved = json.loads(report_path.read_text(encoding="utf-8"))
-    project = parse_project(json.dumps(saved["parameters"]), file=f"{report_path} (parameters)")
+    # a real site's input files are relative to the project file, as named on the command line
+    project = parse_project(json.dumps(saved["parameters"]), file=f"{report_path} (parameters)",
+                            base_dir=Path(saved["project"]["file"]).parent)
     # the outputs record the original file's checksum (EXR header, glTF extras): keep it
     project = dataclasses.replace(project, sha256=saved["project"]["sha256"])
     with tempfile.TemporaryDirectory(prefix="fractscape-check-") as tmp:
@@ -123,6 +128,11 @@ def compare_runs(saved: dict, saved_dir: str | Path, new: dict, new_dir: str | P
     """
     saved_dir, new_dir = Path(saved_dir), Path(new_dir)
     result = CheckResult(same_environment=saved.get("versions") == versions())
+    inputs = {i["file"]: i["sha256"] for i in new["project"].get("inputs", ())}
+    for item in saved["project"].get("inputs", ()):       # the survey, raster and plan files
+        if item["file"] in inputs and inputs[item["file"]] != item["sha256"]:
+            result.differences.append(f"{item['file']} ({item['role']}): the input file changed "
+                                      f"(sha256 {item['sha256'][:12]}… → {inputs[item['file']][:12]}…)")
     _compare_metrics(saved["metrics"], new["metrics"], "metrics", result.same_environment, result.differences)
     new_outputs = {o["path"]: o for o in new["outputs"]}
     for old in saved["outputs"]:

@@ -26,7 +26,7 @@ from . import _jit
 from ._version import __version__
 from ._versions import versions
 from .config import LoadedProject
-from .config.export import config_to_dict
+from .config.export import resolved_parameters
 from .design.checks import DesignChecksStage
 from .design.paths import PathsStage
 from .design.shaping import ZonesStage
@@ -254,7 +254,7 @@ def build_report(ctx: Context, outputs: list[dict], threads: int) -> dict:
         "project": {"name": c.name, "file": ctx.project.file, "sha256": ctx.project.sha256,
                     **({"inputs": ctx.project.site_inputs.files} if ctx.project.site_inputs is not None else {})},
         "seed": c.seed,
-        "parameters": config_to_dict(c),
+        "parameters": resolved_parameters(c),
         "overrides": ctx.project.overrides,
         "warnings": [w.format(severity="warning") for w in ctx.project.warnings]
                     + [f"warning: {w}" for w in ctx.warnings],

@@ -14,7 +14,7 @@ from click.testing import CliRunner
 from fractscape.cli import main
 from fractscape.project import load_project
 from fractscape.check import compare_runs
-from fractscape.config.export import config_to_dict
+from fractscape.config.export import resolved_parameters
 from tests.conftest import ROOT
 
 GOLDEN = sorted((ROOT / "tests" / "golden").glob("*/report.json"))
@@ -32,7 +32,7 @@ def test_golden_report_still_holds(report, shipped_runs):
     saved = json.loads(report.read_text())
     config_file = ROOT / "configs" / f"{report.parent.name}.yaml"
     config = load_project(config_file).config
-    assert saved["parameters"] == json.loads(json.dumps(config_to_dict(config))), \
+    assert saved["parameters"] == json.loads(json.dumps(resolved_parameters(config))), \
         "the shipped config changed: run python tests/golden/update.py"
     assert saved["project"]["sha256"] == hashlib.sha256(config_file.read_bytes()).hexdigest()
     for item in saved["project"].get("inputs", ()):      # a real site's survey, raster and plan files

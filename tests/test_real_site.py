@@ -575,3 +575,24 @@ def test_reproject_accepts_a_raster_in_another_crs(site_files, tmp_path):
         load(site_files, moved)
     again = load(site_files, moved.replace("ground: {file: ground.tif}", "ground: {file: ground.tif, reproject: true}"))
     assert np.abs(again.site_inputs.existing - base).max() < 1e-6
+
+
+def test_dxf_bytes_do_not_depend_on_python_string_hashing(tmp_path):
+    """ezdxf adds CLASS entries from a set of the entity types in use, whose order follows
+    PYTHONHASHSEED; write_dxf fixes it, with ezdxf's fixed dates and GUIDs."""
+    import os
+    import subprocess
+    import sys
+
+    script = ("import sys\nfrom fractscape.io.dxf import DxfBlock, DxfDrawing, DxfLayerStyle, write_dxf\n"
+              "write_dxf(sys.argv[1], DxfDrawing(layers=[DxfLayerStyle('L-ZONE-LEIS')], "
+              "polylines=[('L-ZONE-LEIS', [(0, 0), (4, 0), (4, 3)], True, None)], "
+              "blocks=[DxfBlock('PLANT-OAK', 'L-PLNT-TREE', ('SPECIES',))], "
+              "inserts=[('PLANT-OAK', 'L-PLNT-TREE', (1.0, 1.0, 0.0), 2.0, {'SPECIES': 'oak'})]))\n")
+    digests = set()
+    for seed in ("1", "2", "3"):
+        path = tmp_path / f"h{seed}.dxf"
+        subprocess.run([sys.executable, "-c", script, str(path)], check=True, timeout=120,
+                       env=dict(os.environ, PYTHONHASHSEED=seed))
+        digests.add(path.read_bytes())
+    assert len(digests) == 1

@@ -15,7 +15,7 @@ from pathlib import Path
 from .fields import Spec, specs
 from .model import ProjectConfig
 
-__all__ = ["PACKAGE", "SCHEMA_FILE", "REFERENCE_FILE", "config_to_dict", "project_json_schema",
+__all__ = ["PACKAGE", "SCHEMA_FILE", "REFERENCE_FILE", "config_to_dict", "resolved_parameters", "project_json_schema",
            "config_reference_markdown", "schema_text", "main"]
 
 PACKAGE = Path(__file__).resolve().parent.parent
@@ -44,6 +44,27 @@ def config_to_dict(config):
     if isinstance(config, (tuple, list)):
         return [config_to_dict(v) for v in config]
     return config
+
+
+def resolved_parameters(config) -> dict:
+    """The report's ``parameters``: the project as resolved, a valid project file that reproduces the run.
+
+    Parameters
+    ----------
+    config : ProjectConfig
+        A validated project.
+
+    Returns
+    -------
+    dict
+        :func:`config_to_dict` of it, with ``site.plan`` null: the plan's features are already in
+        their lists (zones, buildings, entrances, paths, water bodies, the boundary), so the
+        parameters hold the plan itself instead of pointing at its file (whose sha256 the report's
+        ``project.inputs`` keeps). The existing ground stays a file reference.
+    """
+    out = config_to_dict(config)
+    out["site"]["plan"] = None
+    return out
 
 
 def _leaf_schema(spec: Spec) -> dict:

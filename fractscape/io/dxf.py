@@ -191,9 +191,9 @@ def write_dxf(path: str | Path, drawing: DxfDrawing) -> dict:
     # the entity types in use from a set, whose order changes with Python's string hashing), fixed
     # creation dates and GUIDs instead of now and random ones (ezdxf's option for reproducible
     # files), and ezdxf's "written by" marker without its time stamp.
-    doc.classes.add_required_classes(doc.dxfversion)
-    for dxftype in sorted(doc.entitydb.dxf_types_in_use()):
+    for dxftype in sorted(doc.entitydb.dxf_types_in_use()):     # before ezdxf walks its set of them
         doc.classes.add_class(dxftype)
+    doc.classes.add_required_classes(doc.dxfversion)
     fixed = ezdxf.options.write_fixed_meta_data_for_testing
     ezdxf.options.write_fixed_meta_data_for_testing = True
     try:
