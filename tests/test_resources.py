@@ -15,12 +15,13 @@ from tests.conftest import ROOT
 @pytest.mark.slow
 @pytest.mark.parametrize("name, overrides", [("community_c", []), ("community_a", ["site.cell_size_m=0.25"])],
                          ids=["community_c", "community_a_at_0.25m"])
-def test_the_estimate_covers_the_measured_peak(tmp_path, name, overrides):
+def test_the_estimate_covers_the_measured_peak(tmp_path, shipped_runs, name, overrides):
     # two projects at two cell sizes (C's 89,600 cells at 0.5 m, A's 131,200 at 0.25 m): the per-cell
     # constants are slopes, not one grid's total; A at 0.5 m lies between them and is left out to keep
-    # the suite's three tracemalloc runs to two
+    # the suite's three tracemalloc runs to two. The session's runs of the shipped configs
+    # (shipped_runs, in this process) have compiled and imported everything outside the measurement.
     project = load_project(ROOT / "configs" / f"{name}.yaml", overrides)
-    generate(project, tmp_path / "warm")                     # compile and import outside the measurement
+    assert shipped_runs[name][1].exit_code == 0
     tracemalloc.start()
     try:
         generate(project, tmp_path / "o")
