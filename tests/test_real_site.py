@@ -596,3 +596,23 @@ def test_dxf_bytes_do_not_depend_on_python_string_hashing(tmp_path):
                        env=dict(os.environ, PYTHONHASHSEED=seed))
         digests.add(path.read_bytes())
     assert len(digests) == 1
+
+
+def test_a_shoreline_beyond_the_boundary_is_refused(tmp_path):
+    """The shoreline wanders up to about twice its roughness beyond its outline (docs/water.md): drawn
+    against the boundary it would carve ground that must stay the existing one."""
+    text = textwrap.dedent("""\
+        name: pond at the edge
+        site: {width_m: 40, depth_m: 30, cell_size_m: 0.5, boundary: [[5, 5], [35, 5], [35, 25], [5, 25]]}
+        terrain: {n_max: 40}
+        vegetation: {enabled: false}
+        water: {bodies: [{name: pond, outline: [[5.5, 6], [14, 6], [14, 12], [5.5, 12]]}]}
+        output: {mesh: false, preview: false, maps: false}
+        """)
+    result, out = generate(tmp_path, text)
+    assert result.exit_code == 2, result.output
+    assert "water.bodies[0]: pond: its shoreline reaches beyond the site boundary" in result.output
+    assert not out.exists()
+    result, out = generate(tmp_path, text.replace("[[5.5, 6], [14, 6], [14, 12], [5.5, 12]]",
+                                                  "[[12, 10], [20, 10], [20, 16], [12, 16]]"))
+    assert result.exit_code == 0, result.output

@@ -386,6 +386,9 @@ class WaterStage:
         # the terrain's height, copied when the first body carves it (a shoreline's fit needs none);
         # every per-body grid below is its block of the grid (its bounding box, or carve_window)
         height, carved = ctx.grids["height"], False
+        terrain = height
+        # beyond the site boundary the ground stays the existing ground: no water, no bank
+        outside = ctx.grids["boundary_distance"] <= 0.0 if "boundary_distance" in ctx.grids else None
         shape = grid.shape
         mask_all = np.zeros(shape, dtype=bool)
         depths = []                              # (block, water depth there) per body
@@ -418,6 +421,9 @@ class WaterStage:
                 block = carve_window(water, cell)
                 if block is None:
                     raise ValueError("the shoreline encloses no cell centre of the grid")
+                if outside is not None and (water & outside).any():
+                    raise ValueError(f"its shoreline reaches beyond the site boundary ({int((water & outside).sum())} "
+                                     "cells); draw the outline farther inside or give a smaller roughness_m")
                 wet, others = water[block], mask_all[block]
                 if (wet & others).any():
                     raise ValueError("its shoreline overlaps an earlier water body's; move it or merge the two")
@@ -536,6 +542,8 @@ class WaterStage:
         depth_all = np.zeros(shape)
         for block, depth in depths:
             depth_all[block] += depth
+        if carved and outside is not None:        # a bank's cells beyond the boundary keep their ground
+            height = np.where(outside, terrain, height)
         ctx.grids["height"] = height
         ctx.grids["slope"] = slope_deg(height, cell)
         ctx.grids["water_mask"] = mask_all.view(np.uint8)          # 0/1, sharing the mask's bytes
