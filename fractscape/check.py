@@ -91,8 +91,9 @@ def check_report(report_path: str | Path, *, threads: int | None = None) -> Chec
         As :func:`compare_runs`; the project is rebuilt from the report's ``parameters`` and keeps
         the original file's sha256, which the outputs record; a real site's input files are read
         relative to the original project file (``project.file``, as given on the command line, so
-        run the check from the same folder) and must still have the sha256 the report records (the
-        plan's features are in the parameters themselves: :func:`fractscape.config.export.resolved_parameters`).
+        run the check from the same folder); the ground's and breaklines' files must still have the
+        sha256 the report records. The plan's features are in the parameters themselves
+        (:func:`fractscape.config.export.resolved_parameters`), so its file is not read again.
     """
     from .pipeline import generate
 

@@ -252,11 +252,20 @@ def write_design_geojson(ctx: Context, path) -> dict:
         for key in keys:
             values = [layer.name] * len(layer.geometries) if key == "layer" else layer.fields.get(key)
             fields[key].extend(values if values is not None else [None] * len(layer.geometries))
-    # a property some layers lack is written as text (blank where missing), the others keep their type
-    fields = {key: [("" if v is None else str(v)) for v in values] if None in values else values
-              for key, values in fields.items()}
+    # a property some layers lack is null there (a number column: NaN, which GDAL writes as null)
+    fields = {key: _nullable(values) for key, values in fields.items()}
     write_layers(path, [VectorLayer("design", "Unknown", geometries, fields)], crs_wkt="EPSG:4326", driver="GeoJSON")
     return {"features": len(geometries), "crs": "WGS 84 longitude/latitude (RFC 7946)"}
+
+
+def _nullable(values: list) -> list:
+    """A property column with its missing values: NaN in a number column, blank in a text one."""
+    if None not in values:
+        return values
+    given = [v for v in values if v is not None]
+    if given and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in given):
+        return [float("nan") if v is None else float(v) for v in values]
+    return ["" if v is None else str(v) for v in values]
 
 
 def write_design_dxf(ctx: Context, path) -> dict:
@@ -323,9 +332,13 @@ def write_design_dxf(ctx: Context, path) -> dict:
         drawing.polylines.append((names.water, _world_points(g, b["polygon"]), True, float(b["level_m"])))
         label = Polygon(b["polygon"]).representative_point()
         drawing.labels.append((names.water, _world_points(g, [(label.x, label.y)])[0], b["name"], 1.0))
+    from .site.rasterise import sample_bilinear
+
     for i, e in enumerate(c.entrances):
         point = _world_points(g, [e.point])[0]
-        drawing.points.append((names.entrances, (point[0], point[1], 0.0)))
+        z = float(sample_bilinear(ctx.grids["height"], np.array([e.point[0]]), np.array([e.point[1]]),
+                                  ctx.grid.cell_size_m)[0])
+        drawing.points.append((names.entrances, (point[0], point[1], z)))
         drawing.labels.append((names.entrances, point, e.name or f"entrance_{i + 1}", 1.0))
     plants = _plants(ctx)
     species = sorted({p["species"] for p in plants})

@@ -95,6 +95,9 @@ def write_plan_gpkg(path: Path, *, frame: str = "world", zones=None) -> Path:
     import shapely
     from shapely.geometry import LineString, Point, Polygon
 
+    from fractscape.io.vector import REPRODUCIBLE_DATE
+
+    pyogrio.set_gdal_config_options({"OGR_CURRENT_DATE": REPRODUCIBLE_DATE})     # the same file every time
     place = world if frame == "world" else (lambda pts: [(float(x), float(y)) for x, y in pts])
     zones = ZONES if zones is None else zones
 
@@ -161,7 +164,9 @@ def write_plan_dxf(path: Path, *, units: int = 6, scale: float = 1.0, open_zone:
     for w in WATER:
         msp.add_lwpolyline(pts(w["outline"]), close=True, dxfattribs={"layer": "L-WATR-OTLN"})
         label("L-WATR-OTLN", w["outline"], w["name"])
-    doc.saveas(path)
+    from fractscape.io.dxf import save_reproducibly
+
+    save_reproducibly(doc, path)            # the same file every time
     return path
 
 

@@ -579,7 +579,8 @@ def test_reproject_accepts_a_raster_in_another_crs(site_files, tmp_path):
 
 def test_dxf_bytes_do_not_depend_on_python_string_hashing(tmp_path):
     """ezdxf adds CLASS entries from a set of the entity types in use, whose order follows
-    PYTHONHASHSEED; write_dxf fixes it, with ezdxf's fixed dates and GUIDs."""
+    PYTHONHASHSEED; write_dxf fixes it, with ezdxf's fixed dates and GUIDs. (Of seeds 1–6 only 4
+    changed the order when the review took the fix out.)"""
     import os
     import subprocess
     import sys
@@ -590,7 +591,7 @@ def test_dxf_bytes_do_not_depend_on_python_string_hashing(tmp_path):
               "blocks=[DxfBlock('PLANT-OAK', 'L-PLNT-TREE', ('SPECIES',))], "
               "inserts=[('PLANT-OAK', 'L-PLNT-TREE', (1.0, 1.0, 0.0), 2.0, {'SPECIES': 'oak'})]))\n")
     digests = set()
-    for seed in ("1", "2", "3"):
+    for seed in ("1", "2", "3", "4", "5", "6"):         # seed 4 alone reorders them without the fix
         path = tmp_path / f"h{seed}.dxf"
         subprocess.run([sys.executable, "-c", script, str(path)], check=True, timeout=120,
                        env=dict(os.environ, PYTHONHASHSEED=seed))
@@ -616,3 +617,61 @@ def test_a_shoreline_beyond_the_boundary_is_refused(tmp_path):
     result, out = generate(tmp_path, text.replace("[[5.5, 6], [14, 6], [14, 12], [5.5, 12]]",
                                                   "[[12, 10], [20, 10], [20, 16], [12, 16]]"))
     assert result.exit_code == 0, result.output
+
+
+def test_more_bad_real_site_input_is_one_line(site_files, tmp_path):
+    """Found in review: each of these once ended in an internal error."""
+    import ezdxf
+    import pyogrio
+    import shapely
+    from shapely.geometry import LineString
+
+    # a 2D DXF polyline given as breaklines has no heights: refused, not read at z = 0
+    doc = ezdxf.new("R2010")
+    doc.header["$INSUNITS"] = 6
+    doc.modelspace().add_lwpolyline([(E0 + 10, N0 + 10), (E0 + 90, N0 + 60)])
+    doc.saveas(tmp_path / "flat.dxf")
+    text = project_text(plan=None).replace("ground: {file: survey.csv}",
+                                          "ground: {file: survey.csv, breaklines: flat.dxf}")
+    _bad(site_files, tmp_path, text, "flat.dxf: site.ground.breaklines: holds no 3D lines")
+    # breaklines beside a raster
+    text = project_text(ground="ground.tif", plan=None).replace("ground: {file: ground.tif}",
+                                                                "ground: {file: ground.tif, breaklines: none.gpkg}")
+    _bad(site_files, tmp_path, text, "breaklines apply to survey points (a TIN), not to a raster")
+    # survey shots on one line, or one shot three times
+    (tmp_path / "line.csv").write_text("x,y,z\n0,0,1\n50,50,2\n100,100,3\n")
+    _bad(site_files, tmp_path, project_text(ground="line.csv", plan=None), "3 distinct point(s) on one line")
+    (tmp_path / "same.csv").write_text("x,y,z\n5,5,1\n5,5,1\n5,5,1\n")
+    _bad(site_files, tmp_path, project_text(ground="same.csv", plan=None), "holds 1 distinct point(s)")
+    # a boundary that holds no cell centre
+    tiny = "boundary: [[10.1, 10.1], [10.3, 10.1], [10.2, 10.3]]"
+    _bad(site_files, tmp_path, project_text(plan=None, extra_site=tiny), "site.boundary: holds no cell centre")
+    # units that are no unit, and a rule whose attribute name is a list
+    text = project_text(plan="plan.dxf").replace("plan: {file: plan.dxf}", "plan: {file: plan.dxf, units: parsec}")
+    _bad(site_files, tmp_path, text, "site.plan.units")
+    text = project_text(plan="plan.gpkg").replace("plan: {file: plan.gpkg}",
+                                                  "plan: {file: plan.gpkg, zones: [{layer: zones, name_field: [a]}]}")
+    _bad(site_files, tmp_path, text, "site.plan.zones[0].name_field")
+    # a GeoJSON ring of three points, and a plan that holds none of the layers it reads
+    pyogrio.raw.write(tmp_path / "rings.geojson", np.array([shapely.to_wkb(LineString([(E0, N0), (E0 + 5, N0)]))],
+                                                           dtype=object), [np.array(["x"], dtype=object)], ["name"],
+                      layer="rings", driver="GeoJSON", crs=real_site.CRS, geometry_type="LineString")
+    text = project_text(plan="rings.geojson").replace("plan: {file: rings.geojson}",
+                                                      "plan: {file: rings.geojson, zones: [{layer: rings}]}")
+    _bad(site_files, tmp_path, text, "(layer 'rings', feature 0): site.plan: is a LineString")
+    _bad(site_files, tmp_path, project_text(plan="rings.geojson"), "site.plan: holds no feature the plan reads")
+
+
+def test_design_geojson_reads_back_by_its_layer_property(shipped, site_files, tmp_path):
+    """design.geojson is one layer whose features say their GeoPackage layer: read back as a plan
+    (in WGS 84, so with reproject) it gives the plan's zones."""
+    out, _ = shipped
+    (tmp_path / "design.geojson").write_bytes((out / "design.geojson").read_bytes())
+    (tmp_path / "survey.csv").write_bytes((site_files / "survey.csv").read_bytes())
+    text = project_text(plan="design.geojson").replace("plan: {file: design.geojson}",
+                                                       "plan: {file: design.geojson, reproject: true}")
+    back = _plan_grids(load(tmp_path, text))
+    original = _plan_grids(load(site_files, project_text(plan="plan.gpkg")))
+    assert sorted(back["zones"]) == sorted(original["zones"])
+    for name in original["zones"]:                # 9 decimals of a degree: 0.1 mm
+        assert np.array_equal(back["zones"][name], original["zones"][name])

@@ -149,7 +149,9 @@ def resolve_zone(zone, index: int = 0) -> ResolvedZone:
             names.append(f"{zone.group} template ({group[key]['source']})")
         values[key], sources[key] = value, " and ".join(names)
     return ResolvedZone(index=index, name=zone.name, function=zone.function, group=zone.group,
-                        polygon=tuple(zone.polygon), values=values, sources=sources,
+                        # a rule over the limits runs even when the polygon is invalid (reported apart)
+                        polygon=tuple(zone.polygon) if isinstance(zone.polygon, (tuple, list)) else (),
+                        values=values, sources=sources,
                         statistic=zone.statistic, lower_statistic=zone.lower_statistic)
 
 

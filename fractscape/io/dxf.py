@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 __all__ = ["INSUNITS_METRES", "UNIT_CODES", "DxfBlock", "DxfDrawing", "DxfEntity", "DxfLayerStyle", "read_dxf",
-           "write_dxf"]
+           "save_reproducibly", "write_dxf"]
 
 #: $INSUNITS code -> metres per drawing unit (the codes a site plan uses)
 INSUNITS_METRES = {1: 0.0254, 2: 0.3048, 4: 0.001, 5: 0.01, 6: 1.0, 7: 1000.0, 10: 0.9144, 21: 1200.0 / 3937.0}
@@ -63,7 +63,11 @@ def read_dxf(path: str | Path, *, units: str | None = None) -> tuple[list[DxfEnt
         doc = ezdxf.readfile(str(path))
     except (OSError, ezdxf.DXFStructureError, ezdxf.DXFVersionError) as exc:
         raise ValueError(f"ezdxf cannot read it as DXF ({exc})") from None
-    code = int(doc.header.get("$INSUNITS", 0) or 0)
+    # a drawing without the variable (a bare ENTITIES section) has no units either, whatever
+    # default ezdxf shows for it
+    code = int(doc.header.get("$INSUNITS", 0) or 0) if _declares_units(path) else 0
+    if units is not None and units not in UNIT_CODES:
+        raise ValueError(f"units {units!r}: expected one of {', '.join(UNIT_CODES)}")
     if code == 0:
         if units is None:
             raise ValueError("the drawing has no units ($INSUNITS is 0); state them with site.plan.units "
@@ -78,19 +82,23 @@ def read_dxf(path: str | Path, *, units: str | None = None) -> tuple[list[DxfEnt
         kind = e.dxftype()
         layer = e.dxf.get("layer", "0")
         handle = e.dxf.handle
+        # heights (``z``) only where the entity has them: a 3D polyline's vertices, a 2D polyline's
+        # elevation when it is set, a LINE off the z = 0 plane; a plain 2D outline has none
         if kind == "LWPOLYLINE":
-            pts = [(x * scale, y * scale) for x, y in e.get_points("xy")]
-            z = [float(e.dxf.get("elevation", 0.0)) * scale] * len(pts)
+            pts = _open_ring([(x * scale, y * scale) for x, y in e.get_points("xy")], e.closed)
+            z = [float(e.dxf.elevation) * scale] * len(pts) if e.dxf.hasattr("elevation") else None
             out.append(DxfEntity("outline" if e.closed else "line", layer, handle, pts, z))
         elif kind == "POLYLINE" and not (e.is_poly_face_mesh or e.is_polygon_mesh):
             vertices = list(e.points())
+            if e.is_closed and len(vertices) > 3 and vertices[0].isclose(vertices[-1]):
+                vertices = vertices[:-1]
             pts = [(v.x * scale, v.y * scale) for v in vertices]
             out.append(DxfEntity("outline" if e.is_closed else "line", layer, handle, pts,
-                                 [v.z * scale for v in vertices]))
+                                 [v.z * scale for v in vertices] if e.is_3d_polyline else None))
         elif kind == "LINE":
             s, t = e.dxf.start, e.dxf.end
             out.append(DxfEntity("line", layer, handle, [(s.x * scale, s.y * scale), (t.x * scale, t.y * scale)],
-                                 [s.z * scale, t.z * scale]))
+                                 [s.z * scale, t.z * scale] if (s.z or t.z) else None))
         elif kind == "POINT":
             p = e.dxf.location
             out.append(DxfEntity("point", layer, handle, [(p.x * scale, p.y * scale)], [p.z * scale]))
@@ -102,6 +110,19 @@ def read_dxf(path: str | Path, *, units: str | None = None) -> tuple[list[DxfEnt
             p = e.dxf.insert
             out.append(DxfEntity("point", layer, handle, [(p.x * scale, p.y * scale)], [p.z * scale]))
     return out, scale
+
+
+def _open_ring(points: list, closed: bool) -> list:
+    """A closed outline's vertices without a repeated closing vertex (a common CAD export)."""
+    if closed and len(points) > 3 and points[0] == points[-1]:
+        return points[:-1]
+    return points
+
+
+def _declares_units(path) -> bool:
+    """Whether the DXF's header sets $INSUNITS (ezdxf reports a default for a file that does not)."""
+    with open(path, "rb") as f:
+        return b"$INSUNITS" in f.read()
 
 
 @dataclass
@@ -187,10 +208,20 @@ def write_dxf(path: str | Path, drawing: DxfDrawing) -> dict:
                                            "color": colours.get(name, 256)})
         ref.add_auto_attribs(values)
     auditor = doc.audit()
-    # The same drawing gives the same bytes: the CLASS entries in a fixed order (ezdxf adds those of
-    # the entity types in use from a set, whose order changes with Python's string hashing), fixed
-    # creation dates and GUIDs instead of now and random ones (ezdxf's option for reproducible
-    # files), and ezdxf's "written by" marker without its time stamp.
+    save_reproducibly(doc, path)
+    return {"audit_errors": len(auditor.errors), "audit_fixes": len(auditor.fixes)}
+
+
+def save_reproducibly(doc, path) -> None:
+    """Save an ezdxf drawing so that the same drawing gives the same bytes.
+
+    The CLASS entries are added in a fixed order (ezdxf adds those of the entity types in use from a
+    set, whose order changes with Python's string hashing), the creation dates and GUIDs are ezdxf's
+    fixed ones instead of now and random ones (its option for reproducible files), and ezdxf's
+    "written by" marker loses its time stamp.
+    """
+    import ezdxf
+
     for dxftype in sorted(doc.entitydb.dxf_types_in_use()):     # before ezdxf walks its set of them
         doc.classes.add_class(dxftype)
     doc.classes.add_required_classes(doc.dxfversion)
@@ -204,4 +235,3 @@ def write_dxf(path: str | Path, drawing: DxfDrawing) -> dict:
     text = _MARKER_TIME.sub(r"\1", stream.getvalue())
     with open(path, "w", encoding=doc.output_encoding, errors="strict", newline="") as f:
         f.write(text)
-    return {"audit_errors": len(auditor.errors), "audit_fixes": len(auditor.fixes)}

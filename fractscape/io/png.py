@@ -365,8 +365,16 @@ def _preview_figure(*, height: np.ndarray, classes: np.ndarray, class_labels: li
 
         ring = np.asarray(boundary, dtype=float)
         frame = np.array([(0.0, 0.0), (width_m, 0.0), (width_m, depth_m), (0.0, depth_m)])
+
+        def closed(points, clockwise: bool):
+            # matplotlib's closed path ignores its last vertex: repeat the first, and orient the
+            # hole against the frame so the even-odd and non-zero rules both leave it open
+            area = 0.5 * float(np.sum(points[:, 0] * np.roll(points[:, 1], -1) - np.roll(points[:, 0], -1) * points[:, 1]))
+            points = points[::-1] if (area < 0) != clockwise else points
+            return MplPath(np.vstack([points, points[:1]]), closed=True)
+
         # the existing ground beyond the boundary, veiled: the frame with the boundary as its hole
-        veil = MplPath.make_compound_path(MplPath(frame, closed=True), MplPath(ring[::-1], closed=True))
+        veil = MplPath.make_compound_path(closed(frame, False), closed(ring, True))
         ax_h.add_patch(PathPatch(veil, facecolor=to_rgba("white", 0.45), edgecolor="none", zorder=5.8))
         for ax in (ax_h, ax_c):
             ax.add_patch(PolygonPatch(ring, closed=True, fill=False, edgecolor=BOUNDARY_COLOUR, linewidth=1.4,

@@ -72,7 +72,8 @@ def read_layer(path: str | Path, layer: str) -> tuple[list[Feature], str | None]
     except (DataSourceError, DataLayerError) as exc:
         raise ValueError(f"layer {layer!r} cannot be read ({str(exc).splitlines()[0]})") from None
     names = list(meta["fields"])
-    geoms = shapely.from_wkb(geometry) if geometry is not None else [None] * len(fids)
+    # a geometry GEOS cannot build (a ring of fewer than 4 points) comes back None, for the caller to name
+    geoms = shapely.from_wkb(geometry, on_invalid="ignore") if geometry is not None else [None] * len(fids)
     features = []
     for k, fid in enumerate(fids):
         attributes = {}
@@ -115,7 +116,9 @@ def write_layers(path: str | Path, layers: list[VectorLayer], *, crs_wkt: str, d
     import pyogrio
     import shapely
 
-    options = {"RFC7946": "YES", "WRITE_NAME": "NO"} if driver == "GeoJSON" else {}
+    # GeoJSON: 9 decimals of a degree (0.1 mm): GDAL's RFC 7946 default of 7 (1 cm) pinches a
+    # shoreline's narrow necks into separate polygons
+    options = {"RFC7946": "YES", "WRITE_NAME": "NO", "COORDINATE_PRECISION": "9"} if driver == "GeoJSON" else {}
     # a GeoPackage records when each layer changed: a fixed date, so the same layers give the same bytes
     pyogrio.set_gdal_config_options({"OGR_CURRENT_DATE": REPRODUCIBLE_DATE})
     for index, layer in enumerate(layers):

@@ -84,10 +84,9 @@ def _sample_raster(path: Path, shown: str, cfg, grid: SiteGrid, georef: Georef, 
     site_crs = georef.horizontal_crs()
     raster_crs = CRS.from_wkt(info["crs_wkt"]) if info["crs_wkt"] else None
     wx, wy = e, n
-    if site_crs is not None and raster_crs is None:
-        raise _problem(shown, f"the raster has no CRS, the site is in {georef.crs}; give the raster its CRS "
-                       "(gdal_edit.py -a_srs)")
-    if site_crs is not None and not same_crs(raster_crs, site_crs):
+    # a raster without a CRS (an ASCII grid without its .prj) is taken to be in site.crs, as survey
+    # points are; the report says so (metrics.ground.crs)
+    if site_crs is not None and raster_crs is not None and not same_crs(raster_crs, site_crs):
         if not cfg.reproject:
             raise _problem(shown, f"the raster is in {raster_crs.name}, the site in {georef.crs} "
                            f"({site_crs.name}); set site.ground.reproject: true to sample it through the "
@@ -121,7 +120,7 @@ def _sample_raster(path: Path, shown: str, cfg, grid: SiteGrid, georef: Georef, 
     if holes.any():
         raise _problem(shown, f"the raster has nodata under {_where(grid, georef, holes)}; fill it "
                        "(gdal_fillnodata.py) or move the site")
-    return values, {"kind": "raster", "crs": raster_crs.name if raster_crs else None,
+    return values, {"kind": "raster", "crs": raster_crs.name if raster_crs else "none in the file: taken as site.crs",
                     "pixel_size": [abs(a), abs(e0)], "band": cfg.band}
 
 
@@ -212,16 +211,28 @@ def _breakline_segments(cfg, base_dir: Path, georef: Georef, world: bool):
             raise _problem(shown, str(exc), key="site.ground.breaklines") from None
         lines = [(e.points, e.z) for e in entities if e.kind in ("line", "outline") and e.z is not None]
     else:
+        from pyproj import CRS, Transformer
+
         from ..io.vector import layer_names, read_layer
 
         try:
             for layer in layer_names(path):
-                features, _ = read_layer(path, layer)
+                features, crs_wkt = read_layer(path, layer)
+                transformer = None
+                layer_crs = CRS.from_user_input(crs_wkt) if crs_wkt and georef.crs and world else None
+                if layer_crs is not None and not layer_crs.is_engineering and \
+                        not same_crs(layer_crs, georef.horizontal_crs()):
+                    if not cfg.reproject:
+                        raise _problem(shown, f"layer {layer!r} is in {layer_crs.name}, the site in {georef.crs}; "
+                                       "set site.ground.reproject: true to transform it", key="site.ground.breaklines")
+                    transformer = Transformer.from_crs(layer_crs, georef.horizontal_crs(), always_xy=True)
                 for f in features:
                     g = f.geometry
                     if g is not None and g.geom_type == "LineString" and g.has_z:
-                        coords = list(g.coords)
-                        lines.append(([c[:2] for c in coords], [c[2] for c in coords]))
+                        coords = np.asarray(g.coords)
+                        if transformer is not None:
+                            coords[:, 0], coords[:, 1] = transformer.transform(coords[:, 0], coords[:, 1])
+                        lines.append(([tuple(c[:2]) for c in coords], [float(c[2]) for c in coords]))
         except ValueError as exc:
             raise _problem(shown, str(exc), key="site.ground.breaklines") from None
     if not lines:
@@ -309,6 +320,9 @@ def _sample_points(path: Path, shown: str, cfg, grid: SiteGrid, georef: Georef, 
                 fixed.append((int(a), int(b)))
         segments = fixed
     px, py, pz = px[keep], py[keep], pz[keep]
+    if len(px) < 3 or _collinear(px, py):
+        raise _problem(shown, f"holds {len(px)} distinct point(s){' on one line' if len(px) >= 3 else ''}; a TIN "
+                       "needs at least 3 points not on one line")
     values, triangles = _interpolate_tin(px, py, pz, x.ravel(), y.ravel(), segments)
     values = values.reshape(grid.shape)
     hull = ~np.isfinite(values)
@@ -326,6 +340,16 @@ def _sample_points(path: Path, shown: str, cfg, grid: SiteGrid, georef: Georef, 
     return values, {"kind": "points", "points": int(len(px)), "triangles": int(triangles),
                     "breakline_segments": len(segments or ()), "largest_gap_m": float(gap.max()),
                     "codes": sorted({c for c in codes if c})}
+
+
+def _collinear(x: np.ndarray, y: np.ndarray) -> bool:
+    """Whether the points lie on one line (no triangle of positive area), to a micrometre."""
+    # the smaller eigenvalue of the points' 2 × 2 scatter matrix, in closed form (no LAPACK)
+    dx, dy = x - x.mean(), y - y.mean()
+    sxx, syy, sxy = float((dx * dx).sum()), float((dy * dy).sum()), float((dx * dy).sum())
+    half = 0.5 * (sxx + syy)
+    smallest = half - np.hypot(0.5 * (sxx - syy), sxy)
+    return bool(smallest <= 1e-12 * max(1.0, half))
 
 
 def _resolve(base_dir: Path, name: str) -> Path:
@@ -417,6 +441,9 @@ def load_site_inputs(config, base_dir: str | Path) -> SiteInputs | None:
     if not path.is_file():
         raise _problem(shown, "no such file")
     kind = cfg.kind or ("points" if path.suffix.lower() in POINT_SUFFIXES else "raster")
+    if kind == "raster" and cfg.breaklines:
+        raise _problem(shown, "site.ground.breaklines apply to survey points (a TIN), not to a raster; remove "
+                       "them or give the survey", key="site.ground.breaklines")
     x, y, e, n = _cell_centres_world(grid, georef)
     if kind == "raster":
         values, facts = _sample_raster(path, shown, cfg, grid, georef, x, y, e, n)

@@ -75,9 +75,18 @@ def _dxf_default_rules(kind: str, available: set) -> list[dict]:
     return [{**_RULE_DEFAULTS, "layer": DXF_LAYERS[kind], "default": True}]
 
 
+def _well_formed(rule) -> bool:
+    """A rule the reader can apply: a mapping whose layer and attribute names are strings (anything
+    else is left to the validator, which says what is expected)."""
+    if not isinstance(rule, dict) or not isinstance(rule.get("layer"), str):
+        return False
+    return all(isinstance(rule[k], str) for k in _RULE_DEFAULTS if k.endswith("_field") and k in rule) and \
+        all(rule.get(k) is None or isinstance(rule[k], str) for k in ("function", "group", "kind"))
+
+
 def _rules(plan: dict, kind: str, dxf: bool, available: set) -> list[dict] | None:
     given = plan.get(kind) or []
-    if not isinstance(given, list) or not all(isinstance(r, dict) and isinstance(r.get("layer"), str) for r in given):
+    if not isinstance(given, list) or not all(_well_formed(r) for r in given):
         return None
     if not given:
         if dxf:
@@ -92,6 +101,7 @@ class _Reader:
     def __init__(self, path: Path, shown: str, plan: dict, georef, problems: list):
         self.path, self.shown, self.problems = path, shown, problems
         self.dxf = path.suffix.lower() == ".dxf"
+        self.geojson = path.suffix.lower() in (".geojson", ".json")
         self.georef = georef
         coordinates = plan.get("coordinates")
         self.world = (coordinates == "world") if coordinates in ("site", "world") else bool(georef.crs)
@@ -126,9 +136,12 @@ class _Reader:
             self._entities, _ = read_dxf(self.path, units=self.units)
         return self._entities
 
-    def features(self, layer: str, geometry: str):
-        """[(place, points, attributes)] of ``layer``: points in site metres."""
-        return self._dxf_features(layer, geometry) if self.dxf else self._gis_features(layer, geometry)
+    def features(self, layer: str, geometry: str, where_layer: str | None = None):
+        """[(place, points, attributes)] of ``layer``: points in site metres (GIS: only the features
+        whose ``layer`` property is ``where_layer``, when given)."""
+        if self.dxf:
+            return self._dxf_features(layer, geometry)
+        return self._gis_features(layer, geometry, where_layer)
 
     def _transformer(self, layer: str, crs_wkt: str | None):
         from pyproj import CRS, Transformer
@@ -147,12 +160,14 @@ class _Reader:
             return False
         return Transformer.from_crs(layer_crs, site_crs, always_xy=True)
 
-    def _gis_features(self, layer: str, geometry: str):
+    def _gis_features(self, layer: str, geometry: str, where_layer: str | None = None):
         import shapely
 
         from ..io.vector import read_layer
 
         features, crs_wkt = read_layer(self.path, layer)
+        if where_layer is not None:
+            features = [f for f in features if f.attributes.get("layer") == where_layer]
         transformer = self._transformer(layer, crs_wkt)
         if transformer is False:
             return []
@@ -161,7 +176,7 @@ class _Reader:
             place = f"layer {layer!r}, feature {f.fid}"
             g = f.geometry
             if g is None or g.is_empty:
-                self.fail(place, "has no geometry")
+                self.fail(place, "has no geometry, or one GEOS cannot read (a ring needs 4 points, first = last)")
                 continue
             if transformer is not None:
                 g = shapely.transform(g, lambda xy: _transform(transformer, xy))
@@ -254,6 +269,17 @@ def _value(attributes: dict, rule: dict, key: str):
     return None if value in (None, "") else value
 
 
+def _number(value):
+    """An attribute meant as a number: a numeric string (a spreadsheet's export) is read as one; other
+    values are left for the validator to judge."""
+    if isinstance(value, str):
+        try:
+            return float(value)
+        except ValueError:
+            return value
+    return value
+
+
 def _item(kind: str, points: list, attributes: dict, rule: dict, layer_index: int) -> dict:
     name = attributes.get(rule["name_field"]) or None
     if kind == "zones":
@@ -265,15 +291,15 @@ def _item(kind: str, points: list, attributes: dict, rule: dict, layer_index: in
         return item
     if kind == "buildings":
         item = {"polygon": [list(p) for p in points], "kind": _value(attributes, rule, "kind") or "building"}
-        height = attributes.get(rule["height_field"])
-        if height not in (None, ""):
+        height = _number(attributes.get(rule["height_field"]))
+        if height not in (None, "") and height == height:          # NaN: a null
             item["height_m"] = height
     elif kind == "entrances":
         item = {"point": list(points[0])}
     elif kind == "paths":
         item = {"points": [list(p) for p in points]}
-        width = attributes.get(rule["width_field"])
-        if width not in (None, ""):
+        width = _number(attributes.get(rule["width_field"]))
+        if width not in (None, "") and width == width:
             item["width_m"] = width
     else:   # water
         item = {"outline": [list(p) for p in points]}
@@ -317,7 +343,12 @@ def expand_plan(doc, base_dir: Path) -> None:
     georef = _raw_georef(site)
     if georef is None or (georef.crs and crs_problem(georef.crs)):
         return                  # the validator reports the site's georeference first
+    from ..io.dxf import UNIT_CODES
+
+    if plan.get("units") is not None and plan.get("units") not in UNIT_CODES:
+        return                  # malformed: the validator says what is expected
     problems: list[Problem] = []
+    added = 0
     reader = _Reader(path, shown, plan, georef, problems)
     try:
         available = set(reader.layer_names())
@@ -328,19 +359,24 @@ def expand_plan(doc, base_dir: Path) -> None:
         if rules is None:
             continue            # malformed: the validator says so
         for rule in rules:
+            if reader.geojson and rule.get("default") and rule["layer"] not in available:
+                # a GeoJSON holds one layer, named after its file: fractscape's design.geojson says
+                # each feature's layer in its "layer" property
+                rule = {**rule, "layer": next(iter(available)), "where_layer": rule["layer"]}
             if rule["layer"] not in available:
                 if not rule.get("default"):
                     problems.append(Problem(f"site.plan.{kind}", f"has no layer {rule['layer']!r} (layers: "
                                             f"{', '.join(sorted(available)) or 'none'})", file=shown))
                 continue
             try:
-                features = reader.features(rule["layer"], _GEOMETRY[kind])
+                features = reader.features(rule["layer"], _GEOMETRY[kind], rule.get("where_layer"))
             except ValueError as exc:
                 problems.append(Problem(f"site.plan.{kind}", str(exc), file=shown))
                 continue
             for n, (place, points, attributes) in enumerate(features, start=1):
                 if kind == "paths" and rule.get("default") and attributes.get("kind") == "routed":
                     continue        # design.gpkg's routed paths are the design's, not the plan's
+                added += 1
                 if kind == "boundary":
                     if site.get("boundary") is not None or n > 1:
                         problems.append(Problem("site.boundary", "the site boundary is given twice (the "
@@ -362,5 +398,9 @@ def expand_plan(doc, base_dir: Path) -> None:
                     continue
                 target.append(item)
                 doc.external[key + (len(target) - 1,)] = (shown, place)
+    if not problems and not added:
+        problems.append(Problem("site.plan", f"holds no feature the plan reads (its layers: "
+                                f"{', '.join(sorted(available)) or 'none'}); name them in site.plan.zones, "
+                                "site.plan.buildings … (docs/real-sites.md)", file=shown))
     if problems:
         raise ConfigError(problems)
