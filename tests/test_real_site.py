@@ -660,6 +660,10 @@ def test_more_bad_real_site_input_is_one_line(site_files, tmp_path):
                                                       "plan: {file: rings.geojson, zones: [{layer: rings}]}")
     _bad(site_files, tmp_path, text, "(layer 'rings', feature 0): site.plan: is a LineString")
     _bad(site_files, tmp_path, project_text(plan="rings.geojson"), "site.plan: holds no feature the plan reads")
+    # a zone of two points (a closed two-vertex polyline in CAD) once crashed the presets' rule
+    _bad(site_files, tmp_path, project_text(plan="plan.gpkg", rest="zones: [{name: sliver, function: social, "
+                                            "polygon: [[86, 50], [96, 58]]}]\n"),
+         "zones[0].polygon: expected a list of at least 3 [x, y] points, got a list of 2")
 
 
 def test_design_geojson_reads_back_by_its_layer_property(shipped, site_files, tmp_path):
