@@ -15,8 +15,8 @@ from __future__ import annotations
 
 import functools
 import math
-import os
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -290,42 +290,21 @@ def rs_calibration(series: int, n: int, windows=None) -> RSCalibration:
 
 @functools.lru_cache(maxsize=32)
 def _calibration_table(m: int, n: int, windows: tuple[int, ...]) -> RSCalibration:
-    """The table, from the on-disk cache when a run already made it (it is deterministic)."""
-    path = _cache_file(m, n, windows)
-    if path is not None and path.exists():
-        try:
-            with np.load(path) as data:
-                table = RSCalibration(hurst=CALIBRATION_GRID, raw_mean=data["raw_mean"], raw_sd=data["raw_sd"],
-                                      replicates=int(data["replicates"]), series=m, n=n,
-                                      windows=np.array(windows, dtype=np.int64))
-            for array in (table.raw_mean, table.raw_sd, table.windows):
-                array.flags.writeable = False
-            return table
-        except (OSError, ValueError, KeyError):
-            pass                               # unreadable: compute it again
-    table = _compute_calibration_table(m, n, windows)
-    if path is not None:
-        try:
-            tmp = path.with_suffix(f".{os.getpid()}.tmp.npz")
-            np.savez(tmp, raw_mean=table.raw_mean, raw_sd=table.raw_sd, replicates=table.replicates)
-            os.replace(tmp, path)
-        except OSError:
-            pass                               # a read-only cache only costs time
-    return table
+    """The table, from the on-disk cache when a run already made it (it is deterministic): the
+    kernel cache folder, under a hash of this module's source and the windows
+    (:func:`fractscape.calibration.cached_tables`)."""
+    from ..calibration import cached_tables
 
+    def compute() -> dict:
+        table = _compute_calibration_table(m, n, windows)
+        return {"raw_mean": table.raw_mean, "raw_sd": table.raw_sd, "replicates": np.int64(table.replicates)}
 
-def _cache_file(m: int, n: int, windows: tuple[int, ...]):
-    """Where the table of this shape is cached: the Numba cache folder (keyed by version and kernel
-    sources), with a hash of this module's source and the windows in the name."""
-    import hashlib
-    from pathlib import Path
-
-    from .. import _jit
-
-    if not _jit.CACHE_DIR:
-        return None
-    key = hashlib.sha256(Path(__file__).read_bytes() + repr((m, n, windows)).encode()).hexdigest()[:16]
-    return Path(_jit.CACHE_DIR) / f"rs-calibration-{m}x{n}-{key}.npz"
+    data = cached_tables(f"rs-calibration-{m}x{n}", Path(__file__).read_bytes() + repr((m, n, windows)).encode(),
+                         compute, ("raw_mean", "raw_sd", "replicates"))
+    windows_array = np.array(windows, dtype=np.int64)
+    windows_array.flags.writeable = False
+    return RSCalibration(hurst=CALIBRATION_GRID, raw_mean=data["raw_mean"], raw_sd=data["raw_sd"],
+                         replicates=int(data["replicates"]), series=m, n=n, windows=windows_array)
 
 
 def _compute_calibration_table(m: int, n: int, windows: tuple[int, ...]) -> RSCalibration:

@@ -619,16 +619,26 @@ NOMINAL_SEEDS = (11, 12, 13, 14)
 
 @functools.lru_cache(maxsize=16)
 def _effective_hurst_table(levels: int, form: str) -> np.ndarray:
-    """Mean calibrated R/S H of midpoint fields at each nominal H of NOMINAL_GRID (fixed seeds)."""
-    from ..analysis.hurst import rescaled_range_hurst
-    from ..kernels.diamond_square import midpoint_fbm
+    """Mean calibrated R/S H of midpoint fields at each nominal H of NOMINAL_GRID (fixed seeds),
+    computed once per machine (:func:`fractscape.calibration.cached_tables`: the kernel cache
+    folder, under a hash of this module's and the R/S module's sources and the table's parameters)."""
+    from pathlib import Path
 
-    out = np.empty(NOMINAL_GRID.size)
-    for i, h in enumerate(NOMINAL_GRID):
-        out[i] = np.mean([rescaled_range_hurst(rs_increments(midpoint_fbm(levels, hurst=float(h), seed=seed,
-                                                                          form=form))[0]).hurst
-                          for seed in NOMINAL_SEEDS])
-    return np.maximum.accumulate(out)
+    from ..analysis import hurst
+    from ..calibration import cached_tables
+
+    def compute() -> dict:
+        from ..kernels.diamond_square import midpoint_fbm
+
+        out = np.empty(NOMINAL_GRID.size)
+        for i, h in enumerate(NOMINAL_GRID):
+            out[i] = np.mean([hurst.rescaled_range_hurst(rs_increments(midpoint_fbm(
+                levels, hurst=float(h), seed=seed, form=form))[0]).hurst for seed in NOMINAL_SEEDS])
+        return {"table": np.maximum.accumulate(out)}
+
+    key = (Path(__file__).read_bytes() + Path(hurst.__file__).read_bytes()
+           + repr((levels, form, NOMINAL_GRID.tolist(), NOMINAL_SEEDS, RS_LINES, RS_LENGTH)).encode())
+    return cached_tables(f"effective-hurst-{levels}-{form}", key, compute, ("table",))["table"]
 
 
 def nominal_hurst(target: float, levels: int, form: str = "standard") -> float:
