@@ -679,3 +679,18 @@ def test_design_geojson_reads_back_by_its_layer_property(shipped, site_files, tm
     assert sorted(back["zones"]) == sorted(original["zones"])
     for name in original["zones"]:                # 9 decimals of a degree: 0.1 mm
         assert np.array_equal(back["zones"][name], original["zones"][name])
+
+
+def test_a_rotated_site_samples_the_raster_at_its_cells_world_positions(site_files):
+    """The grid laid at 20° over ground.tif: each cell's existing ground is the DEM's at the cell
+    centre's world position (the survey's surface is known in closed form)."""
+    text = textwrap.dedent(f"""\
+        name: rotated ground
+        site: {{width_m: 40, depth_m: 30, cell_size_m: 1.0, crs: '{real_site.CRS}', origin_m: [{E0 + 30}, {N0 + 20}],
+               rotation_deg: 20, ground: {{file: ground.tif}}}}
+        """)
+    existing = load(site_files, text).site_inputs.existing
+    g = Georef(origin_m=(E0 + 30, N0 + 20), crs=real_site.CRS, rotation_deg=20.0)
+    x, y = SiteGrid(30, 40, 1.0).cell_centre(*np.mgrid[0:30, 0:40])
+    east, north = g.to_world(x, y)
+    assert np.abs(existing - real_site.existing_height(east - E0, north - N0)).max() < 0.01
