@@ -98,6 +98,7 @@ def write_plan_gpkg(path: Path, *, frame: str = "world", zones=None) -> Path:
     from fractscape.io.vector import REPRODUCIBLE_DATE
 
     pyogrio.set_gdal_config_options({"OGR_CURRENT_DATE": REPRODUCIBLE_DATE})     # the same file every time
+    Path(path).unlink(missing_ok=True)         # a GeoPackage is appended to, layer by layer: start afresh
     place = world if frame == "world" else (lambda pts: [(float(x), float(y)) for x, y in pts])
     zones = ZONES if zones is None else zones
 
@@ -173,8 +174,6 @@ def write_plan_dxf(path: Path, *, units: int = 6, scale: float = 1.0, open_zone:
 def write_all(folder: Path) -> list[Path]:
     """Every input of the shipped example into ``folder``."""
     folder.mkdir(parents=True, exist_ok=True)
-    for name in ("plan.gpkg",):
-        (folder / name).unlink(missing_ok=True)
     return [write_ground_tif(folder / "ground.tif"), write_survey_csv(folder / "survey.csv"),
             write_plan_gpkg(folder / "plan.gpkg"), write_plan_dxf(folder / "plan.dxf")]
 
