@@ -122,9 +122,20 @@ def _world_points(g: Georef, points) -> list:
     return list(zip(e.tolist(), n.tolist()))
 
 
+def _contours(ctx: Context, grid: str) -> list:
+    """The contours of grid ``height`` or ``existing``, traced once for design.gpkg and design.dxf."""
+    o = ctx.config.output
+    return ctx.derived(f"contours_{grid}", lambda: contour_lines(ctx.grids[grid], ctx.grid.cell_size_m,
+                                                                 o.contour_interval_m, o.contour_major_every))
+
+
 def _routes(ctx: Context) -> list[dict]:
-    """The path centre lines in site metres: fixed paths as drawn, routed paths through their cells
-    (simplified within a quarter cell)."""
+    """The path centre lines in site metres (made once for every GIS and CAD file)."""
+    return ctx.derived("gis_routes", lambda: _route_lines(ctx))
+
+
+def _route_lines(ctx: Context) -> list[dict]:
+    """Fixed paths as drawn, routed paths through their cells (simplified within a quarter cell)."""
     from shapely.geometry import LineString
 
     c = ctx.config
@@ -150,7 +161,12 @@ def _zone_records(ctx: Context) -> list[dict]:
              "passed": results.get(z.name)} for z in ctx.config.zones]
 
 
-def _plants(ctx: Context):
+def _plants(ctx: Context) -> list[dict]:
+    """The plants' records for the GIS and CAD files (made once for all of them)."""
+    return ctx.derived("gis_plants", lambda: _plant_records(ctx))
+
+
+def _plant_records(ctx: Context) -> list[dict]:
     plants = ctx.objects.get("plants")
     if plants is None:
         return []
@@ -170,14 +186,14 @@ def _design_layers(ctx: Context, g: Georef, *, contours: bool = True) -> list:
 
     from .io.vector import VectorLayer
 
-    c, o = ctx.config, ctx.config.output
+    c = ctx.config
     layers = []
     if contours:
-        grids = [("contours", ctx.grids["height"])]
+        grids = [("contours", "height")]
         if "existing" in ctx.grids:
-            grids = [("contours_proposed", ctx.grids["height"]), ("contours_existing", ctx.grids["existing"])]
-        for name, values in grids:
-            lines = contour_lines(values, ctx.grid.cell_size_m, o.contour_interval_m, o.contour_major_every)
+            grids = [("contours_proposed", "height"), ("contours_existing", "existing")]
+        for name, grid in grids:
+            lines = _contours(ctx, grid)
             layers.append(VectorLayer(name, "LineString", [LineString(_world_points(g, p)) for _, _, p in lines],
                                       {"elevation_m": [level for level, _, _ in lines],
                                        "major": [int(major) for _, major, _ in lines]}))
@@ -276,7 +292,7 @@ def write_design_dxf(ctx: Context, path) -> dict:
 
     from .io.dxf import DxfBlock, DxfDrawing, DxfLayerStyle, write_dxf
 
-    c, o, names = ctx.config, ctx.config.output, ctx.config.output.dxf_layers
+    c, names = ctx.config, ctx.config.output.dxf_layers
     g = _georef(ctx)
     drawing = DxfDrawing(header={"$PROJECTNAME": c.name})
     styles = {names.contours_major: (8, 35, "proposed ground, major contours"),
@@ -286,18 +302,17 @@ def write_design_dxf(ctx: Context, path) -> dict:
               names.path_edges: (8, 25, "path edges"),
               names.water: (5, 35, "water outlines"), names.trees: (3, 18, "trees (blocks per species)"),
               names.shrubs: (92, 18, "shrubs (blocks per species)"), names.entrances: (6, 35, "entrances")}
-    grids = [(ctx.grids["height"], names.contours_major, names.contours_minor)]
+    grids = [("height", names.contours_major, names.contours_minor)]
     if "existing" in ctx.grids:
         styles[names.existing_major] = (252, 35, "existing ground, major contours")
         styles[names.existing_minor] = (253, 13, "existing ground, minor contours")
-        grids.append((ctx.grids["existing"], names.existing_major, names.existing_minor))
+        grids.append(("existing", names.existing_major, names.existing_minor))
     if c.site.boundary is not None:
         styles[names.boundary] = (1, 70, "site boundary")
         drawing.polylines.append((names.boundary, _world_points(g, c.site.boundary), True, None))
     counts = {"contours": 0}
-    for values, major_layer, minor_layer in grids:
-        for level, major, points in contour_lines(values, ctx.grid.cell_size_m, o.contour_interval_m,
-                                                  o.contour_major_every):
+    for grid, major_layer, minor_layer in grids:
+        for level, major, points in _contours(ctx, grid):
             closed = len(points) > 3 and np.allclose(points[0], points[-1])
             pts = _world_points(g, points[:-1] if closed else points)
             drawing.polylines.append((major_layer if major else minor_layer, pts, closed, level))

@@ -167,12 +167,12 @@ class SiteConfig:
 
     @rule("boundary", "width_m", "depth_m")
     def _boundary_on_grid(v):
-        from .polygons import polygon_problems
+        from .polygons import holds_a_cell_centre, polygon_problems
 
         if v.boundary is None:
             return []
         problems = [(("boundary",), message) for message in polygon_problems(v.boundary, v.width_m, v.depth_m)]
-        if not problems and not _holds_a_cell_centre(v.boundary, v.cell_size_m, v.depth_m):
+        if not problems and not holds_a_cell_centre(v.boundary, v.cell_size_m, v.depth_m):
             problems.append((("boundary",), f"holds no cell centre of the {v.cell_size_m:g} m grid; the site "
                                             "inside it would be empty"))
         return problems
@@ -203,20 +203,6 @@ class SiteConfig:
     @property
     def rows(self) -> int:
         return int(round(self.depth_m / self.cell_size_m))
-
-
-def _holds_a_cell_centre(polygon, cell: float, depth: float) -> bool:
-    """Whether a cell centre ((c + ½)·Δ, depth − (r + ½)·Δ) lies inside the polygon."""
-    import numpy as np
-    from shapely import contains_xy
-    from shapely.geometry import Polygon
-
-    shape = Polygon(polygon)
-    x0, y0, x1, y1 = shape.bounds
-    cols = np.arange(max(0, int(x0 / cell) - 1), int(x1 / cell) + 2)
-    rows = np.arange(max(0, int((depth - y1) / cell) - 1), int((depth - y0) / cell) + 2)
-    x, y = np.meshgrid((cols + 0.5) * cell, depth - (rows + 0.5) * cell)
-    return bool(contains_xy(shape, x.ravel(), y.ravel()).any())
 
 
 @dataclass(frozen=True)

@@ -1,10 +1,11 @@
-"""Checks of polygons given in a project file (pure NumPy: validation must stay light)."""
+"""Checks of polygons given in a project file (NumPy; shapely, imported when needed, for whether a
+polygon holds a cell centre: validation must stay light)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["self_intersection", "polygon_problems"]
+__all__ = ["self_intersection", "polygon_problems", "holds_a_cell_centre"]
 
 _CHUNK = 512
 
@@ -107,3 +108,26 @@ def polygon_problems(points, width_m: float, depth_m: float) -> list[str]:
     elif area == 0.0:
         out.append("has zero area")
     return out
+
+
+def holds_a_cell_centre(polygon, cell: float, depth: float) -> bool:
+    """Whether a grid cell centre ((c + ½)·Δ, depth − (r + ½)·Δ) lies inside ``polygon``.
+
+    Parameters
+    ----------
+    polygon : sequence of [x, y] or shapely.Polygon
+        The outline in site metres (a valid polygon).
+    cell, depth : float
+        The cell size Δ and the site's depth in metres.
+    """
+    import shapely
+    from shapely.geometry import Polygon
+
+    polygon = polygon if isinstance(polygon, Polygon) else Polygon(polygon)
+    x0, y0, x1, y1 = polygon.bounds
+    if (x1 - x0) * (y1 - y0) > 250_000 * cell * cell and polygon.area > 0.25 * (x1 - x0) * (y1 - y0):
+        return True                  # a polygon that large and that full holds cell centres (and is slow to test)
+    xs = (np.arange(int(x0 / cell), int(x1 / cell) + 1) + 0.5) * cell
+    ys = depth - (np.arange(int((depth - y1) / cell), int((depth - y0) / cell) + 1) + 0.5) * cell
+    gx, gy = np.meshgrid(xs, ys)
+    return bool(shapely.contains_xy(polygon, gx.ravel(), gy.ravel()).any())

@@ -23,6 +23,7 @@ import numpy as np
 
 from ..config.fields import domain_rule
 from ..config.model import ProjectConfig, ZoneConfig
+from ..config.polygons import holds_a_cell_centre
 
 __all__ = ["COMBINE", "TEMPLATE_KEYS", "FALLBACK", "ENTRANCE_EDGE_M", "database", "ResolvedZone", "resolve_zone",
            "limit_conflicts", "site_plan_problems", "templates_table", "percentile", "complement", "within",
@@ -227,7 +228,7 @@ def site_plan_problems(v) -> list:
         shapes.append((zone.name, poly))
     cell = v.site.cell_size_m
     for i, zone in enumerate(v.zones):
-        if shapes[i] is not None and not _holds_a_cell_centre(shapes[i][1], cell, depth):
+        if shapes[i] is not None and not holds_a_cell_centre(shapes[i][1], cell, depth):
             out.append((("zones", i, "polygon"), f"covers no cell centre of the {cell:g} m grid "
                         f"({shapes[i][1].area:.2g} m²); enlarge it or remove the zone"))
     seen = {}
@@ -293,20 +294,6 @@ def site_plan_problems(v) -> list:
         out.append((("entrances",), "zones are given but no entrance: paths and accessibility start at an "
                                     "entrance on the site's edge"))
     return out
-
-
-def _holds_a_cell_centre(polygon, cell: float, depth: float) -> bool:
-    """Whether any grid cell centre lies inside ``polygon`` (large polygons always do)."""
-    import numpy as np
-    import shapely
-
-    x0, y0, x1, y1 = polygon.bounds
-    if (x1 - x0) * (y1 - y0) > 250_000 * cell * cell and polygon.area > 0.25 * (x1 - x0) * (y1 - y0):
-        return True                  # a polygon that large and that full holds cell centres (and is slow to test)
-    xs = (np.arange(int(x0 / cell), int(x1 / cell) + 1) + 0.5) * cell
-    ys = depth - (np.arange(int((depth - y1) / cell), int((depth - y0) / cell) + 1) + 0.5) * cell
-    gx, gy = np.meshgrid(xs, ys)
-    return bool(shapely.contains_xy(polygon, gx.ravel(), gy.ravel()).any())
 
 
 def templates_table() -> list[dict]:

@@ -21,7 +21,7 @@ import numpy as np
 
 from ..config.fields import domain_rule
 
-__all__ = ["LOCAL_CRS_WKT", "Georef", "crs_problem", "DOMAIN_RULES"]
+__all__ = ["LOCAL_CRS_WKT", "Georef", "crs_problem", "same_crs", "DOMAIN_RULES"]
 
 #: the CRS of GIS files of a site without ``site.crs``: a Cartesian frame in metres, east and north
 LOCAL_CRS_WKT = ('ENGCRS["fractscape site frame (no CRS given)",EDATUM["site origin"],CS[Cartesian,2],'
@@ -146,12 +146,6 @@ class Georef:
         from pyproj import CRS
 
         return CRS.from_user_input(self.crs) if self.crs else None
-
-    def report(self) -> dict:
-        """The report's and the glTF/EXR extras' record of the offset."""
-        return {"crs": self.crs or None, "vertical_crs": self.vertical_crs or None,
-                "origin_m": [self.origin_m[0], self.origin_m[1]], "rotation_deg": self.rotation_deg,
-                "world_from_site": "E = E0 + x cos(r) - y sin(r), N = N0 + x sin(r) + y cos(r); heights unchanged"}
 
 
 def same_crs(a, b) -> bool:

@@ -25,12 +25,11 @@ import numpy as np
 from ..errors import ConfigError, Problem
 from .frame import SiteGrid
 from .georef import Georef, same_crs
-from .plan import file_sha256
+from ..io.report import file_digest
 
-__all__ = ["RASTER_SUFFIXES", "POINT_SUFFIXES", "TIE_IN_GRADE", "SiteInputs", "load_site_inputs", "tie_in", "boundary_grids"]
+__all__ = ["POINT_SUFFIXES", "TIE_IN_GRADE", "SiteInputs", "load_site_inputs", "tie_in", "boundary_grids"]
 
 POINT_SUFFIXES = (".csv", ".txt", ".las", ".laz")
-RASTER_SUFFIXES = (".tif", ".tiff", ".asc", ".vrt", ".img", ".dem", ".bil", ".nc", ".flt", ".hgt", ".xyz")
 LAS_GROUND_CLASS = 2
 #: the steepest cut or fill slope at the tie-in without a ground section (site.ground.tie_in_grade's default)
 TIE_IN_GRADE = 1.0 / 3.0
@@ -45,9 +44,6 @@ class SiteInputs:
     distance_m: np.ndarray | None = None      # (rows, cols) float64: distance inside the boundary to its edge (0 outside)
     files: list = field(default_factory=list)  # [{"role", "file", "sha256", ...}]
     ground: dict = field(default_factory=dict)  # facts about the existing ground for the report
-
-    def report(self) -> dict:
-        return {"files": self.files, "ground": self.ground}
 
 
 def _problem(shown: str, message: str, key: str = "site.ground.file") -> ConfigError:
@@ -74,6 +70,7 @@ def _where(grid: SiteGrid, georef: Georef, mask: np.ndarray) -> str:
 
 def _sample_raster(path: Path, shown: str, cfg, grid: SiteGrid, georef: Georef, x, y, e, n):
     from pyproj import CRS, Transformer
+    from scipy.ndimage import map_coordinates
 
     from ..io.geotiff import raster_info, read_raster_window
 
@@ -115,28 +112,14 @@ def _sample_raster(path: Path, shown: str, cfg, grid: SiteGrid, georef: Georef, 
     rows, cols = window.values.shape
     col = np.clip(col, 0.0, cols - 1.0)
     row = np.clip(row, 0.0, rows - 1.0)
-    values = _bilinear(window.values, row, col)
+    # bilinear (order 1: no spline prefilter), NaN where any of the four pixels is nodata
+    values = map_coordinates(window.values, [row, col], order=1, mode="nearest")
     holes = ~np.isfinite(values)
     if holes.any():
         raise _problem(shown, f"the raster has nodata under {_where(grid, georef, holes)}; fill it "
                        "(gdal_fillnodata.py) or move the site")
     return values, {"kind": "raster", "crs": raster_crs.name if raster_crs else "none in the file: taken as site.crs",
                     "pixel_size": [abs(a), abs(e0)], "band": cfg.band}
-
-
-def _bilinear(values: np.ndarray, row: np.ndarray, col: np.ndarray) -> np.ndarray:
-    """Bilinear interpolation of ``values`` at fractional (row, col), 0 at the first pixel's centre;
-    NaN where any of the four pixels is NaN."""
-    rows, cols = values.shape
-    r0 = np.clip(np.floor(row).astype(np.int64), 0, max(rows - 2, 0))
-    c0 = np.clip(np.floor(col).astype(np.int64), 0, max(cols - 2, 0))
-    r1 = np.minimum(r0 + 1, rows - 1)
-    c1 = np.minimum(c0 + 1, cols - 1)
-    fr = row - r0
-    fc = col - c0
-    top = values[r0, c0] * (1.0 - fc) + values[r0, c1] * fc
-    bottom = values[r1, c0] * (1.0 - fc) + values[r1, c1] * fc
-    return top * (1.0 - fr) + bottom * fr
 
 
 def _read_csv_points(path: Path, shown: str):
@@ -430,7 +413,7 @@ def load_site_inputs(config, base_dir: str | Path) -> SiteInputs | None:
     base_dir = Path(base_dir)
     if site.plan is not None:
         path = _resolve(base_dir, site.plan.file)
-        inputs.files.append({"role": "plan", "file": site.plan.file, "sha256": file_sha256(path)})
+        inputs.files.append({"role": "plan", "file": site.plan.file, "sha256": file_digest(path)[1]})
     if site.boundary is not None:
         inputs.inside, inputs.distance_m = boundary_grids(grid, site.boundary)
     if site.ground is None:
@@ -450,10 +433,10 @@ def load_site_inputs(config, base_dir: str | Path) -> SiteInputs | None:
     else:
         values, facts = _sample_points(path, shown, cfg, grid, georef, x, y, base_dir)
     inputs.existing = np.ascontiguousarray(values, dtype=np.float64)
-    inputs.files.append({"role": "ground", "file": cfg.file, "sha256": file_sha256(path)})
+    inputs.files.append({"role": "ground", "file": cfg.file, "sha256": file_digest(path)[1]})
     if cfg.breaklines:
         inputs.files.append({"role": "breaklines", "file": cfg.breaklines,
-                             "sha256": file_sha256(_resolve(base_dir, cfg.breaklines))})
+                             "sha256": file_digest(_resolve(base_dir, cfg.breaklines))[1]})
     inputs.ground = {**facts, "height_m": {"min": float(values.min()), "max": float(values.max()),
                                            "mean": float(values.mean())}}
     return inputs

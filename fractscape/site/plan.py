@@ -11,13 +11,12 @@ on the site, names not given twice) and every problem names the file, layer and 
 
 from __future__ import annotations
 
-import hashlib
 from pathlib import Path
 
 from ..errors import ConfigError, Problem
 from .georef import crs_problem
 
-__all__ = ["DEFAULT_LAYERS", "DXF_LAYERS", "ZONE_CODES", "GROUP_CODES", "expand_plan", "file_sha256", "zone_layer"]
+__all__ = ["DEFAULT_LAYERS", "DXF_LAYERS", "ZONE_CODES", "GROUP_CODES", "expand_plan", "zone_layer"]
 
 #: the project lists a plan fills, and the layer of fractscape's own design.gpkg for each
 DEFAULT_LAYERS = {"zones": "zones", "buildings": "buildings", "entrances": "entrances", "paths": "paths",
@@ -39,15 +38,6 @@ def zone_layer(prefix: str, function: str, group: str | None) -> str:
     """A zone's CAD layer: ``<prefix>-<FUNCTION>[-<GROUP>]`` (e.g. ``L-ZONE-LEIS-CHLD``)."""
     name = f"{prefix}-{ZONE_CODES[function]}"
     return f"{name}-{GROUP_CODES[group]}" if group else name
-
-
-def file_sha256(path: Path) -> str:
-    """The SHA-256 (hex) of a file's bytes."""
-    digest = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
 
 
 def _raw_georef(site: dict):
