@@ -765,8 +765,10 @@ class DesignConfig:
                             "no cliff appears at its edge.", default=4.0, unit="m", minimum=0.0, maximum=200.0)
     rounds: int = option("int", "Most verification-and-adjustment rounds of the shaping (each bisects the "
                          "elevation coefficient of the zones still failing).", default=8, minimum=1, maximum=50)
-    relax_sweeps: int = option("int", "Most relaxation sweeps per round.", default=3000, minimum=1,
-                               maximum=100_000)
+    relax: str = option("choice", "How shaping holds each zone to its upper slope limit, exactly (the "
+                        "slope-limited envelope, docs/design-layer.md): balanced: the mean of the cut and the "
+                        "fill envelopes (moves ground both ways); cut: lowers ground only; fill: raises it only.",
+                        default="balanced", choices=("balanced", "cut", "fill"))
     coverage_tolerance: float = option("float", "How far a zone's coverage may miss its target.", default=0.05,
                                        minimum=0.0, maximum=1.0)
     path_width_m: float = option("float", "Width of routed paths.", default=2.0, unit="m",

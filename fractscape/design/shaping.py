@@ -11,9 +11,10 @@ over ``design.blend_m`` outside, 0 inside other zones and buildings):
 2. where the zone asks for a lower slope bound (children: 5–10°), mounds of constant slope
    (Worley F1 cones, :func:`fractscape.kernels.noise.cell_distance`) are added;
 3. buildings and hard areas become level pads at their median ground height;
-4. one slope-limited relaxation over the whole grid with a talus per cell: each zone's upper
-   slope limit inside it and over its blend band (elsewhere the terrain's own), so no cliff
-   appears at an edge.
+4. one slope-limited envelope over the whole grid with a talus per cell
+   (:func:`fractscape.kernels.relax.slope_envelope`, exact, no sweeps to run out of): each zone's
+   upper slope limit inside it and over its blend band, rising beyond it, so no cliff appears at
+   an edge. ``design.relax`` picks the cut, the fill or (default) their mean.
 
 Then every zone is measured (slope and relief statistics); a zone that fails halves its
 elevation coefficient (bisection towards 0) and, for a lower slope bound, steepens its mounds,
@@ -36,13 +37,13 @@ from .presets import terrain_checks
 from ..stage_spec import StageSpec
 
 __all__ = ["FREE_TALUS_DEG", "TALUS_MARGIN_DEG", "TALUS_RAMP_DEG_PER_M", "PAD_BLEND_M", "MOUND_MARGIN_DEG",
-           "MOUND_RELIEF_SHARE", "MOUND_PITCH_MAX_M", "MOUND_MIN_CELLS", "MOUND_STEP", "RELAX_TOLERANCE_M",
+           "MOUND_RELIEF_SHARE", "MOUND_PITCH_MAX_M", "MOUND_MIN_CELLS", "MOUND_STEP",
            "mound_slope_deg", "mound_pitch_m", "shaping_talus", "ZonesStage"]
 
-#: talus where no zone sets a slope limit: no relaxation there
+#: talus where no zone sets a slope limit: (almost) no limit there
 FREE_TALUS_DEG = 89.0
-#: the relaxation aims this far under a zone's upper slope limit, so that its stopping tolerance
-#: (RELAX_TOLERANCE_M) cannot leave slopes a hair above the limit
+#: the envelope aims this far under a zone's upper slope limit, so that rounding (≈ 1e-13°) and the
+#: checks' own arithmetic cannot leave slopes a hair above the limit
 TALUS_MARGIN_DEG = 0.1
 #: beyond a zone's blend band its slope limit relaxes by this much per metre
 TALUS_RAMP_DEG_PER_M = 4.0
@@ -56,8 +57,6 @@ MOUND_PITCH_MAX_M = 8.0
 MOUND_MIN_CELLS = 4
 #: a failing lower bound steepens the mounds by this factor per round (up to the upper limit)
 MOUND_STEP = 1.15
-#: relaxation stops once no neighbour difference exceeds its talus step by more than this (≈ 0.01° on 0.5 m cells)
-RELAX_TOLERANCE_M = 1e-4
 
 
 def mound_slope_deg(zone) -> float | None:
@@ -113,7 +112,7 @@ def mound_pitch_m(zone, slope: float, cell_size_m: float) -> float:
 
 
 def shaping_talus(zones, weights, cell_size_m: float) -> np.ndarray:
-    """The talus per cell of the shaping relaxation (:func:`fractscape.kernels.relax.thermal_relax`).
+    """The talus per cell of the shaping envelope (:func:`fractscape.kernels.relax.slope_envelope`).
 
     Parameters
     ----------
@@ -133,7 +132,7 @@ def shaping_talus(zones, weights, cell_size_m: float) -> np.ndarray:
     Notes
     -----
     A zone's upper slope limit over the zone and its blend band, rising by TALUS_RAMP_DEG_PER_M
-    with the distance beyond the band (so the relaxation does not leave a cliff where the limit
+    with the distance beyond the band (so the envelope does not leave a cliff where the limit
     would otherwise end), FREE_TALUS_DEG far away. Per cell, over the zones z with an upper limit
     and some weight > 0,
 
@@ -173,7 +172,7 @@ class ZonesStage:
 
     def run(self, ctx) -> None:
         from ..kernels.noise import cell_distance
-        from ..kernels.relax import thermal_relax
+        from ..kernels.relax import slope_envelope
         from ..kernels.slope import slope_deg
         from ..analysis.slope_stats import height_statistics, slope_statistics
 
@@ -226,15 +225,14 @@ class ZonesStage:
                     height += w * math.tan(math.radians(m["slope_deg"])) * m["shape"]
             for weight, level in pads:
                 height += weight * (level - height)
-            height, sweeps, converged = thermal_relax(height, cell_size_m=cell, talus_deg=talus,
-                                                      iterations=design.relax_sweeps, tolerance_m=RELAX_TOLERANCE_M)
+            height, changed = slope_envelope(height, cell_size_m=cell, talus_deg=talus, mode=design.relax)
             if boundary is not None:        # outside the boundary the ground stays as it was
                 height = tie_in(height, reference, boundary, band_m=0.0, grade=grade)
             slope = slope_deg(height, cell)
             checks = [terrain_checks(z, height, slope, m) for z, m in zip(zones, ground)]
             failing = [i for i, c in enumerate(checks) if not all(x["passed"] for x in c)]
             history.append({"round": round_index, "elevation_coefficients": [round(v, 6) for v in k],
-                            "relax_sweeps": sweeps, "relax_converged": converged,
+                            "relax": {"mode": design.relax, "cells_changed": changed},
                             "failing": [zones[i].name for i in failing]})
             if not failing or round_index == design.rounds:
                 break

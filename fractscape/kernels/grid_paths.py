@@ -23,50 +23,9 @@ from __future__ import annotations
 import numpy as np
 
 from .._jit import helper, kernel
+from .heap import sift_down as _sift_down, sift_up as _sift_up
 
 __all__ = ["grid_dijkstra"]
-
-
-@helper()
-def _before(dist, a, b):
-    """Heap order: smaller distance first, then smaller node."""
-    da, db = dist[a], dist[b]
-    return da < db or (da == db and a < b)
-
-
-@helper()
-def _sift_up(heap, where, dist, i):
-    node = heap[i]
-    while i > 0:
-        parent = (i - 1) >> 1
-        other = heap[parent]
-        if not _before(dist, node, other):
-            break
-        heap[i] = other
-        where[other] = i
-        i = parent
-    heap[i] = node
-    where[node] = i
-
-
-@helper()
-def _sift_down(heap, where, dist, i, size):
-    node = heap[i]
-    while True:
-        child = 2 * i + 1
-        if child >= size:
-            break
-        right = child + 1
-        if right < size and _before(dist, heap[right], heap[child]):
-            child = right
-        other = heap[child]
-        if not _before(dist, other, node):
-            break
-        heap[i] = other
-        where[other] = i
-        i = child
-    heap[i] = node
-    where[node] = i
 
 
 @helper()
