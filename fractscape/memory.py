@@ -26,7 +26,7 @@ from .errors import ResourceError
 __all__ = ["FIXED_BYTES", "GRID_BYTES_PER_CELL", "INPUT_GRID_BYTES", "estimate_peak_bytes", "available_bytes", "parse_size",
            "format_bytes", "check_memory"]
 
-#: the preview's figure and canvas (16.7–20.2 MiB above its grid on A and C), the grown variants
+#: the preview's picture (Pillow's map layers, at most 2 × 720 × 960 pixels each), the grown variants
 #: (4–8.6 MiB kept) and vegetation.glb's buffers (12.3 MiB on A, 23.7 on C, whatever the cell)
 FIXED_BYTES = 40 * 2 ** 20
 #: kept to the end of the stages: measured 94.8 (A) and 107.3 (C) B a cell

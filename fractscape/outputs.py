@@ -21,7 +21,8 @@ from .config.model import UNITY_SIZES, UNREAL_SIZES
 from .gis_outputs import (site_is_real, write_design_dxf, write_design_geojson, write_design_gpkg,
                           write_terrain_tif)
 from .io.exr import write_exr
-from .io.png import write_png8, write_png16, write_preview
+from .io.png import write_png8, write_png16
+from .io.preview import write_preview
 from .io.raw import quantise_u16, quantised_samples, smallest_covering, unreal_scales, write_r16
 from .io.terrain_gltf import terrain_mesh, write_terrain_glb
 from .materials.palette import ALBEDO_LINEAR, MATERIALS
@@ -32,8 +33,9 @@ if TYPE_CHECKING:
 
 __all__ = ["OUTPUTS", "Output", "planned_outputs", "ripple_outputs"]
 
-#: writers' peaks (fractscape.memory): the preview's images (matplotlib's copy of each RGBA image,
-#: its masks and resampling: 45.6–45.8 B a cell measured), terrain.exr's float32 copy of each channel
+#: writers' peaks (fractscape.memory): the preview's grids (the hillshade's float64 intensity, its
+#: RGBA bytes, the class colours and the path overlay: about 30 B a cell; its Pillow images are
+#: sized by the picture, at most 2 × 720 × 960 pixels a map, not by the grid), terrain.exr's float32 copy of each channel
 #: (4 B a channel; 36 B a cell on C's 9), the streamed terrain.glb (a block of rows and the
 #: texture's PNG: 1.6–1.9 MiB at both cell sizes)
 PREVIEW_BYTES_PER_CELL = 48

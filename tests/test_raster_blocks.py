@@ -11,7 +11,7 @@ from matplotlib.colors import LightSource, Normalize
 
 from fractscape.blocks import cell_slices, row_slices
 from fractscape.colour import albedo_srgb_u8, encode_normals_u8, linear_to_srgb_u8, quantise_weights_u8
-from fractscape.io.png import _elevation_cmap, _rgba_bytes, _shaded_relief_u8
+from fractscape.io.preview import _elevation_cmap, _rgba_bytes, _shaded_relief_u8
 from fractscape.io.raw import quantise_u16, quantised_samples, resample_to_samples, write_r16
 from fractscape.materials.palette import ALBEDO_LINEAR
 from tests.conftest import run_declared

@@ -1,12 +1,12 @@
 """The preview as a site plan: zones, buildings, paths, entrances, scale bar and north arrow on
-the map panel, drawn so that a designer can read them (fractscape.io.png.write_preview)."""
+the map panel, drawn so that a designer can read them (fractscape.io.preview.write_preview)."""
 
 import numpy as np
 import pytest
 from matplotlib.colors import to_rgb
 from PIL import Image
 
-from fractscape.io import png
+from fractscape.io import preview as png
 
 CELL = 0.5
 ROWS, COLS = 80, 120                     # 40 m north-south × 60 m east-west
@@ -34,32 +34,21 @@ def _site():
                 plants=plants, water=[np.array([[44.0, 26.0], [54.0, 27.0], [55.0, 35.0], [46.0, 36.0]])]), paths
 
 
-def _render(monkeypatch, path, **kwargs):
-    """write_preview, keeping the figure it saved so site metres can be mapped to PNG pixels."""
-    kept = []
-    build = png._preview_figure
-    monkeypatch.setattr(png, "_preview_figure", lambda **kw: kept.append(build(**kw)) or kept[-1])
-    png.write_preview(path, **kwargs)
-    return kept[0]
+def _pixels(drawn, image, xy):
+    """RGB (0–1) of the PNG at site points xy, through the map panel's site-to-pixel mapping."""
+    px = np.floor(drawn.pixels(xy)).astype(int)
+    return image[px[:, 1], px[:, 0], :3] / 255.0
 
 
-def _pixels(fig, image, xy):
-    """RGB (0–1) of the PNG at site points xy, through the map axes' data transform."""
-    px = fig.axes[0].transData.transform(xy)
-    cols = np.round(px[:, 0]).astype(int)
-    rows = np.round(image.shape[0] - px[:, 1]).astype(int)             # display y is up, image rows down
-    return image[rows, cols, :3] / 255.0
-
-
-def test_site_plan_shows_zones_in_their_function_colours(tmp_path, monkeypatch):
+def test_site_plan_shows_zones_in_their_function_colours(tmp_path):
     kwargs, paths = _site()
     out = tmp_path / "preview.png"
-    fig = _render(monkeypatch, out, **kwargs, zones=ZONES, paths=paths, entrances=[("Main gate", 30.0, 0.0)],
-                  buildings=[np.array([[30.0, 26.0], [38.0, 26.0], [38.0, 36.0], [30.0, 36.0]])])
+    fig = png.write_preview(out, **kwargs, zones=ZONES, paths=paths, entrances=[("Main gate", 30.0, 0.0)],
+                            buildings=[np.array([[30.0, 26.0], [38.0, 26.0], [38.0, 36.0], [30.0, 36.0]])])
     with Image.open(out) as im:
         assert im.format == "PNG" and im.width >= 1200 and 500 <= im.height <= 2000
         image = np.asarray(im.convert("RGB"))
-    assert fig.axes[0].get_title() == "Site plan"
+    assert np.array_equal(image, np.asarray(fig.image))                 # the file is the picture drawn
 
     # Sample each zone on a grid, away from its label (at the representative point) and edges;
     # the ground outside the zones, paths and water gives the background they are blended over.
@@ -110,3 +99,10 @@ def test_unknown_zone_function_is_refused():
     kwargs, _ = _site()
     with pytest.raises(ValueError, match="function must be one of"):
         png.write_preview("unused.png", **kwargs, zones=[{**ZONES[0], "function": "parking"}])
+
+
+def test_the_same_site_draws_the_same_bytes(tmp_path):
+    kwargs, paths = _site()
+    for name in ("a.png", "b.png"):
+        png.write_preview(tmp_path / name, **kwargs, zones=ZONES, paths=paths, entrances=[("Gate", 60.0, 20.0)])
+    assert (tmp_path / "a.png").read_bytes() == (tmp_path / "b.png").read_bytes()
