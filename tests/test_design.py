@@ -423,3 +423,27 @@ def test_the_conventional_grading_is_the_least_squares_plane_of_the_dry_cells():
     line[7] = True
     plane = flat_grading(height, line)
     assert np.allclose(plane[0], plane[29]) and np.allclose(plane[7], np.polyval(np.polyfit(np.arange(40), height[7], 1), np.arange(40)))
+
+
+def test_spurs_branch_off_the_network_and_the_grown_network_is_paved_and_reached_as_if_built_at_once():
+    """The network grows spur by spur (paved in a window, reach searched from the new cells only);
+    the result must be what paving and searching the whole network at once gives, bit for bit."""
+    from fractscape.design.routing import _crossed_cells, rasterise_paths, reach_distance
+    from fractscape.pipeline import Context, run_stages
+
+    p = project(overrides=["design.reach_m=3", "design.path_coverage_min=0.95"])
+    ctx = run_stages(Context(project=p, grid=SiteGrid.from_site(p.config.site)), ["site", "terrain", "zones", "paths"])
+    net, design = ctx.objects["paths"]["network"], p.config.design
+    spurs = [(zone, k, r) for zone, k, r in net.routes if k is not None]
+    assert len(spurs) >= 3
+    centre = np.zeros(ctx.grid.shape, bool)
+    gate = tuple(r.cells[0] for _, k, r in net.routes if k is None)[0]
+    for _, k, r in net.routes:
+        if k is not None:       # a spur starts on the network built before it, or at the entrance
+            assert centre[tuple(r.cells[0])] or tuple(r.cells[0]) == tuple(gate)
+        centre |= _crossed_cells(r.cells, ctx.grid.shape)
+    at_once = (rasterise_paths(centre, 0.5, design.path_width_m) & ~net.blocked) | net.fixed
+    assert np.array_equal(net.path, at_once)
+    reach = reach_distance(ctx.grids["height"], 0.5, at_once, blocked=net.blocked, max_grade=design.reach_grade,
+                           limit_m=design.reach_m)
+    assert np.array_equal(net.reach, reach)

@@ -6,7 +6,7 @@ grading), so both are routed by the same rules (:mod:`fractscape.design.routing`
 
 from __future__ import annotations
 
-import functools
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -109,6 +109,20 @@ class Network:
     moved_entrances: list   # indices of entrances whose cell was blocked (water): routes start at the nearest open cell
 
 
+#: a spur branches off the network within this many reaches (``design.reach_m``) of its zone's bounding box
+SPUR_WINDOW_REACHES = 2.0
+
+
+def _branch_points(entrances, network, zone, margin: int) -> np.ndarray:
+    """The cells a spur into ``zone`` may start from, as (row, col): the entrances and network cells
+    within ``margin`` cells of the zone's bounding box, or all of them where none lies so near."""
+    cells = np.concatenate([np.asarray(entrances, dtype=np.int64).reshape(-1, 2), np.argwhere(network)])
+    rows, cols = np.nonzero(zone)
+    near = ((cells[:, 0] >= rows.min() - margin) & (cells[:, 0] <= rows.max() + margin)
+            & (cells[:, 1] >= cols.min() - margin) & (cells[:, 1] <= cols.max() + margin))
+    return cells[near] if near.any() else cells
+
+
 def build_network(height, grid, config, layout, water, outside=None) -> Network:
     """Routes from the entrances to every zone, then spurs into each zone, as a walkable network.
 
@@ -143,8 +157,10 @@ def build_network(height, grid, config, layout, water, outside=None) -> Network:
     Routes from the entrances to every zone, then spurs into each zone while less than
     ``design.path_coverage_min`` of it lies within reach (at most ``design.spurs`` per zone): each
     spur is the least-cost route to the zone's nearest cell out of reach, so the network grows
-    into the zone a reach at a time. Fixed paths and hard areas are preferred (half cost), and a
-    spur also prefers the routes before it. Routes follow :func:`fractscape.design.routing.route_network`
+    into the zone a reach at a time. A spur starts anywhere on the network built so far (its
+    routes and fixed paths, or an entrance), so its search is local. Fixed paths and hard areas
+    are preferred (half cost), and a spur also prefers the routes before it. The reach grows with
+    the network: after each spur only the cells it paved are searched from. Routes follow :func:`fractscape.design.routing.route_network`
     with ``design.walk_grade`` and ``design.ramp_grade``; the reach is
     :func:`fractscape.design.routing.reach_distance` over ground no steeper than ``design.reach_grade``.
     An entrance whose cell is blocked (e.g. water carved over it) starts at the nearest open cell.
@@ -175,11 +191,23 @@ def build_network(height, grid, config, layout, water, outside=None) -> Network:
                 moved.append(i)
     zones = [(z, m) for z, m in zip(layout.zones, layout.inside) if (m & ~blocked).any()] \
         if layout is not None else []
-    route = functools.partial(route_network, height, cell, sources, blocked=blocked,
-                              walk_grade=design.walk_grade, ramp_grade=design.ramp_grade)
+    def route(targets, *, preferred, sources=sources):
+        return route_network(height, cell, sources, targets, blocked=blocked, walk_grade=design.walk_grade,
+                             ramp_grade=design.ramp_grade, preferred=preferred)
 
     def paved(centre):
         return (rasterise_paths(centre, cell, design.path_width_m) & ~blocked) | fixed
+
+    def paved_more(path, centre):
+        """``path`` with ``centre`` paved too: rasterised in a window around it (a band of a
+        centreline lies within half the width of it), the same cells as paving all again."""
+        rows, cols = np.nonzero(centre)
+        pad = int(math.ceil(0.5 * design.path_width_m / cell)) + 1
+        window = (slice(max(rows.min() - pad, 0), rows.max() + pad + 1),
+                  slice(max(cols.min() - pad, 0), cols.max() + pad + 1))
+        grown = path.copy()
+        grown[window] |= rasterise_paths(centre[window], cell, design.path_width_m) & ~blocked[window]
+        return grown
 
     def reach_of(path):
         return reach_distance(height, cell, path, blocked=blocked, max_grade=design.reach_grade,
@@ -190,6 +218,7 @@ def build_network(height, grid, config, layout, water, outside=None) -> Network:
     centre = first.centreline.copy()
     path = paved(centre)
     reach = reach_of(path)
+    near_cells = int(math.ceil(SPUR_WINDOW_REACHES * design.reach_m / cell))
     for z, inside in zones:
         usable = inside & ~blocked
         if z.name in first.unreachable or not usable.any():
@@ -198,12 +227,19 @@ def build_network(height, grid, config, layout, water, outside=None) -> Network:
             out_of_reach = usable & ~np.isfinite(reach)
             if usable.sum() - out_of_reach.sum() >= design.path_coverage_min * usable.sum():
                 break
-            spur = route({z.name: out_of_reach}, preferred=preferred | centre)
+            # a spur branches off the network as it stands near the zone (or leaves from an entrance
+            # there): its search starts on those cells at cost 0 and settles only the ground
+            # between them and the zone's nearest cell out of reach
+            spur = route({z.name: out_of_reach}, preferred=preferred | centre,
+                         sources=_branch_points(sources, (centre | fixed) & ~blocked, inside, near_cells))
             if spur.unreachable:
                 break
             routes += [(z.name, k + 1, r) for r in spur.routes]
             centre |= spur.centreline
-            path = paved(centre)
-            reach = reach_of(path)
+            grown = paved_more(path, spur.centreline)
+            # the reach from the grown network is the lesser of the reach from what was there and
+            # from the cells just paved (a shortest distance from a union of start cells, exactly)
+            reach = np.minimum(reach, reach_of(grown & ~path))
+            path = grown
     return Network(routes=routes, unreachable=list(first.unreachable), path=path, fixed=fixed, reach=reach,
                    blocked=blocked, moved_entrances=moved)

@@ -257,7 +257,7 @@ def route_network(height, cell_size_m, sources, targets, *, blocked=None,
         seg = np.hypot(step[:, 0], step[:, 1]) * cell
         seg_grade = np.abs(np.diff(flat_h[chain])) / seg if len(seg) else np.zeros(0)
         routes.append(Route(
-            target=name, cells=rc, source=nodes.index(int(src[end])),
+            target=name, cells=rc, source=int(np.flatnonzero(nodes == src[end])[0]),
             length_m=float(seg.sum()), cost=float(dist[end]),
             max_grade=float(seg_grade.max(initial=0.0)),
             ramp_length_m=float(seg[seg_grade > walk_grade].sum())))
@@ -388,20 +388,21 @@ def _check_grid(height, cell_size_m, blocked):
     return height, cell, blocked
 
 
-def _source_nodes(sources, blocked):
-    """Flat node indices of the source cells (duplicates kept, so indices match)."""
+def _source_nodes(sources, blocked) -> np.ndarray:
+    """Flat node indices (int64) of the source cells (duplicates kept, so indices match)."""
     rows, cols = blocked.shape
-    nodes = []
-    for i, rc in enumerate(sources):
-        r, c = (int(x) for x in rc)
-        if not (0 <= r < rows and 0 <= c < cols):
-            raise ValueError(f"source {i} ({r}, {c}) lies outside the {rows} × {cols} grid")
-        if blocked[r, c]:
-            raise ValueError(f"source {i} ({r}, {c}) lies on a blocked cell")
-        nodes.append(r * cols + c)
-    if not nodes:
+    rc = np.asarray(sources, dtype=np.int64).reshape(-1, 2)
+    if rc.shape[0] == 0:
         raise ValueError("need at least one source cell")
-    return nodes
+    outside = np.flatnonzero((rc[:, 0] < 0) | (rc[:, 0] >= rows) | (rc[:, 1] < 0) | (rc[:, 1] >= cols))
+    if outside.size:
+        i = int(outside[0])
+        raise ValueError(f"source {i} ({rc[i, 0]}, {rc[i, 1]}) lies outside the {rows} × {cols} grid")
+    on_blocked = np.flatnonzero(blocked[rc[:, 0], rc[:, 1]])
+    if on_blocked.size:
+        i = int(on_blocked[0])
+        raise ValueError(f"source {i} ({rc[i, 0]}, {rc[i, 1]}) lies on a blocked cell")
+    return rc[:, 0] * cols + rc[:, 1]
 
 
 def _beside(dr, dc):
