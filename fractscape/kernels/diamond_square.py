@@ -31,9 +31,9 @@ def _deviate(seed, stream, i, j, normal):
     return uniform_offset(seed, stream, i, j)
 
 
-@kernel(parallel=True)
+@kernel()
 def _corners(lattice, step, seed, stream, normal):
-    for a in prange((lattice.shape[0] - 1) // step + 1):
+    for a in range((lattice.shape[0] - 1) // step + 1):
         i = a * step
         for j in range(0, lattice.shape[1], step):
             lattice[i, j] = _deviate(seed, stream, i, j, normal)
@@ -87,24 +87,24 @@ def _square_step(lattice, step, amplitude, seed, stream, normal, pairs):
             lattice[i, j] = total / count + amplitude * _deviate(seed, stream, i, j, normal)
 
 
-@kernel(parallel=True)
+@kernel()
 def _add_to_old_points(lattice, step, amplitude, seed, stream, level):
     """Successive random additions: every point already on the lattice (spacing ``step``) gets a
     level-``level`` deviate too, keyed by (i + level·2²¹, j) so it is not the point's own."""
     shift = level << 21
-    for a in prange((lattice.shape[0] - 1) // step + 1):
+    for a in range((lattice.shape[0] - 1) // step + 1):
         i = a * step
         for j in range(0, lattice.shape[1], step):
             lattice[i, j] += amplitude * gaussian(seed, stream, i + shift, j)
 
 
-@kernel(parallel=True)
+@kernel()
 def _bilinear_sample(lattice, out, row0, col0, rows_total, cell, spacing, lo, inv_range):
     """Sample the lattice (point (i, j) at x = j·s, y = depth − i·s) at cell centres, map to [0, 1]."""
     depth = rows_total * cell
     last_r = lattice.shape[0] - 1
     last_c = lattice.shape[1] - 1
-    for r in prange(out.shape[0]):
+    for r in range(out.shape[0]):
         y = depth - (row0 + r + 0.5) * cell
         u = (depth - y) / spacing
         i = min(int(math.floor(u)), last_r - 1)
@@ -118,10 +118,10 @@ def _bilinear_sample(lattice, out, row0, col0, rows_total, cell, spacing, lo, in
             out[r, c] = (top + fu * (bottom - top) - lo) * inv_range
 
 
-@kernel(parallel=True)
+@kernel()
 def _scale(values, lo, inv_range):
     """values ← (values − lo) · inv_range, in place."""
-    for i in prange(values.shape[0]):
+    for i in range(values.shape[0]):
         for j in range(values.shape[1]):
             values[i, j] = (values[i, j] - lo) * inv_range
 

@@ -423,10 +423,10 @@ def fractal_noise(shape: tuple[int, int], *, cell_size_m: float, wavelength_m: f
     return out
 
 
-@kernel(parallel=True)
+@kernel()
 def _cell_distance_kernel(out, cell, pitch, key, depth):
     rows, cols = out.shape
-    for i in prange(rows):
+    for i in range(rows):
         y = depth - (i + 0.5) * cell
         fy = y / pitch
         ly = int(math.floor(fy))

@@ -14,7 +14,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import prange
 
 from .._jit import helper, kernel
 from .._rng import hash4, uniform01
@@ -24,7 +23,7 @@ __all__ = ["N_DEVIATES", "candidate_deviates", "stamp_disk", "accept_plants", "s
 N_DEVIATES = 8       # x jitter, y jitter, keep, category, species, variant, priority, yaw
 
 
-@kernel(parallel=True)
+@kernel()
 def candidate_deviates(row0, lattice_rows, lattice_cols, seed, out):
     """The uniform deviates of the lattice cells of ``lattice_rows`` rows from ``row0``, into ``out``.
 
@@ -52,7 +51,7 @@ def candidate_deviates(row0, lattice_rows, lattice_cols, seed, out):
     deviates the whole lattice would. The ``N_DEVIATES`` slots are x jitter, y jitter, keep,
     category, species, variant, priority and yaw.
     """
-    for di in prange(lattice_rows):
+    for di in range(lattice_rows):
         i = row0 + di
         for j in range(lattice_cols):
             n = di * lattice_cols + j

@@ -5,7 +5,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import prange
 
 from .._jit import helper, kernel
 
@@ -51,11 +50,11 @@ def _inside_and_nearest(xs, ys, px, py):
     return crossing, best, nearest
 
 
-@kernel(parallel=True)
+@kernel()
 def _polygon_kernel(xs, ys, depth, cell, inside, distance):
     """Even-odd inside test and exact distance to the closed polyline (xs, ys), per cell centre."""
     rows, cols = inside.shape
-    for r in prange(rows):
+    for r in range(rows):
         py = depth - (r + 0.5) * cell
         for c in range(cols):
             crossing, best, _ = _inside_and_nearest(xs, ys, (c + 0.5) * cell, py)
@@ -63,11 +62,11 @@ def _polygon_kernel(xs, ys, depth, cell, inside, distance):
             distance[r, c] = math.sqrt(best)
 
 
-@kernel(parallel=True)
+@kernel()
 def _nearest_edge_kernel(xs, ys, depth, cell, row0, col0, codes):
     """codes[r, c] = 2·k + inside for the cell centre (row0 + r, col0 + c), k its nearest edge."""
     rows, cols = codes.shape
-    for r in prange(rows):
+    for r in range(rows):
         py = depth - (row0 + r + 0.5) * cell
         for c in range(cols):
             crossing, _, nearest = _inside_and_nearest(xs, ys, (col0 + c + 0.5) * cell, py)

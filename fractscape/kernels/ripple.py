@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 
-from numba import prange
 
 from .._jit import helper, kernel
 
@@ -17,7 +16,7 @@ def _ripple_height(a, f, t, phase, b):
     return a * math.sin(2.0 * math.pi * f * t + phase) * b
 
 
-@kernel(parallel=True)
+@kernel()
 def ripple_frame(b_h, phase, amplitude, frequency, t, out):
     """One frame at time ``t`` (s): per cell A·sin(2π f t + φ)·B_H; A and f are grids (0 off water).
 
@@ -47,7 +46,7 @@ def ripple_frame(b_h, phase, amplitude, frequency, t, out):
     |W| ≤ A everywhere.
     """
     rows, cols = out.shape
-    for r in prange(rows):
+    for r in range(rows):
         for c in range(cols):
             a = amplitude[r, c]
             if a == 0.0:
@@ -56,7 +55,7 @@ def ripple_frame(b_h, phase, amplitude, frequency, t, out):
                 out[r, c] = _ripple_height(a, frequency[r, c], t, phase[r, c], b_h[r, c])
 
 
-@kernel(parallel=True)
+@kernel()
 def ripple_body_frame(b_h, phase, water, amplitude, frequency, t, out):
     """One water body's part of a frame at time ``t`` (s): A·sin(2π f t + φ)·B_H on the cells of ``water``.
 
@@ -90,7 +89,7 @@ def ripple_body_frame(b_h, phase, water, amplitude, frequency, t, out):
     the bits of :func:`ripple_frame` with A and f filled in (paper eq. (11)).
     """
     rows, cols = out.shape
-    for r in prange(rows):
+    for r in range(rows):
         for c in range(cols):
             if water[r, c]:
                 out[r, c] = 0.0 if amplitude == 0.0 else _ripple_height(amplitude, frequency, t, phase[r, c],

@@ -5,7 +5,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import prange
 
 from .._jit import helper, kernel
 
@@ -57,11 +56,11 @@ def height_gradient(height, i, j, cell_x, cell_y):
     return gx, gr
 
 
-@kernel(parallel=True)
+@kernel()
 def _slope_kernel(height, cell_x, cell_y, out):
     rows, cols = height.shape
     to_deg = 180.0 / math.pi
-    for i in prange(rows):
+    for i in range(rows):
         for j in range(cols):
             gx, gr = height_gradient(height, i, j, cell_x, cell_y)
             out[i, j] = math.atan(math.sqrt(gx * gx + gr * gr)) * to_deg

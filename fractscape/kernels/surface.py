@@ -5,7 +5,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import prange
 
 from .._jit import kernel
 from .slope import height_gradient
@@ -13,10 +12,10 @@ from .slope import height_gradient
 __all__ = ["surface_normals"]
 
 
-@kernel(parallel=True)
+@kernel()
 def _normals_kernel(height, cell, out):
     rows, cols = height.shape
-    for i in prange(rows):
+    for i in range(rows):
         for j in range(cols):
             gx, gr = height_gradient(height, i, j, cell, cell)
             gy = -gr                      # rows run north → south: ∂H/∂y (north) = −∂H/∂row

@@ -23,8 +23,9 @@ Every segment records start, end, width (the turtle's radius), its ``order`` (ho
 it and the plant's base, itself included) and its ``parent`` (the segment drawn last
 before it on the same path, −1 at the base), which is what the pipe model needs.
 
-Plants are interpreted in parallel: :func:`count_geometry` sizes each plant's output,
-the caller takes prefix sums, :func:`interpret` fills each plant's own slices.
+Plants are interpreted in parallel: :func:`count_geometry` sizes each plant's output (a serial
+scan: it is cheap beside the interpretation, and a parallel region costs its compile time on
+every first run), the caller takes prefix sums, :func:`interpret` fills each plant's own slices.
 """
 
 from __future__ import annotations
@@ -42,7 +43,7 @@ __all__ = ["count_geometry", "interpret", "pipe_radii"]
  A_ROLL_RIGHT, A_TURN_AROUND, A_PUSH, A_POP, A_WIDTH, A_LEAF, A_VERTICAL) = range(15)
 
 
-@kernel(parallel=True)
+@kernel()
 def count_geometry(sym, offsets, plant_grammar, action, n_segments, n_leaves, max_stack):
     """Per plant: segments drawn, leaves, deepest bracket nesting (into the three outputs).
 
@@ -65,7 +66,7 @@ def count_geometry(sym, offsets, plant_grammar, action, n_segments, n_leaves, ma
     None
         The counts are written into the three outputs.
     """
-    for p in prange(offsets.size - 1):
+    for p in range(offsets.size - 1):
         g = plant_grammar[p]
         segs = 0
         leaves = 0
@@ -265,7 +266,7 @@ def interpret(sym, par, npar, offsets, par_offsets, plant_grammar, action, plant
                     u[2] = h[0] * lv[1] - h[1] * lv[0]
 
 
-@kernel(parallel=True)
+@kernel()
 def pipe_radii(seg_offsets, seg_parent, tip_radius, out_radius):
     """Branch radii by the pipe model: a segment's cross-section is the sum of its children's.
 
@@ -293,7 +294,7 @@ def pipe_radii(seg_offsets, seg_parent, tip_radius, out_radius):
     segment's area πr² to its parent's, so a branch point keeps da Vinci's rule
     r_parent² = Σ r_child² (Shinozaki et al. 1964's pipe model theory).
     """
-    for p in prange(seg_offsets.size - 1):
+    for p in range(seg_offsets.size - 1):
         a, b = seg_offsets[p], seg_offsets[p + 1]
         area = np.zeros(b - a)
         has_child = np.zeros(b - a, dtype=np.bool_)

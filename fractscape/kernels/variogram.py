@@ -9,17 +9,16 @@ estimators fit.
 from __future__ import annotations
 
 import numpy as np
-from numba import prange
 
 from .._jit import kernel
 
 __all__ = ["variogram", "local_variograms"]
 
 
-@kernel(parallel=True)
+@kernel()
 def _variogram_kernel(height, lags, out):
     rows, cols = height.shape
-    for k in prange(lags.size):
+    for k in range(lags.size):
         lag = lags[k]
         total = 0.0
         count = 0
@@ -36,10 +35,10 @@ def _variogram_kernel(height, lags, out):
         out[k] = 0.5 * total / count if count > 0 else np.nan
 
 
-@kernel(parallel=True)
+@kernel()
 def _local_variogram_kernel(height, r0s, c0s, window, lags, out):
     """γ for every window (r0, c0, window × window): out[w, k]."""
-    for w in prange(r0s.size):
+    for w in range(r0s.size):
         r0 = r0s[w]
         c0 = c0s[w]
         for k in range(lags.size):
