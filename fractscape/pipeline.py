@@ -155,7 +155,7 @@ class RunResult:
 
 def generate(project: LoadedProject, out_dir: str | Path, *, threads: int | None = None,
              force: bool = False, progress: Progress | None = None,
-             max_memory_bytes: int | None = None) -> RunResult:
+             max_memory_bytes: int | None = None, cache=None) -> RunResult:
     """Run every enabled stage on ``project`` and write its outputs into ``out_dir``.
 
     Parameters
@@ -173,6 +173,10 @@ def generate(project: LoadedProject, out_dir: str | Path, *, threads: int | None
         Receives the start and end of every stage and writer.
     max_memory_bytes : int, optional
         Refuse the run when its estimated peak exceeds this (default: the memory available).
+    cache : fractscape.stage_cache.StageCache, optional
+        Reuse the stages whose key it holds and store the others (:mod:`fractscape.stage_cache`);
+        the outputs are byte-identical to a run without it. The report's ``run.stage_cache`` says
+        which stages were reused.
 
     Returns
     -------
@@ -203,11 +207,19 @@ def generate(project: LoadedProject, out_dir: str | Path, *, threads: int | None
     ctx.run["estimated_peak_bytes"] = memory["total"]
     total = len(stages) + len(outputs) + 1
     step = 0
+    if cache is not None:
+        from .stage_cache import input_provenance, run_cached
+
+        provenance = input_provenance(ctx)
+        ctx.run["stage_cache"] = {"where": cache.description, "stages": {}}
     with staged, _step_garbage_freed() as free_garbage:
         for stage in stages:
             progress.start(stage.name, step, total)
             t0 = time.perf_counter()
-            stage.run(declared_view(ctx, stage))
+            if cache is None:
+                stage.run(declared_view(ctx, stage))
+            else:
+                ctx.run["stage_cache"]["stages"][stage.name] = run_cached(stage, declared_view, ctx, cache, provenance)
             free_garbage()
             ctx.units.update(stage.channels)
             ctx.timings_s[stage.name] = time.perf_counter() - t0

@@ -11,12 +11,14 @@ import click
 
 from .._version import __version__
 from .bench import bench_command
+from .cache import cache_command
 from .check import check_command
 from .generate import generate_command
 from .init import init_command
 from .schema import schema_command
 from .presets import presets_command, templates_command
 from .validate import validate_command
+from .watch import watch_command
 
 __all__ = ["main", "entry", "bench", "check", "generate", "init", "options", "presets", "schema", "validate"]
 
@@ -48,6 +50,8 @@ main.add_command(init_command)
 main.add_command(schema_command)
 main.add_command(check_command)
 main.add_command(bench_command)
+main.add_command(cache_command)
+main.add_command(watch_command)
 main.add_command(presets_command)
 main.add_command(templates_command)
 

@@ -87,9 +87,15 @@ def _summary(result, seconds: float) -> str:
                    "the outputs are still written, and the report lists every check.")
 @click.option("--max-memory", "max_memory", metavar="SIZE", default=None,
               help="Refuse the run if its estimated peak memory exceeds SIZE (e.g. 2G; default: the memory available).")
+@click.option("--cache", "cache_dir", metavar="DIR", default=None, type=click.Path(file_okay=False),
+              help="Reuse the stages an edit leaves unchanged from the stage cache in DIR, and store the "
+                   "others there (outputs are byte-identical to a run without it). `default`: the user cache "
+                   "folder (`fractscape cache path`).")
+@click.option("--cache-size", "cache_size", metavar="SIZE", default="2G", show_default=True,
+              help="With --cache: the folder's size bound; the least recently used entries go first.")
 @handle_errors
 def generate_command(project_file, out_dir, overrides, threads, force, quiet, warnings_as_errors, strict,
-                     max_memory) -> None:
+                     max_memory, cache_dir, cache_size) -> None:
     """Generate the landscape of PROJECT_FILE into the --output directory."""
     started = time.perf_counter()
     project = load_project(project_file, overrides)
@@ -101,11 +107,20 @@ def generate_command(project_file, out_dir, overrides, threads, force, quiet, wa
             limit = parse_size(max_memory)
         except ValueError as exc:
             raise UsageError(f"--max-memory: {exc}") from None
+    cache = None
+    if cache_dir is not None:
+        from ..stage_cache import DiskStageCache, default_cache_dir, parse_size as cache_bytes
+        try:
+            bound = cache_bytes(cache_size)
+        except ValueError as exc:
+            raise UsageError(f"--cache-size: {exc}") from None
+        cache = DiskStageCache(default_cache_dir() if cache_dir == "default" else cache_dir, bound)
     from ..pipeline import generate  # imports Numba: only now that the input is valid
 
     progress = _ClickProgress(quiet)
     try:
-        result = generate(project, out_dir, threads=threads, force=force, progress=progress, max_memory_bytes=limit)
+        result = generate(project, out_dir, threads=threads, force=force, progress=progress, max_memory_bytes=limit,
+                          cache=cache)
     finally:
         progress.close()
     for warning in result.warnings:
