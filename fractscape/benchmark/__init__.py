@@ -217,8 +217,17 @@ def site_scaling(*, threads: int, sizes=((50, 40), (100, 80), (200, 160)), repea
                            "us_per_cell": 1e6 * timing.median_s / cells, "stages_s": stages})
             progress(f"  site {width}×{depth} m ({cells:,} cells): {timing.median_s:.2f} s, "
                      f"{points[-1]['us_per_cell']:.1f} µs/cell")
-    exponent = float(np.polyfit(np.log([p["area_m2"] for p in points]), np.log([p["median_s"] for p in points]), 1)[0])
-    return {"points": points, "exponent": exponent}
+    areas = np.log([p["area_m2"] for p in points])
+    exponent = float(np.polyfit(areas, np.log([p["median_s"] for p in points]), 1)[0])
+    # each stage's own exponent (stages that ran at every size and took a measurable time)
+    per_stage = {}
+    for name in points[0]["stages_s"]:
+        times = [p["stages_s"].get(name, 0.0) for p in points]
+        if name != "total" and min(times) > 1e-4:
+            per_stage[name] = float(np.polyfit(areas, np.log(times), 1)[0])
+    if per_stage:
+        progress("  exponents per stage: " + ", ".join(f"{k} {v:.2f}" for k, v in per_stage.items()))
+    return {"points": points, "exponent": exponent, "stage_exponents": per_stage}
 
 
 def pipeline_timings(configs, *, threads: int, repeats: int = 3, progress=lambda line: None) -> list[dict]:

@@ -66,7 +66,7 @@ def bench_command(threads, size, n_max, repeats, quick, json_file, scaling, conf
                    f"segments {result['lsystem_scaling']['iterations']['exponent']:.3f} (1 is linear)")
         from ..benchmark import site_scaling
         click.echo("pipeline against site area (time ∝ area^k, every stage and file):")
-        sizes = ((20, 15), (40, 30), (80, 60)) if quick else ((50, 40), (100, 80), (200, 160))
+        sizes = ((20, 15), (40, 30), (80, 60)) if quick else ((50, 40), (100, 80), (200, 160), (400, 320))
         result["site_scaling"] = site_scaling(threads=n, sizes=sizes, progress=click.echo)
         click.echo(f"  fitted exponent k = {result['site_scaling']['exponent']:.3f} (1 is linear)")
     if configs:
