@@ -130,11 +130,13 @@ def shipped_runs(tmp_path_factory):
     return runs
 
 
-@pytest.fixture(scope="session")
-def cold_generate(tmp_path_factory):
-    """The suite's one cold-compile run: ``EVERY_STAGE`` generated in a fresh process with an empty
-    kernel cache (as after installing), then again on the cache it filled. {"cold": cold_start's
-    figures, "warm": the second run's report, "cache": the cache folder}."""
+#: the cold-compile run of ``cold_generate``, started beside the tests (``pytest_collection_modifyitems``)
+_COLD: dict = {}
+
+
+def _cold_run(root: Path) -> None:
+    """``EVERY_STAGE`` generated in a fresh process with an empty kernel cache, then again on the
+    cache it filled (what ``cold_generate`` returns); an exception is kept for the fixture to raise."""
     import json
     import os
     import subprocess
@@ -142,14 +144,57 @@ def cold_generate(tmp_path_factory):
 
     from fractscape.benchmark import cold_start
 
-    root = tmp_path_factory.mktemp("cold")
-    (root / "p.yaml").write_text(EVERY_STAGE)
-    cold = cold_start(root / "p.yaml", cache_dir=root / "cache", out_dir=root / "o0")
-    env = dict(os.environ, NUMBA_CACHE_DIR=str(root / "cache"))
-    subprocess.run([sys.executable, "-m", "fractscape", "generate", str(root / "p.yaml"), "-o", str(root / "o1"),
-                    "-q"], check=True, capture_output=True, timeout=600, env=env)
-    return {"cold": cold, "first": json.loads((root / "o0" / "report.json").read_text()),
-            "warm": json.loads((root / "o1" / "report.json").read_text()), "cache": root / "cache"}
+    try:
+        (root / "p.yaml").write_text(EVERY_STAGE)
+        cold = cold_start(root / "p.yaml", cache_dir=root / "cache", out_dir=root / "o0")
+        env = dict(os.environ, NUMBA_CACHE_DIR=str(root / "cache"))
+        subprocess.run([sys.executable, "-m", "fractscape", "generate", str(root / "p.yaml"), "-o", str(root / "o1"),
+                        "-q"], check=True, capture_output=True, timeout=900, env=env)
+        _COLD["result"] = {"cold": cold, "first": json.loads((root / "o0" / "report.json").read_text()),
+                           "warm": json.loads((root / "o1" / "report.json").read_text()), "cache": root / "cache"}
+    except BaseException as exc:            # noqa: BLE001 - handed to the fixture, raised there
+        _COLD["error"] = exc
+
+
+def pytest_collection_modifyitems(session, config, items):
+    """Start the suite's one cold compile (a fresh process, about a minute) as soon as a selected
+    test needs it, in a thread that waits on it: it takes the core the in-process tests leave idle
+    while they compile their own kernels, so it costs the suite's CPU time, not its wall time. The
+    tests that use it run last, so that it has the whole suite to finish in."""
+    users = [item for item in items if "cold_generate" in getattr(item, "fixturenames", ())]
+    if users and session is not None:
+        items[:] = [item for item in items if item not in users] + users
+    if users and "thread" not in _COLD:
+        import tempfile
+        import threading
+
+        root = Path(tempfile.mkdtemp(prefix="fractscape-cold-"))
+        _COLD["root"] = root
+        _COLD["thread"] = threading.Thread(target=_cold_run, args=(root,), name="cold-generate", daemon=True)
+        _COLD["thread"].start()
+
+
+def pytest_sessionfinish(session, exitstatus):
+    import shutil
+
+    thread = _COLD.get("thread")
+    if thread is not None:
+        thread.join(timeout=900)
+        shutil.rmtree(_COLD["root"], ignore_errors=True)
+
+
+@pytest.fixture(scope="session")
+def cold_generate():
+    """The suite's one cold-compile run: ``EVERY_STAGE`` generated in a fresh process with an empty
+    kernel cache (as after installing), then again on the cache it filled. {"cold": cold_start's
+    figures, "first": the first run's report, "warm": the second run's report, "cache": the cache
+    folder}. It runs beside the tests from collection on; this waits for it."""
+    if "thread" not in _COLD:               # collected without it (a plugin reordering): run it now
+        pytest_collection_modifyitems(None, None, [type("Item", (), {"fixturenames": ("cold_generate",)})()])
+    _COLD["thread"].join()
+    if "error" in _COLD:
+        raise _COLD["error"]
+    return _COLD["result"]
 
 
 def run_declared(stage, ctx):
