@@ -155,7 +155,7 @@ class RunResult:
 
 def generate(project: LoadedProject, out_dir: str | Path, *, threads: int | None = None,
              force: bool = False, progress: Progress | None = None,
-             max_memory_bytes: int | None = None, cache=None) -> RunResult:
+             max_memory_bytes: int | None = None, cache=None, early=()) -> RunResult:
     """Run every enabled stage on ``project`` and write its outputs into ``out_dir``.
 
     Parameters
@@ -177,6 +177,10 @@ def generate(project: LoadedProject, out_dir: str | Path, *, threads: int | None
         Reuse the stages whose key it holds and store the others (:mod:`fractscape.stage_cache`);
         the outputs are byte-identical to a run without it. The report's ``run.stage_cache`` says
         which stages were reused.
+    early : sequence of str
+        Outputs written first and put into ``out_dir`` as soon as each is written, when it holds
+        a previous fractscape result (``fractscape watch``'s preview.png); the rest of the folder
+        follows as one. The report lists the outputs in their usual order.
 
     Returns
     -------
@@ -226,7 +230,8 @@ def generate(project: LoadedProject, out_dir: str | Path, *, threads: int | None
             progress.done(stage.name, ctx.timings_s[stage.name])
             step += 1
         records = []
-        for output in outputs:
+        order = {o.name: i for i, o in enumerate(outputs)}
+        for output in sorted(outputs, key=lambda o: (o.name not in early, order[o.name])):
             progress.start(f"write {output.name}", step, total)
             t0 = time.perf_counter()
             path = staged.path(output.name)
@@ -242,9 +247,12 @@ def generate(project: LoadedProject, out_dir: str | Path, *, threads: int | None
             if info:
                 record["info"] = info
             records.append(record)
+            if output.name in early:
+                staged.publish_early(output.name)
             ctx.timings_s[f"write {output.name}"] = time.perf_counter() - t0
             progress.done(f"write {output.name}", ctx.timings_s[f"write {output.name}"])
             step += 1
+        records.sort(key=lambda r: order[r["path"]])
         progress.start(f"write {REPORT_NAME}", step, total)
         ctx.timings_s["total"] = time.perf_counter() - started
         report = build_report(ctx, records, threads_used)

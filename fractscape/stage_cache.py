@@ -40,7 +40,7 @@ from pathlib import Path
 import numpy as np
 
 __all__ = ["CACHE_FORMAT", "DEFAULT_MAX_BYTES", "StageCache", "MemoryStageCache", "DiskStageCache",
-           "code_version", "stage_key", "input_provenance", "default_cache_dir", "parse_size"]
+           "code_version", "stage_key", "input_provenance", "default_cache_dir", "run_cached"]
 
 CACHE_FORMAT = 1
 #: the default size bound of a cache folder (a run of community C stores about 40 MiB)
@@ -234,13 +234,6 @@ def default_cache_dir() -> Path:
     from platformdirs import user_cache_dir
 
     return Path(user_cache_dir("fractscape")) / "stages"
-
-
-def parse_size(text: str) -> int:
-    """Bytes of a size such as ``500M`` or ``2G`` (:func:`fractscape.memory.parse_size`)."""
-    from .memory import parse_size as parse
-
-    return parse(text)
 
 
 def run_cached(stage, view_of, ctx, cache: StageCache, provenance: dict) -> str:

@@ -101,3 +101,10 @@ def test_cache_clear_empties_the_folder(warm, tmp_path):
     result = CliRunner().invoke(main, ["cache", "clear", "--cache", str(tmp_path / "c")])
     assert result.exit_code == 0 and "removed 1 entries" in result.output
     assert cache.entries() == []
+
+
+def test_a_bad_cache_size_is_one_line_and_exit_2(project_file, tmp_path):
+    result = CliRunner().invoke(main, ["generate", str(project_file), "-o", str(tmp_path / "o"), "--cache",
+                                       str(tmp_path / "c"), "--cache-size", "3Q"])
+    assert result.exit_code == 2 and "--cache-size: expected a size such as 512M or 4G" in result.output
+    assert not (tmp_path / "o").exists()

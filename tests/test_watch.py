@@ -18,6 +18,7 @@ def test_watch_reruns_only_what_a_save_changes_and_keeps_the_last_good_run_throu
         project.write_text(EVERY_STAGE.replace("seed: 5", "seed: 5\ncolour: blue"), encoding="utf-8")
         yield {(2, str(project))}                                        # broken
         seen["kept"] = (out / "report.json").read_bytes()
+        seen["outputs"] = [o["path"] for o in json.loads(seen["kept"])["outputs"]]
         project.write_text(EVERY_STAGE.replace("area_m2: 16", "area_m2: 20"), encoding="utf-8")
         yield {(2, str(project))}                                        # a water edit
         yield {(2, str(tmp_path / "notes.txt"))}                         # another file: nothing to do
@@ -33,3 +34,6 @@ def test_watch_reruns_only_what_a_save_changes_and_keeps_the_last_good_run_throu
     report = json.loads((out / "report.json").read_text())
     assert report["parameters"]["water"]["bodies"][0]["area_m2"] == 20
     assert json.loads(seen["kept"])["parameters"]["water"]["bodies"][0]["area_m2"] == 16
+    # the preview is written first and put in place alone; the report lists the outputs as ever
+    assert [o["path"] for o in report["outputs"]] == seen["outputs"]
+    assert next(iter(k for k in report["timings_s"] if k.startswith("write "))) == "write preview.png"

@@ -100,21 +100,13 @@ def generate_command(project_file, out_dir, overrides, threads, force, quiet, wa
     started = time.perf_counter()
     project = load_project(project_file, overrides)
     print_warnings(project.warnings, as_errors=warnings_as_errors)
-    limit = None
-    if max_memory is not None:
-        from ..memory import parse_size
-        try:
-            limit = parse_size(max_memory)
-        except ValueError as exc:
-            raise UsageError(f"--max-memory: {exc}") from None
+    limit = None if max_memory is None else _size("--max-memory", max_memory)
     cache = None
     if cache_dir is not None:
-        from ..stage_cache import DiskStageCache, default_cache_dir, parse_size as cache_bytes
-        try:
-            bound = cache_bytes(cache_size)
-        except ValueError as exc:
-            raise UsageError(f"--cache-size: {exc}") from None
-        cache = DiskStageCache(default_cache_dir() if cache_dir == "default" else cache_dir, bound)
+        from ..stage_cache import DiskStageCache, default_cache_dir
+
+        cache = DiskStageCache(default_cache_dir() if cache_dir == "default" else cache_dir,
+                               _size("--cache-size", cache_size))
     from ..pipeline import generate  # imports Numba: only now that the input is valid
 
     progress = _ClickProgress(quiet)
@@ -133,6 +125,16 @@ def generate_command(project_file, out_dir, overrides, threads, force, quiet, wa
             echo_err(f"{project_file}: {'error' if strict else 'warning'}: design constraint failed: {line}")
         if strict:
             sys.exit(3)
+
+
+def _size(option: str, text: str) -> int:
+    """Bytes of an option's size (512M, 4G), or a usage error naming the option."""
+    from ..memory import parse_size
+
+    try:
+        return parse_size(text)
+    except ValueError as exc:
+        raise UsageError(f"{option}: {exc}") from None
 
 
 def failed_checks(design: dict) -> list[str]:

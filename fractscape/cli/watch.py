@@ -6,8 +6,10 @@ over the old one, which a watch on the file would lose. A save that leaves the p
 and its inputs' bytes as they were is ignored. Every save is validated first: its problems are
 printed one per line and the previous outputs stay. A valid save runs `generate` with a stage
 cache kept in this process (:class:`fractscape.stage_cache.MemoryStageCache`), so only the
-stages whose inputs changed run again; the folder is then replaced as one, as `generate`
-replaces it, so report.json and every other file always come from the same run. Ctrl-C ends it.
+stages whose inputs changed run again. preview.png is written first and put in place alone (one
+rename), so it may be newer than the rest for as long as the other writers take (about 2 s on
+community C); the rest of the folder is then replaced as one, as `generate` replaces it, so
+report.json and every other file always come from the same run. Ctrl-C ends it.
 """
 
 from __future__ import annotations
@@ -92,7 +94,7 @@ def watch_project(path, out_dir, *, overrides=(), threads=None, changes=None, ec
             return                         # saved without a change
         started = time.perf_counter()
         try:
-            result = generate(candidate, out_dir, threads=threads, force=True, cache=cache)
+            result = generate(candidate, out_dir, threads=threads, force=True, cache=cache, early=("preview.png",))
         except FractscapeError as exc:
             problems(exc)
             return

@@ -163,6 +163,21 @@ class StagedOutput:
             raise ValueError(f"{name!r} was not declared as an output")
         return self.staging / name
 
+    def publish_early(self, name: str) -> bool:
+        """Put the staged ``name`` into the output folder now, replacing its old copy in one rename,
+        where the folder holds a previous fractscape result (``swap``); the rest follows at
+        :meth:`commit`. Returns whether it did (``fractscape watch``'s preview first)."""
+        if self.mode != "swap":
+            return False
+        tmp = self.final / f".{name}.early-{os.getpid()}"
+        try:
+            shutil.copyfile(self.path(name), tmp)
+            os.replace(tmp, self.final / name)
+        except OSError:
+            tmp.unlink(missing_ok=True)
+            return False
+        return True
+
     def commit(self) -> None:
         missing = [n for n in self.all_names if not (self.staging / n).is_file()]
         if missing:
