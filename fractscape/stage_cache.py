@@ -162,7 +162,10 @@ class DiskStageCache(StageCache):
             if not isinstance(entry, dict) or entry.get("key") != key:
                 raise ValueError("key")
         except Exception:                   # corrupt, truncated or foreign: recompute, never trust
-            path.unlink(missing_ok=True)
+            try:
+                path.unlink(missing_ok=True)
+            except OSError:                 # a read-only cache: leave it, recompute all the same
+                pass
             return None
         try:
             os.utime(path)                  # last used: what eviction goes by
@@ -173,6 +176,8 @@ class DiskStageCache(StageCache):
     def store(self, key: str, entry: dict) -> None:
         payload = pickle.dumps({**entry, "key": key}, protocol=5)
         data = _MAGIC + hashlib.sha256(payload).hexdigest().encode() + payload
+        if len(data) > self.max_bytes:      # it would be evicted at once: not worth the write
+            return
         self.directory.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=self.directory, prefix=".tmp-", suffix=_SUFFIX)
         try:

@@ -439,9 +439,11 @@ def test_spurs_branch_off_the_network_and_the_grown_network_is_paved_and_reached
     centre = np.zeros(ctx.grid.shape, bool)
     gate = tuple(r.cells[0] for _, k, r in net.routes if k is None)[0]
     for _, k, r in net.routes:
-        if k is not None:       # a spur starts on the network built before it, or at the entrance
-            assert centre[tuple(r.cells[0])] or tuple(r.cells[0]) == tuple(gate)
+        if k is not None:       # a spur starts on the network built before it (source -1), or at the entrance
+            assert (r.source == -1 and centre[tuple(r.cells[0])]) or (r.source == 0 and tuple(r.cells[0]) == gate)
         centre |= _crossed_cells(r.cells, ctx.grid.shape)
+    froms = {r["from"] for r in ctx.metrics["paths"]["routes"] if r["spur"] is not None}
+    assert froms <= {"gate", "network"} and "network" in froms
     at_once = (rasterise_paths(centre, 0.5, design.path_width_m) & ~net.blocked) | net.fixed
     assert np.array_equal(net.path, at_once)
     reach = reach_distance(ctx.grids["height"], 0.5, at_once, blocked=net.blocked, max_grade=design.reach_grade,

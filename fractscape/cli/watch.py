@@ -1,9 +1,10 @@
 """``fractscape watch``: one warm process that regenerates the output folder on every save.
 
-The project file's folder (and the folders of the files it reads: existing ground, plans) are
-watched with watchfiles, not the file itself: editors save by writing a new file and renaming it
+The project file's folder (and the folders of the files its first good version reads: existing
+ground, plans) are watched with watchfiles, not the files themselves: editors save by writing a new file and renaming it
 over the old one, which a watch on the file would lose. A save that leaves the project's bytes
-and its inputs' bytes as they were is ignored. Every save is validated first: its problems are
+and its inputs' bytes as they were is ignored. An input a later version names in a folder not
+watched yet is read, but its own saves are seen only after a save of the project file. Every save is validated first: its problems are
 printed one per line and the previous outputs stay. A valid save runs `generate` with a stage
 cache kept in this process (:class:`fractscape.stage_cache.MemoryStageCache`), so only the
 stages whose inputs changed run again. preview.png is written first and put in place alone (one
@@ -27,23 +28,27 @@ from .options import echo_err, handle_errors, set_option, threads_option
 __all__ = ["watch_command", "watch_project"]
 
 
-def _fingerprint(path: Path, project) -> str:
-    """sha256 of the project file and of every file it read."""
-    digest = hashlib.sha256(path.read_bytes())
-    if project is not None and project.site_inputs is not None:
+def _fingerprint(project) -> str:
+    """sha256 of the project file's bytes as loaded and of every file it read."""
+    digest = hashlib.sha256(project.sha256.encode())
+    if project.site_inputs is not None:
         for record in project.site_inputs.files:
             digest.update(str(record.get("sha256", "")).encode())
     return digest.hexdigest()
 
 
-def _watched_dirs(path: Path, project) -> list[Path]:
-    dirs = {path.resolve().parent}
+def _input_files(path: Path, project) -> set[Path]:
+    """The project file and the files it read, resolved."""
+    files = {path.resolve()}
     if project is not None and project.site_inputs is not None:
         for record in project.site_inputs.files:
             file = Path(record["file"])
-            file = file if file.is_absolute() else path.parent / file
-            dirs.add(file.resolve().parent)
-    return sorted(dirs)
+            files.add((file if file.is_absolute() else path.parent / file).resolve())
+    return files
+
+
+def _watched_dirs(path: Path, project) -> list[Path]:
+    return sorted({file.parent for file in _input_files(path, project)})
 
 
 def watch_project(path, out_dir, *, overrides=(), threads=None, changes=None, echo=click.echo, err=echo_err) -> int:
@@ -70,6 +75,7 @@ def watch_project(path, out_dir, *, overrides=(), threads=None, changes=None, ec
     cache = MemoryStageCache()
     last = None
     project = None
+    relevant = _input_files(path, None)     # grows with the files each loaded version reads
     runs = 0
 
     def problems(exc: FractscapeError) -> None:
@@ -78,10 +84,9 @@ def watch_project(path, out_dir, *, overrides=(), threads=None, changes=None, ec
             err(line)
 
     def attempt() -> None:
-        nonlocal last, project, runs
+        nonlocal last, project, runs, relevant
         try:
             candidate = load_project(path, list(overrides))
-            mark = _fingerprint(path, candidate)
         except FractscapeError as exc:
             problems(exc)
             err(f"{path}: not regenerated; {out_dir}/ still holds the last good run")
@@ -90,6 +95,8 @@ def watch_project(path, out_dir, *, overrides=(), threads=None, changes=None, ec
         except OSError as exc:             # mid-rename: the next event brings the new file
             err(f"{path}: {exc.strerror or exc}")
             return
+        relevant |= _input_files(path, candidate)
+        mark = _fingerprint(candidate)     # of the bytes loaded, not of a save that came after
         if mark == last:
             return                         # saved without a change
         started = time.perf_counter()
@@ -114,11 +121,7 @@ def watch_project(path, out_dir, *, overrides=(), threads=None, changes=None, ec
         changes = watchfiles.watch(*_watched_dirs(path, project), debounce=50, step=20, rust_timeout=0,
                                    raise_interrupt=False)
     for batch in changes:
-        touched = {Path(p).resolve() for _, p in batch}
-        relevant = {path.resolve()}
-        if project is not None and project.site_inputs is not None:
-            relevant |= {(path.parent / r["file"]).resolve() for r in project.site_inputs.files}
-        if touched & relevant:
+        if {Path(p).resolve() for _, p in batch} & relevant:
             attempt()
     return runs
 

@@ -6,6 +6,7 @@ grading), so both are routed by the same rules (:mod:`fractscape.design.routing`
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -100,7 +101,7 @@ def entrance_cell(grid, point) -> tuple[int, int]:
 class Network:
     """The walkable network: routes (to each zone, then spurs into it), cells and reach."""
 
-    routes: list            # (zone, spur index or None, fractscape.design.routing.Route)
+    routes: list            # (zone, spur index or None, Route); a spur's route.source is -1 off the network
     unreachable: list       # zones no route reaches
     path: np.ndarray        # bool: paved path cells (routed, rasterised at the path width, and fixed paths)
     fixed: np.ndarray       # bool: the fixed paths' cells
@@ -113,14 +114,27 @@ class Network:
 SPUR_WINDOW_REACHES = 2.0
 
 
-def _branch_points(entrances, network, zone, margin: int) -> np.ndarray:
-    """The cells a spur into ``zone`` may start from, as (row, col): the entrances and network cells
-    within ``margin`` cells of the zone's bounding box, or all of them where none lies so near."""
-    cells = np.concatenate([np.asarray(entrances, dtype=np.int64).reshape(-1, 2), np.argwhere(network)])
+def _branch_points(entrances, network, zone, margin: int) -> tuple[np.ndarray, np.ndarray]:
+    """The cells a spur into ``zone`` may start from, as (row, col), and for each the index of the
+    entrance it is (−1: a network cell): the entrances and network cells within ``margin`` cells of
+    the zone's bounding box, or all of them where none lies so near."""
+    entrances = np.asarray(entrances, dtype=np.int64).reshape(-1, 2)
+    cells = np.concatenate([entrances, np.argwhere(network)])
+    which = np.concatenate([np.arange(len(entrances)), np.full(len(cells) - len(entrances), -1)])
     rows, cols = np.nonzero(zone)
     near = ((cells[:, 0] >= rows.min() - margin) & (cells[:, 0] <= rows.max() + margin)
             & (cells[:, 1] >= cols.min() - margin) & (cells[:, 1] <= cols.max() + margin))
-    return cells[near] if near.any() else cells
+    return (cells[near], which[near]) if near.any() else (cells, which)
+
+
+def _reached_from_routes(centre, fixed) -> np.ndarray:
+    """The network a spur may branch off: the routes' cells, and the fixed paths that touch them
+    (8-connected), not a fixed path no entrance's route reaches."""
+    from scipy import ndimage
+
+    labels, _ = ndimage.label(centre | fixed, structure=np.ones((3, 3), bool))
+    joined = np.unique(labels[centre])
+    return np.isin(labels, joined[joined > 0])
 
 
 def build_network(height, grid, config, layout, water, outside=None) -> Network:
@@ -230,11 +244,13 @@ def build_network(height, grid, config, layout, water, outside=None) -> Network:
             # a spur branches off the network as it stands near the zone (or leaves from an entrance
             # there): its search starts on those cells at cost 0 and settles only the ground
             # between them and the zone's nearest cell out of reach
-            spur = route({z.name: out_of_reach}, preferred=preferred | centre,
-                         sources=_branch_points(sources, (centre | fixed) & ~blocked, inside, near_cells))
+            starts, entrance = _branch_points(sources, _reached_from_routes(centre, fixed) & ~blocked, inside,
+                                              near_cells)
+            spur = route({z.name: out_of_reach}, preferred=preferred | centre, sources=starts)
             if spur.unreachable:
                 break
-            routes += [(z.name, k + 1, r) for r in spur.routes]
+            # a spur's source is the entrance it leaves from, or -1 where it branches off the network
+            routes += [(z.name, k + 1, dataclasses.replace(r, source=int(entrance[r.source]))) for r in spur.routes]
             centre |= spur.centreline
             grown = paved_more(path, spur.centreline)
             # the reach from the grown network is the lesser of the reach from what was there and

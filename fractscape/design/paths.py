@@ -66,7 +66,7 @@ class PathsStage:
                              "reaching 20 at g_ramp; not walkable above (docs/design-layer.md)",
             "walk_grade": design.walk_grade, "ramp_grade": design.ramp_grade, "reach_grade": design.reach_grade,
             "width_m": design.path_width_m, "reach_m": design.reach_m,
-            "routes": [{"zone": zone, "spur": spur, "from": names[r.source] if r.source < len(names) else "network",
+            "routes": [{"zone": zone, "spur": spur, "from": names[r.source] if r.source >= 0 else "network",
                         "length_m": r.length_m, "cost": r.cost,
                         "max_grade": r.max_grade, "ramp_length_m": r.ramp_length_m} for zone, spur, r in net.routes],
             "unreachable": list(net.unreachable),

@@ -243,9 +243,10 @@ def _hatch_mask(kind: str, size: tuple[int, int], pitch: int, width: float):
     return Image.fromarray(mask.astype(np.uint8) * 255, mode="L")
 
 
-def _dashed(draw, points, colour, width: int, on: float, off: float) -> None:
-    """A closed polyline drawn dashed (``on`` pixels drawn, ``off`` left), continuing across vertices."""
-    pts = np.vstack([points, points[:1]])
+def _dashed(draw, points, colour, width: int, on: float, off: float, closed: bool = True) -> None:
+    """A polyline (closed by default) drawn dashed (``on`` pixels drawn, ``off`` left), continuing
+    across vertices."""
+    pts = np.vstack([points, points[:1]]) if closed else np.asarray(points)
     phase, drawing = 0.0, True
     for (x0, y0), (x1, y1) in zip(pts[:-1], pts[1:]):
         length = math.hypot(x1 - x0, y1 - y0)
@@ -382,7 +383,7 @@ def _legend_entry(draw, x: int, y: int, entry: dict, font, swatch: tuple[int, in
         draw.polygon([(cx, cy - r), (cx - r, cy + r * 0.8), (cx + r, cy + r * 0.8)], fill=(0, 0, 0))
     elif kind == "line":
         _dashed(draw, np.array([(x, y + sh / 2), (x + sw, y + sh / 2)]), entry["edge"], round(1.4 * PT), 5 * PT,
-                2 * PT)
+                2 * PT, closed=False)
     draw.text((x + sw + round(4 * PT), y + sh / 2), entry["label"], font=font, fill=(0, 0, 0), anchor="lm")
 
 

@@ -153,7 +153,10 @@ def slope_envelope(height: np.ndarray, *, cell_size_m: float, talus_deg, mode: s
     Returns
     -------
     height : (rows, cols) float64 array
-        The envelope, metres; h itself (bit for bit) where h already keeps the limit.
+        The envelope, metres; h itself (bit for bit) where h already keeps the steps of
+        :func:`envelope_steps`. Those are conservative: ground whose eq. (6) slope is within the
+        limit can still be cut where a single step exceeds its share (cos(π/8) ≈ 0.924 of tan(limit)
+        along an axis inside the grid, √(2/3) on the edges, 1/√2 at the corners).
     changed : int
         Cells whose height changed.
 
