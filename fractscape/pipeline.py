@@ -135,6 +135,15 @@ def _step_garbage_freed():
         gc.unfreeze()
 
 
+@contextmanager
+def _stopping(helper, stop):
+    """Stop the compile-ahead helper when the stages and writers are done, or fail."""
+    try:
+        yield
+    finally:
+        stop(helper)
+
+
 class Progress:
     """Receives stage events; the CLI shows them, the library prints nothing."""
 
@@ -206,9 +215,13 @@ def generate(project: LoadedProject, out_dir: str | Path, *, threads: int | None
     memory = check_memory(config, stages, outputs, limit_bytes=max_memory_bytes)
     threads_used = _jit.set_threads(threads)
     staged = StagedOutput(out_dir, [o.name for o in outputs], report=REPORT_NAME, force=force)
+    from .compile_ahead import start as start_helper, stop as stop_helper
+
+    helper = start_helper(project)          # a first run: later stages' kernels compile beside this one
     started = time.perf_counter()
     ctx = Context(project=project, grid=SiteGrid.from_site(config.site), threads=threads_used)
     ctx.run["estimated_peak_bytes"] = memory["total"]
+    ctx.run["compile_ahead"] = helper is not None
     total = len(stages) + len(outputs) + 1
     step = 0
     if cache is not None:
@@ -216,7 +229,7 @@ def generate(project: LoadedProject, out_dir: str | Path, *, threads: int | None
 
         provenance = input_provenance(ctx)
         ctx.run["stage_cache"] = {"where": cache.description, "stages": {}}
-    with staged, _step_garbage_freed() as free_garbage:
+    with staged, _step_garbage_freed() as free_garbage, _stopping(helper, stop_helper):
         for stage in stages:
             progress.start(stage.name, step, total)
             t0 = time.perf_counter()
@@ -229,6 +242,7 @@ def generate(project: LoadedProject, out_dir: str | Path, *, threads: int | None
             ctx.timings_s[stage.name] = time.perf_counter() - t0
             progress.done(stage.name, ctx.timings_s[stage.name])
             step += 1
+        stop_helper(helper)                  # the writers need little it could compile
         records = []
         order = {o.name: i for i, o in enumerate(outputs)}
         for output in sorted(outputs, key=lambda o: (o.name not in early, order[o.name])):

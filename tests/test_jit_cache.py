@@ -77,6 +77,28 @@ def test_a_second_generate_compiles_nothing(cold_generate):
     """A first run on an empty cache compiles every kernel it needs; a second run of the same project
     (every stage) loads them all."""
     first, warm = cold_generate["first"]["run"]["kernels"], cold_generate["warm"]["run"]["kernels"]
-    assert first["compiled"] > 0 and first["loaded_from_cache"] == 0
+    assert first["compiled"] > 0
     assert warm["compiled"] == 0 and warm["loaded_from_cache"] > 0
+    # the first run started a helper to compile the later stages' kernels beside it; the second did not
+    assert cold_generate["first"]["run"]["compile_ahead"] is True
+    assert cold_generate["warm"]["run"]["compile_ahead"] is False
     assert cold_generate["first"]["outputs"] == cold_generate["warm"]["outputs"]       # same bytes, warm or cold
+
+
+def test_the_compile_ahead_helper_starts_only_on_a_cold_cache_for_a_project_on_disk(tmp_path, monkeypatch):
+    from fractscape import _jit, compile_ahead
+    from fractscape.project import load_project, parse_project
+    from tests.conftest import EVERY_STAGE
+
+    (tmp_path / "p.yaml").write_text(EVERY_STAGE)
+    project = load_project(tmp_path / "p.yaml")
+    monkeypatch.setattr(_jit, "CACHE_DIR", str(tmp_path / "empty"))
+    assert compile_ahead.should_start(project)
+    assert not compile_ahead.should_start(parse_project(EVERY_STAGE, "nowhere.yaml"))      # no file to hand over
+    monkeypatch.setenv(compile_ahead.ENV_SWITCH, "0")
+    assert not compile_ahead.should_start(project)
+    monkeypatch.delenv(compile_ahead.ENV_SWITCH)
+    marker = tmp_path / "empty" / "kernels_x" / "turtle.interpret-104.py311.nbi"
+    marker.parent.mkdir(parents=True)
+    marker.write_bytes(b"")
+    assert not compile_ahead.should_start(project)                                        # warm: no process

@@ -52,6 +52,11 @@ def test_a_first_run_computes_every_stage_and_a_second_reuses_them_all_for_the_s
     assert set(first.report["run"]["stage_cache"]["stages"].values()) == {"computed"}
     again = generate(load_project(project_file), root / "again", cache=cache)
     assert set(again.report["run"]["stage_cache"]["stages"].values()) == {"reused"}
+    import jsonschema
+
+    from fractscape.io.report import schema_path
+
+    jsonschema.validate(again.report, json.loads(schema_path().read_text()))
     same_outputs(root / "again", root / "clean")
     same_outputs(root / "first", root / "clean")
 
