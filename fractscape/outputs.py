@@ -373,6 +373,9 @@ class Output:
     write: Callable[[Context, Path], dict | None]     # may return facts for the report ("info")
     enabled: Callable = lambda config: True
     peak_bytes: Callable = lambda config: 0
+    #: (grids, objects, metrics sections) it reads, where declared: an early output
+    #: (``generate(early=…)``) is written once the stages writing them have run; None: after all
+    reads: tuple | None = None
 
 
 OUTPUTS = (
@@ -384,7 +387,8 @@ OUTPUTS = (
            _write_height_y_exr),
     Output("preview.png", "preview", "hillshaded elevation and slope classes", _write_preview,
            enabled=lambda config: config.output.preview,
-           peak_bytes=lambda config: _cells(config) * PREVIEW_BYTES_PER_CELL),
+           peak_bytes=lambda config: _cells(config) * PREVIEW_BYTES_PER_CELL,
+           reads=(("height", "slope", "path"), ("plants", "water"), ("terrain",))),
     Output("splat.png", "splat_map", "RGBA material weights (grass, soil, stone, sand), linear",
            _write_splat, enabled=lambda config: config.output.maps),
     Output("normal.png", "normal_map", "tangent-space normal map (OpenGL/glTF convention)",

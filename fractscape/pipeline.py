@@ -135,6 +135,20 @@ def _step_garbage_freed():
         gc.unfreeze()
 
 
+def _last_writer(stages, output) -> int:
+    """Index of the last of ``stages`` that writes a grid, object or metrics section ``output``
+    declares it reads (``Output.reads``); the last stage where it declares nothing."""
+    if output.reads is None:
+        return len(stages) - 1
+    grids, objects, metrics = (set(x) for x in output.reads)
+    last = -1
+    for i, stage in enumerate(stages):
+        spec = stage.spec
+        if grids & set(spec.writes) or objects & set(spec.writes_objects) or metrics & set(spec.writes_metrics):
+            last = i
+    return last
+
+
 @contextmanager
 def _stopping(helper, stop):
     """Stop the compile-ahead helper when the stages and writers are done, or fail."""
@@ -187,8 +201,9 @@ def generate(project: LoadedProject, out_dir: str | Path, *, threads: int | None
         the outputs are byte-identical to a run without it. The report's ``run.stage_cache`` says
         which stages were reused.
     early : sequence of str
-        Outputs written first and put into ``out_dir`` as soon as each is written, when it holds
-        a previous fractscape result (``fractscape watch``'s preview.png); the rest of the folder
+        Outputs written as soon as the stages that make what they read have run (``Output.reads``)
+        and put into ``out_dir`` at once, when it holds a previous fractscape result
+        (``fractscape watch``'s preview.png, which needs no design checks); the rest of the folder
         follows as one. The report lists the outputs in their usual order.
 
     Returns
@@ -229,8 +244,36 @@ def generate(project: LoadedProject, out_dir: str | Path, *, threads: int | None
 
         provenance = input_provenance(ctx)
         ctx.run["stage_cache"] = {"where": cache.description, "stages": {}}
+    records = []
+    order = {o.name: i for i, o in enumerate(outputs)}
+    # an early output is written as soon as the last stage that writes what it reads has run
+    early_after = {o.name: _last_writer(stages, o) for o in outputs if o.name in early}
+
+    def write_output(output) -> None:
+        nonlocal step
+        progress.start(f"write {output.name}", step, total)
+        t0 = time.perf_counter()
+        path = staged.path(output.name)
+        try:
+            info = output.write(ctx, path)
+        except OSError as exc:      # a full disk, a quota, an I/O error: say which file
+            raise OutputError(f"cannot write {output.name}: {exc.strerror or exc} "
+                              "(no output was changed)") from None
+        free_garbage()
+        size, sha = file_digest(path)
+        record = {"path": output.name, "role": output.role, "description": output.description,
+                  "bytes": size, "sha256": sha}
+        if info:
+            record["info"] = info
+        records.append(record)
+        if output.name in early:
+            staged.publish_early(output.name)
+        ctx.timings_s[f"write {output.name}"] = time.perf_counter() - t0
+        progress.done(f"write {output.name}", ctx.timings_s[f"write {output.name}"])
+        step += 1
+
     with staged, _step_garbage_freed() as free_garbage, _stopping(helper, stop_helper):
-        for stage in stages:
+        for index, stage in enumerate(stages):
             progress.start(stage.name, step, total)
             t0 = time.perf_counter()
             if cache is None:
@@ -242,30 +285,14 @@ def generate(project: LoadedProject, out_dir: str | Path, *, threads: int | None
             ctx.timings_s[stage.name] = time.perf_counter() - t0
             progress.done(stage.name, ctx.timings_s[stage.name])
             step += 1
+            for output in outputs:
+                if early_after.get(output.name) == index:
+                    write_output(output)
         stop_helper(helper)                  # the writers need little it could compile
-        records = []
-        order = {o.name: i for i, o in enumerate(outputs)}
-        for output in sorted(outputs, key=lambda o: (o.name not in early, order[o.name])):
-            progress.start(f"write {output.name}", step, total)
-            t0 = time.perf_counter()
-            path = staged.path(output.name)
-            try:
-                info = output.write(ctx, path)
-            except OSError as exc:      # a full disk, a quota, an I/O error: say which file
-                raise OutputError(f"cannot write {output.name}: {exc.strerror or exc} "
-                                  "(no output was changed)") from None
-            free_garbage()
-            size, sha = file_digest(path)
-            record = {"path": output.name, "role": output.role, "description": output.description,
-                      "bytes": size, "sha256": sha}
-            if info:
-                record["info"] = info
-            records.append(record)
-            if output.name in early:
-                staged.publish_early(output.name)
-            ctx.timings_s[f"write {output.name}"] = time.perf_counter() - t0
-            progress.done(f"write {output.name}", ctx.timings_s[f"write {output.name}"])
-            step += 1
+        written = {r["path"] for r in records}
+        for output in outputs:
+            if output.name not in written:
+                write_output(output)
         records.sort(key=lambda r: order[r["path"]])
         progress.start(f"write {REPORT_NAME}", step, total)
         ctx.timings_s["total"] = time.perf_counter() - started

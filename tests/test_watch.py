@@ -4,7 +4,10 @@ broken save is reported line by line and leaves the last good outputs in place."
 import json
 
 from fractscape.cli.watch import watch_project
+from fractscape.pipeline import generate
+from fractscape.project import load_project
 from tests.conftest import EVERY_STAGE
+from tests.test_stage_cache import same_outputs
 
 
 def test_watch_reruns_only_what_a_save_changes_and_keeps_the_last_good_run_through_a_broken_save(tmp_path):
@@ -36,4 +39,7 @@ def test_watch_reruns_only_what_a_save_changes_and_keeps_the_last_good_run_throu
     assert json.loads(seen["kept"])["parameters"]["water"]["bodies"][0]["area_m2"] == 16
     # the preview is written first and put in place alone; the report lists the outputs as ever
     assert [o["path"] for o in report["outputs"]] == seen["outputs"]
-    assert next(iter(k for k in report["timings_s"] if k.startswith("write "))) == "write preview.png"
+    timings = list(report["timings_s"])
+    assert timings.index("write preview.png") < timings.index("design checks")     # drawn before the checks
+    generate(load_project(project), tmp_path / "clean")
+    same_outputs(out, tmp_path / "clean")                 # and every file as a clean run writes it
