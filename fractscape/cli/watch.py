@@ -70,6 +70,9 @@ def watch_project(path, out_dir, *, overrides=(), threads=None, changes=None, ec
     """
     from ..pipeline import generate
     from ..stage_cache import MemoryStageCache
+    from ..vegetation.tree import DERIVED_MEMO
+
+    DERIVED_MEMO.enable()                  # a species left as it was is not derived again
 
     path, out_dir = Path(path), Path(out_dir)
     cache = MemoryStageCache()
@@ -114,16 +117,24 @@ def watch_project(path, out_dir, *, overrides=(), threads=None, changes=None, ec
         for warning in result.warnings:
             err(f"{path}: warning: {warning}")
 
+    try:
+        return _watch_loop(attempt, path, lambda: project, lambda: relevant, changes, lambda: runs)
+    finally:
+        DERIVED_MEMO.enable(0)
+
+
+def _watch_loop(attempt, path, project, relevant, changes, runs) -> int:
+    """Run ``attempt`` now and on every batch of events that touches a relevant file."""
     attempt()
     if changes is None:
         import watchfiles
 
-        changes = watchfiles.watch(*_watched_dirs(path, project), debounce=50, step=20, rust_timeout=0,
+        changes = watchfiles.watch(*_watched_dirs(path, project()), debounce=50, step=20, rust_timeout=0,
                                    raise_interrupt=False)
     for batch in changes:
-        if {Path(p).resolve() for _, p in batch} & relevant:
+        if {Path(p).resolve() for _, p in batch} & relevant():
             attempt()
-    return runs
+    return runs()
 
 
 @click.command("watch")

@@ -33,7 +33,7 @@ from ..analysis.vegetation import COVER_SUBSAMPLE, coverage_sum, coverage_union,
 from ..site.rasterise import sample_bilinear, sample_nearest
 from .regions import PlantingRegions, planting_regions, reserve_species
 from .species import PLANT_KINDS, resolved_species
-from .tree import TARGET_DIMENSION, angle_offset_deg, derive_variants, draw_variant, variant_name
+from .tree import TARGET_DIMENSION, angle_offset_deg, derived_and_measured, draw_variant, variant_name
 from ..stage_spec import StageSpec
 
 __all__ = ["MAX_CANDIDATES", "MIN_DENSITY", "MAX_COVER_SUBCELLS", "CANDIDATE_BLOCK", "CANDIDATE_BYTES",
@@ -612,8 +612,8 @@ class VegetationStage:
                           profile=p)
                   for s, p, a, v in cand.variants]
         # every variant is measured, but only those that plants use keep their geometry (grown after step 4)
-        derived = derive_variants(params, max_symbols=config.max_symbols, check_stop=getattr(ctx, "check_stop", None))
-        measures = derived.measure()
+        derived, measures = derived_and_measured(params, max_symbols=config.max_symbols,
+                                                 check_stop=getattr(ctx, "check_stop", None))
         placed = place_plants(ctx, cand, [m.canopy_radius_m for m in measures], regions, factor, r_min)
         ctx.grids["vegetation"] = placed.cover_share
 

@@ -31,7 +31,8 @@ import numpy as np
 
 __all__ = ["variant_name", "GOLDEN_ANGLE_DEG", "TARGET_DIMENSION", "angle_offset_deg", "branches_per_level", "last_level",
            "VariantParams", "draw_whole", "draw_variant", "GrownVariant", "TURTLE_BATCH_MODULES", "grow_variants",
-           "derive_variants", "VariantMeasures", "DerivedVariants", "SILHOUETTE_PIXELS", "silhouette_dimension"]
+           "derive_variants", "derived_and_measured", "DERIVED_MEMO", "VariantMeasures", "DerivedVariants",
+           "SILHOUETTE_PIXELS", "silhouette_dimension"]
 
 
 GOLDEN_ANGLE_DEG = 137.50776405003785
@@ -280,6 +281,55 @@ def grow_variants(variants: list[VariantParams], *, max_symbols: int, check_stop
     return derive_variants(variants, max_symbols=max_symbols, check_stop=check_stop).grow()
 
 
+class _DerivedMemo:
+    """Variants derived and measured before in this process, by their parameters: off unless a
+    long-lived process (``fractscape watch``) turns it on, since it keeps the derived strings
+    past the stage that made them. An edit that leaves the species as they were (a coverage, a
+    zone's planting share) then skips the grammar's parsing, derivation and measuring; what it
+    returns is what deriving again gives (the same parameters, the same code, no random state)."""
+
+    def __init__(self):
+        self.size = 0
+        self._entries: dict = {}
+
+    def enable(self, size: int = 2) -> None:
+        """Keep the ``size`` most recently used (0: none, and forget all)."""
+        self.size = int(size)
+        if self.size <= 0:
+            self._entries.clear()
+
+    def get(self, key):
+        if self.size <= 0 or key not in self._entries:
+            return None
+        self._entries[key] = self._entries.pop(key)         # most recently used last
+        return self._entries[key]
+
+    def put(self, key, value) -> None:
+        if self.size <= 0:
+            return
+        self._entries[key] = value
+        while len(self._entries) > self.size:
+            del self._entries[next(iter(self._entries))]
+
+
+#: :class:`_DerivedMemo` of :func:`derived_and_measured`
+DERIVED_MEMO = _DerivedMemo()
+
+
+def derived_and_measured(variants: list[VariantParams], *, max_symbols: int, check_stop=None):
+    """(:func:`derive_variants`, its :meth:`DerivedVariants.measure`), from :data:`DERIVED_MEMO`
+    where it holds these variants. The caller grows geometry of its own from them
+    (:meth:`DerivedVariants.grow` copies), so nothing kept is ever changed."""
+    key = (tuple(variants), int(max_symbols))
+    hit = DERIVED_MEMO.get(key)
+    if hit is not None:
+        return hit
+    derived = derive_variants(variants, max_symbols=max_symbols, check_stop=check_stop)
+    result = (derived, derived.measure())
+    DERIVED_MEMO.put(key, result)
+    return result
+
+
 def derive_variants(variants: list[VariantParams], *, max_symbols: int, check_stop=None) -> "DerivedVariants":
     """The derived strings of every variant (:func:`fractscape.vegetation.lsystem.derive_many`, all at once).
 
@@ -366,7 +416,7 @@ class DerivedVariants:
                 else:
                     m = measures[i]
                     v.height_m, v.canopy_area_m2, v.canopy_radius_m, v.silhouette = (
-                        m.height_m, m.canopy_area_m2, m.canopy_radius_m, m.silhouette)
+                        m.height_m, m.canopy_area_m2, m.canopy_radius_m, dict(m.silhouette))
                 got[i] = v
         return [got[int(i)] for i in which]
 
