@@ -70,9 +70,11 @@ def watch_project(path, out_dir, *, overrides=(), threads=None, changes=None, ec
     """
     from ..pipeline import generate
     from ..stage_cache import MemoryStageCache
-    from ..vegetation.tree import DERIVED_MEMO
+    from .. import memo
+    from ..vegetation import tree  # noqa: F401  (its memo registers on import)
+    from ..water import stage as water_stage  # noqa: F401
 
-    DERIVED_MEMO.enable()                  # a species left as it was is not derived again
+    memo.enable()                          # what an edit leaves as it was is not computed again
 
     path, out_dir = Path(path), Path(out_dir)
     cache = MemoryStageCache()
@@ -120,7 +122,7 @@ def watch_project(path, out_dir, *, overrides=(), threads=None, changes=None, ec
     try:
         return _watch_loop(attempt, path, lambda: project, lambda: relevant, changes, lambda: runs)
     finally:
-        DERIVED_MEMO.enable(0)
+        memo.enable(0)
 
 
 def _watch_loop(attempt, path, project, relevant, changes, runs) -> int:

@@ -29,6 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..memo import ProcessMemo
+
 __all__ = ["variant_name", "GOLDEN_ANGLE_DEG", "TARGET_DIMENSION", "angle_offset_deg", "branches_per_level", "last_level",
            "VariantParams", "draw_whole", "draw_variant", "GrownVariant", "TURTLE_BATCH_MODULES", "grow_variants",
            "derive_variants", "derived_and_measured", "DERIVED_MEMO", "VariantMeasures", "DerivedVariants",
@@ -281,39 +283,10 @@ def grow_variants(variants: list[VariantParams], *, max_symbols: int, check_stop
     return derive_variants(variants, max_symbols=max_symbols, check_stop=check_stop).grow()
 
 
-class _DerivedMemo:
-    """Variants derived and measured before in this process, by their parameters: off unless a
-    long-lived process (``fractscape watch``) turns it on, since it keeps the derived strings
-    past the stage that made them. An edit that leaves the species as they were (a coverage, a
-    zone's planting share) then skips the grammar's parsing, derivation and measuring; what it
-    returns is what deriving again gives (the same parameters, the same code, no random state)."""
-
-    def __init__(self):
-        self.size = 0
-        self._entries: dict = {}
-
-    def enable(self, size: int = 2) -> None:
-        """Keep the ``size`` most recently used (0: none, and forget all)."""
-        self.size = int(size)
-        if self.size <= 0:
-            self._entries.clear()
-
-    def get(self, key):
-        if self.size <= 0 or key not in self._entries:
-            return None
-        self._entries[key] = self._entries.pop(key)         # most recently used last
-        return self._entries[key]
-
-    def put(self, key, value) -> None:
-        if self.size <= 0:
-            return
-        self._entries[key] = value
-        while len(self._entries) > self.size:
-            del self._entries[next(iter(self._entries))]
-
-
-#: :class:`_DerivedMemo` of :func:`derived_and_measured`
-DERIVED_MEMO = _DerivedMemo()
+#: variants derived and measured before in this process, by their parameters (:mod:`fractscape.memo`:
+#: on only in ``fractscape watch``); the derived strings are read, never changed, and the caller
+#: grows geometry of its own from them (:meth:`DerivedVariants.grow` copies), so no copy is made
+DERIVED_MEMO = ProcessMemo("vegetation variants", copy_on_hit=False)
 
 
 def derived_and_measured(variants: list[VariantParams], *, max_symbols: int, check_stop=None):

@@ -28,6 +28,8 @@ import math
 
 import numpy as np
 
+from ..memo import ProcessMemo
+
 from .._rng import derive_seed
 from ..stage_spec import StageSpec
 from .ripple import frame_count
@@ -322,6 +324,25 @@ def zone_template_frequency(layout, water: np.ndarray, reach_m: float, cell_size
     return z.name, float(z.ripple_frequency_hz), z.sources["ripple_frequency_hz"]
 
 
+#: shorelines fitted before in this process, by every argument of the fit (:mod:`fractscape.memo`:
+#: on only in ``fractscape watch``, where an edit of a body's depth or colour keeps its shoreline)
+SHORELINE_MEMO = ProcessMemo("shorelines")
+
+
+def _fitted_shoreline(outline, **kwargs):
+    """:func:`fractscape.water.shoreline.fit_shoreline`, from :data:`SHORELINE_MEMO` where it holds
+    the same outline (bytes) and arguments."""
+    from .shoreline import fit_shoreline
+
+    points = np.ascontiguousarray(outline, dtype=np.float64)
+    key = (points.shape, points.tobytes(), tuple(sorted(kwargs.items())))
+    shore = SHORELINE_MEMO.get(key)
+    if shore is None:
+        shore = fit_shoreline(points, **kwargs)
+        SHORELINE_MEMO.put(key, shore)
+    return shore
+
+
 class WaterStage:
     """Adds ``water_mask``, ``water_depth``; carves ``height`` and recomputes ``slope``."""
 
@@ -377,8 +398,7 @@ class WaterStage:
         from ..kernels.diamond_square import midpoint_fbm
         from ..kernels.noise import fractal_noise
         from ..kernels.slope import slope_deg
-        from .shoreline import (DEFAULT_ROUGHNESS_SHARE, DIMENSION_TOLERANCE, MIN_OUTLINE_COVER, basin_outline,
-                                 fit_shoreline)
+        from .shoreline import DEFAULT_ROUGHNESS_SHARE, DIMENSION_TOLERANCE, MIN_OUTLINE_COVER, basin_outline
 
         config = ctx.config.water
         grid = ctx.grid
@@ -406,7 +426,7 @@ class WaterStage:
                     avoid = avoid | (ctx.grids["boundary_distance"] <= 0.0)
                 outline = basin_outline(height, cell, body.area_m2, margin_m=3.0 * rough, avoid=avoid)
             try:
-                fit = functools.partial(fit_shoreline, dimension=body.dimension, roughness_m=body.roughness_m,
+                fit = functools.partial(_fitted_shoreline, dimension=body.dimension, roughness_m=body.roughness_m,
                                         seed=derive_seed(ctx.config.seed, 0x3A7E, index), stream=index,
                                         site_size_m=(grid.width_m, grid.depth_m), cell_size_m=cell,
                                         edge_margin_m=1.5 * cell, form=config.midpoint)
