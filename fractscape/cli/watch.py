@@ -142,7 +142,7 @@ def _watch_loop(attempt, path, project, relevant, changes, runs) -> int:
 @click.command("watch")
 @click.argument("project_file", type=click.Path(dir_okay=False, exists=True))
 @click.option("--output", "-o", "out_dir", required=True, type=click.Path(file_okay=False),
-              help="Output directory, replaced as a whole after every save.")
+              help="Output directory: after every save its preview.png first, then the rest as one.")
 @set_option
 @threads_option
 @handle_errors
