@@ -53,13 +53,18 @@ def start(project) -> subprocess.Popen | None:
         return None
     from . import _jit
 
-    command = [sys.executable, "-m", "fractscape.compile_ahead", str(project.file)]
+    # the helper must import the very files this process runs (their paths and stamps key Numba's
+    # cache): -P keeps the working folder off its path (a checkout there would shadow an installed
+    # copy), and this package's folder goes first on PYTHONPATH
+    package_parent = str(Path(__file__).resolve().parent.parent)
+    command = [sys.executable, "-P", "-m", "fractscape.compile_ahead", str(Path(project.file).resolve())]
     import json
 
     given = [f"{o['key']}={json.dumps(o['value'])}" for o in project.overrides]     # JSON is YAML
     for override in [*given, *HELPER_OVERRIDES]:
         command += ["--set", override]
-    env = dict(os.environ, NUMBA_CACHE_DIR=str(_jit.CACHE_DIR), **{ENV_SWITCH: "0"})
+    path = os.pathsep.join([package_parent] + ([os.environ["PYTHONPATH"]] if os.environ.get("PYTHONPATH") else []))
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(_jit.CACHE_DIR), PYTHONPATH=path, **{ENV_SWITCH: "0"})
     try:
         helper = subprocess.Popen(command, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
                                   stderr=subprocess.DEVNULL, env=env, cwd=os.getcwd())
