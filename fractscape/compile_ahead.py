@@ -19,6 +19,7 @@ vegetation's kernels are cached already (a warm run starts no process).
 from __future__ import annotations
 
 import atexit
+import json
 import os
 import subprocess
 import sys
@@ -58,8 +59,6 @@ def start(project) -> subprocess.Popen | None:
     # copy), and this package's folder goes first on PYTHONPATH
     package_parent = str(Path(__file__).resolve().parent.parent)
     command = [sys.executable, "-P", "-m", "fractscape.compile_ahead", str(Path(project.file).resolve())]
-    import json
-
     given = [f"{o['key']}={json.dumps(o['value'])}" for o in project.overrides]     # JSON is YAML
     for override in [*given, *HELPER_OVERRIDES]:
         command += ["--set", override]

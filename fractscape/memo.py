@@ -17,6 +17,8 @@ __all__ = ["ProcessMemo", "enable", "MEMOS"]
 
 #: every memo made, by name
 MEMOS: dict[str, "ProcessMemo"] = {}
+#: results each memo keeps (0: off); :func:`enable` sets it for all, made already or later
+_size = 0
 
 
 class ProcessMemo:
@@ -25,14 +27,13 @@ class ProcessMemo:
 
     def __init__(self, name: str, *, copy_on_hit: bool = True):
         self.name = name
-        self.size = 0
         self.copy_on_hit = copy_on_hit
         self.hits = 0
         self._entries: dict = {}
         MEMOS[name] = self
 
     def get(self, key):
-        if self.size <= 0 or key not in self._entries:
+        if _size <= 0 or key not in self._entries:
             return None
         value = self._entries.pop(key)
         self._entries[key] = value                  # most recently used last
@@ -40,19 +41,17 @@ class ProcessMemo:
         return copy.deepcopy(value) if self.copy_on_hit else value
 
     def put(self, key, value) -> None:
-        if self.size <= 0:
+        if _size <= 0:
             return
         self._entries[key] = copy.deepcopy(value) if self.copy_on_hit else value
-        while len(self._entries) > self.size:
+        while len(self._entries) > _size:
             del self._entries[next(iter(self._entries))]
-
-    def set_size(self, size: int) -> None:
-        self.size = int(size)
-        if self.size <= 0:
-            self._entries.clear()
 
 
 def enable(size: int = 2) -> None:
-    """Keep ``size`` results in every memo (0: none, and forget all)."""
+    """Keep ``size`` results in every memo, made already or later (0: none, and forget all)."""
+    global _size
+    _size = int(size)
     for memo in MEMOS.values():
-        memo.set_size(size)
+        while len(memo._entries) > _size:
+            del memo._entries[next(iter(memo._entries))]

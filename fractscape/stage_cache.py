@@ -61,6 +61,14 @@ def code_version() -> str:
     return digest.hexdigest()[:16]
 
 
+@lru_cache(maxsize=1)
+def _libraries() -> tuple:
+    """:func:`fractscape._versions.versions`, read once a process (20 ms a call: a key per stage)."""
+    from ._versions import versions
+
+    return tuple(sorted(versions().items()))
+
+
 def _array_digest(array: np.ndarray) -> str:
     array = np.ascontiguousarray(array)
     digest = hashlib.sha256(f"{array.dtype.str}{array.shape}".encode())
@@ -80,7 +88,6 @@ def input_provenance(ctx) -> dict:
 
 def stage_key(stage, config, provenance: dict) -> str:
     """The key of ``stage`` on ``config`` with its inputs written as ``provenance`` says (module docstring)."""
-    from ._versions import versions
     from .config.export import config_to_dict
 
     spec = stage.spec
@@ -91,7 +98,7 @@ def stage_key(stage, config, provenance: dict) -> str:
     objects = sorted(set(inputs["objects"]) | set(spec.writes_objects))
     metrics = sorted(set(inputs["metrics"]) | set(spec.writes_metrics))
     payload = {
-        "format": CACHE_FORMAT, "code": code_version(), "libraries": versions(), "stage": stage.name,
+        "format": CACHE_FORMAT, "code": code_version(), "libraries": _libraries(), "stage": stage.name,
         "config": {name: config_to_dict(getattr(config, name)) for name in inputs["config"]},
         "grids": {name: provenance.get(("grid", name)) for name in grids},
         "objects": {name: provenance.get(("object", name)) for name in objects},

@@ -22,6 +22,7 @@ SCRIPTS = [
     ("memory_stages.py", ["configs/community_a.yaml", "--set", "site.cell_size_m=1.0"], "| step |"),
     ("memory_kept.py", ["configs/community_a.yaml", "--set", "site.cell_size_m=1.0", "--top", "5"], "| kept |"),
     ("startup_parts.py", ["--quick"], "collections"),
+    ("stage_parts.py", ["configs/community_a.yaml", "--repeats", "1"], "route searches"),
 ]
 
 

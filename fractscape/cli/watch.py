@@ -1,16 +1,18 @@
 """``fractscape watch``: one warm process that regenerates the output folder on every save.
 
 The project file's folder (and the folders of the files its first good version reads: existing
-ground, plans) are watched with watchfiles, not the files themselves: editors save by writing a new file and renaming it
-over the old one, which a watch on the file would lose. A save that leaves the project's bytes
-and its inputs' bytes as they were is ignored. An input a later version names in a folder not
-watched yet is read, but its own saves are seen only after a save of the project file. Every save is validated first: its problems are
-printed one per line and the previous outputs stay. A valid save runs `generate` with a stage
-cache kept in this process (:class:`fractscape.stage_cache.MemoryStageCache`), so only the
-stages whose inputs changed run again. preview.png is written first and put in place alone (one
-rename), so it may be newer than the rest for as long as the other writers take (about 2 s on
-community C); the rest of the folder is then replaced as one, as `generate` replaces it, so
-report.json and every other file always come from the same run. Ctrl-C ends it.
+ground, plans) are watched with watchfiles, not the files themselves: editors save by writing a
+new file and renaming it over the old one, which a watch on the file would lose. A save that
+leaves the project's bytes and its inputs' bytes as they were is ignored. An input a later
+version names in a folder not watched yet is read, but its own saves are seen only after a save
+of the project file. Every save is validated first: its problems are printed one per line and
+the previous outputs stay. A valid save runs `generate` with a stage cache kept in this process
+(:class:`fractscape.stage_cache.MemoryStageCache`) and the process memos on
+(:mod:`fractscape.memo`), so only what the save changed is computed again. preview.png is written
+as soon as the stages it reads have run and put in place alone (one rename), so it may be newer
+than the rest for as long as the later stages and writers take (1–2 s on community C); the rest
+of the folder is then replaced as one, as `generate` replaces it, so report.json and every other
+file always come from the same run. Ctrl-C ends it.
 """
 
 from __future__ import annotations
@@ -71,10 +73,6 @@ def watch_project(path, out_dir, *, overrides=(), threads=None, changes=None, ec
     from ..pipeline import generate
     from ..stage_cache import MemoryStageCache
     from .. import memo
-    from ..vegetation import tree  # noqa: F401  (its memo registers on import)
-    from ..water import stage as water_stage  # noqa: F401
-
-    memo.enable()                          # what an edit leaves as it was is not computed again
 
     path, out_dir = Path(path), Path(out_dir)
     cache = MemoryStageCache()
@@ -119,24 +117,20 @@ def watch_project(path, out_dir, *, overrides=(), threads=None, changes=None, ec
         for warning in result.warnings:
             err(f"{path}: warning: {warning}")
 
+    memo.enable()                          # what an edit leaves as it was is not computed again
     try:
-        return _watch_loop(attempt, path, lambda: project, lambda: relevant, changes, lambda: runs)
+        attempt()
+        if changes is None:
+            import watchfiles
+
+            changes = watchfiles.watch(*_watched_dirs(path, project), debounce=50, step=20, rust_timeout=0,
+                                       raise_interrupt=False)
+        for batch in changes:
+            if {Path(p).resolve() for _, p in batch} & relevant:
+                attempt()
     finally:
         memo.enable(0)
-
-
-def _watch_loop(attempt, path, project, relevant, changes, runs) -> int:
-    """Run ``attempt`` now and on every batch of events that touches a relevant file."""
-    attempt()
-    if changes is None:
-        import watchfiles
-
-        changes = watchfiles.watch(*_watched_dirs(path, project()), debounce=50, step=20, rust_timeout=0,
-                                   raise_interrupt=False)
-    for batch in changes:
-        if {Path(p).resolve() for _, p in batch} & relevant():
-            attempt()
-    return runs()
+    return runs
 
 
 @click.command("watch")

@@ -328,29 +328,28 @@ class _MapLayer:
         ImageDraw.Draw(mask).polygon(self.xy(ring), fill=255)
         return mask
 
+    def _composite(self, over) -> None:
+        """``over`` (RGBA, the layer's size) alpha-composited onto the layer."""
+        from PIL import ImageDraw
+
+        rgba = self.image.convert("RGBA")
+        rgba.alpha_composite(over)
+        self.image = rgba.convert("RGB")
+        self.draw = ImageDraw.Draw(self.image, "RGBA")
+
     def paint(self, colour_rgba, mask) -> None:
         """``colour_rgba`` blended over the layer where ``mask`` is set (its alpha times the mask)."""
         from PIL import Image
 
         overlay = Image.new("RGBA", self.size, colour_rgba)
-        alpha = Image.eval(mask, lambda v, a=colour_rgba[3]: v * a // 255)
-        overlay.putalpha(alpha)
-        rgba = self.image.convert("RGBA")
-        rgba.alpha_composite(overlay)
-        self.image = rgba.convert("RGB")
-        from PIL import ImageDraw
-
-        self.draw = ImageDraw.Draw(self.image, "RGBA")
+        overlay.putalpha(Image.eval(mask, lambda v, a=colour_rgba[3]: v * a // 255))
+        self._composite(overlay)
 
     def raster(self, rgba: np.ndarray) -> None:
         """An RGBA grid (rows, cols, 4), one pixel a cell, composited over the whole map."""
-        from PIL import Image, ImageDraw
+        from PIL import Image
 
-        over = Image.fromarray(rgba, mode="RGBA").resize(self.size, Image.Resampling.NEAREST)
-        rgba_image = self.image.convert("RGBA")
-        rgba_image.alpha_composite(over)
-        self.image = rgba_image.convert("RGB")
-        self.draw = ImageDraw.Draw(self.image, "RGBA")
+        self._composite(Image.fromarray(rgba, mode="RGBA").resize(self.size, Image.Resampling.NEAREST))
 
     def circles(self, x, y, r, colours, edge, alpha: float) -> None:
         a = int(round(255 * alpha))
@@ -364,7 +363,7 @@ class _MapLayer:
         return self.image.reduce(SUPERSAMPLE)
 
 
-def _legend_entry(draw, x: int, y: int, entry: dict, font, swatch: tuple[int, int]) -> None:
+def _legend_entry(canvas, draw, x: int, y: int, entry: dict, font, swatch: tuple[int, int]) -> None:
     """One legend row: its swatch (a patch, a marker or a line) and its label."""
     sw, sh = swatch
     kind = entry.get("kind", "patch")
@@ -376,7 +375,7 @@ def _legend_entry(draw, x: int, y: int, entry: dict, font, swatch: tuple[int, in
             from PIL import Image
 
             mask = _hatch_mask(hatch, (sw - 1, sh - 1), round(_HATCH_PITCH * 0.75), 0.9 * PT)
-            draw._image.paste(Image.new("RGB", mask.size, (60, 60, 60)), (x + 1, y + 1), mask)
+            canvas.paste(Image.new("RGB", mask.size, (60, 60, 60)), (x + 1, y + 1), mask)
             draw.rectangle((x, y, x + sw, y + sh), outline=entry.get("edge"), width=1)
     elif kind == "marker":
         cx, cy, r = x + sw / 2, y + sh / 2, sh * 0.55
@@ -403,7 +402,7 @@ def _legend_size(draw, entries, title, font, swatch, ncol) -> tuple[int, int, li
     return width, title_h + rows * line, widths
 
 
-def _draw_legend(draw, x: int, y: int, entries, title, font, swatch, ncol) -> None:
+def _draw_legend(canvas, draw, x: int, y: int, entries, title, font, swatch, ncol) -> None:
     _, _, widths = _legend_size(draw, entries, title, font, swatch, ncol)
     rows = -(-len(entries) // ncol)
     line = round(swatch[1] * 1.55)
@@ -413,7 +412,7 @@ def _draw_legend(draw, x: int, y: int, entries, title, font, swatch, ncol) -> No
     cx = x
     for c in range(ncol):
         for r, entry in enumerate(entries[c * rows:(c + 1) * rows]):
-            _legend_entry(draw, cx, y + r * line + (line - swatch[1]) // 2, entry, font, swatch)
+            _legend_entry(canvas, draw, cx, y + r * line + (line - swatch[1]) // 2, entry, font, swatch)
         cx += widths[c] + round(1.4 * 7 * PT)
 
 
@@ -689,10 +688,10 @@ def render_preview(*, height: np.ndarray, classes: np.ndarray, class_labels: lis
     bar_label = _rotated_text("elevation (m)", label_font)
     canvas.paste(bar_label, (bar_x + bar_w + bar_ticks_w, int((bar_top + bar_bottom) / 2 - bar_label.height / 2)),
                  bar_label)
-    _draw_legend(draw, slope_box[2] + round(8 * PT), top, class_entries, "slope class (share of site)", class_font,
+    _draw_legend(canvas, draw, slope_box[2] + round(8 * PT), top, class_entries, "slope class (share of site)", class_font,
                  class_swatch, 1)
     if entries:
-        _draw_legend(draw, map_box[0], below + round(2 * PT), entries, legend_title, small, swatch, ncol)
+        _draw_legend(canvas, draw, map_box[0], below + round(2 * PT), entries, legend_title, small, swatch, ncol)
     return Preview(image=canvas, map_box=map_box, px_per_m=px_per_m, depth_m=depth_m, slope_box=slope_box)
 
 

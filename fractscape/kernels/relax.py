@@ -49,7 +49,7 @@ def _lower_envelope(dist, step, cols):
     climb min(step_u, step_v), a diagonal one √2 · the least step of the 2 × 2 block it crosses.
     Dijkstra from every node at once (each starts at its own height, the lowest settles first):
     when a node settles its value is final, and each neighbour is lowered to it plus the step
-    between them where that is lower. Returns the number of nodes lowered."""
+    between them where that is lower."""
     n = dist.shape[0]
     rows = n // cols
     heap = np.arange(n).astype(np.int32)
@@ -57,8 +57,6 @@ def _lower_envelope(dist, step, cols):
     for i in range((n >> 1) - 1, -1, -1):
         sift_down(heap, where, dist, i, n)
     size = n
-    lowered = 0
-    start = dist.copy()
     root2 = math.sqrt(2.0)
     while size > 0:
         u = heap[0]
@@ -90,10 +88,6 @@ def _lower_envelope(dist, step, cols):
                 if nd < dist[v]:
                     dist[v] = nd
                     sift_up(heap, where, dist, where[v])
-    for i in range(n):
-        if dist[i] < start[i]:
-            lowered += 1
-    return lowered
 
 
 def envelope_steps(talus_deg, shape, cell_size_m: float) -> np.ndarray:
